@@ -1,0 +1,59 @@
+# sphflood: SPH shallow-water flood and pollutant-transport forecasting on GeoTIFF terrain.
+cmake_minimum_required(VERSION 3.25)
+project(sphflood VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+option(SPHFLOOD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SPHFLOOD_BUILD_TESTS "Build the test suite" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(SPHFLOOD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(GDAL REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C CXX)
+find_package(tomlplusplus REQUIRED CONFIG)
+find_package(CLI11 REQUIRED CONFIG)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/sphflood/core/version.hpp @ONLY)
+
+# sphflood_core: everything that builds without GDAL or HDF5 (physics, terrain lattice, scene).
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS
+  src/core/*.cpp src/kernels/*.cpp src/terrain/*.cpp src/scene/*.cpp)
+add_library(sphflood_core STATIC ${CORE_SOURCES})
+target_include_directories(sphflood_core PUBLIC
+  ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(sphflood_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
+  PRIVATE tomlplusplus::tomlplusplus)
+
+# sphflood_io: GDAL rasters in and out, HDF5 snapshots.
+file(GLOB IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
+add_library(sphflood_io STATIC ${IO_SOURCES})
+target_link_libraries(sphflood_io PUBLIC sphflood_core GDAL::GDAL
+  PRIVATE nlohmann_json::nlohmann_json)
+target_include_directories(sphflood_io PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(sphflood_io PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_C_LIBRARIES})
+
+# The command-line tool.
+file(GLOB CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
+add_executable(sphflood ${CLI_SOURCES})
+target_link_libraries(sphflood PRIVATE sphflood_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+if(SPHFLOOD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,25 @@
+// The sphflood subcommands; main() only parses arguments and maps errors to exit codes.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace sphflood::cli {
+
+struct InfoOptions {
+  std::string dem;
+  std::string roughness;  // number or raster path; empty: scene value
+  std::string scene;      // TOML scene file; empty: none
+  std::vector<std::string> assignments;  // --set key=value
+  std::string out;        // when set: write bed rasters, info.json and the resolved scene here
+  double bed_spacing = -1.0;  // < 0: scene value
+  bool json = false;      // print the summary as JSON instead of text
+};
+
+// `sphflood info`: describes a DEM (and roughness) as the solver will see it. Returns 0.
+int run_info(const InfoOptions& options);
+
+// `sphflood schema`: the scene keys as a Markdown table.
+int run_schema();
+
+}  // namespace sphflood::cli

@@ -1,0 +1,50 @@
+// Georeferenced Float32 GeoTIFF output (DEFLATE, tiled, nodata) written atomically, plus QGIS styles.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "sphflood/terrain/geo_reference.hpp"
+
+namespace sphflood::io {
+
+inline constexpr float kNodata = -9999.0f;
+
+// A raster on a grid aligned with the DEM (same CRS, same origin corner).
+struct RasterGrid {
+  terrain::GeoReference geo;
+  std::vector<float> values;  // row-major, row 0 first; kNodata where there is no value
+  std::size_t index(int col, int row) const {
+    return static_cast<std::size_t>(row) * static_cast<std::size_t>(geo.width) +
+           static_cast<std::size_t>(col);
+  }
+};
+
+// An empty raster on the DEM grid (resolution <= 0) or on a grid of the requested cell size
+// sharing the DEM's upper-left corner and covering its extent.
+RasterGrid make_grid(const terrain::GeoReference& dem_geo, double resolution = 0.0);
+
+struct RasterMeta {
+  std::string description;  // band description, e.g. "water depth"
+  std::string units;        // e.g. "m", "kg m-3", "s"
+};
+
+// Writes a Float32 GeoTIFF: DEFLATE with the floating-point predictor, 256 x 256 tiles,
+// nodata = kNodata, the grid's CRS and geotransform, band description and units. The file is
+// written under a hidden temporary name in the same folder and renamed when complete, so a
+// crash never leaves a half-written raster under the final name. Throws Error on failure.
+void write_geotiff(const std::filesystem::path& path, const RasterGrid& grid,
+                   const RasterMeta& meta);
+
+// Colour ramps for QGIS style sidecars.
+enum class ColourRamp { kConcentration, kDepth, kElevation, kSlope, kTime };
+
+// Writes `<raster stem>.qml` beside a raster: a single-band pseudocolour renderer over
+// [min, max] that QGIS applies automatically when the raster is opened.
+void write_qml(const std::filesystem::path& raster_path, ColourRamp ramp, double min, double max);
+
+// Minimum and maximum of the values that are not nodata; {0, 0} if none.
+std::pair<double, double> value_range(const RasterGrid& grid);
+
+}  // namespace sphflood::io

@@ -1,0 +1,28 @@
+// GDAL driver registration and quiet error capture.
+#include "sphflood/io/gdal_session.hpp"
+
+#include <cpl_error.h>
+#include <gdal.h>
+
+#include <mutex>
+
+namespace sphflood::io::detail {
+
+void ensure_gdal_registered() {
+  static std::once_flag once;
+  std::call_once(once, [] { GDALAllRegister(); });
+}
+
+GdalErrorCapture::GdalErrorCapture() {
+  CPLErrorReset();
+  CPLPushErrorHandler(CPLQuietErrorHandler);
+}
+
+GdalErrorCapture::~GdalErrorCapture() { CPLPopErrorHandler(); }
+
+std::string GdalErrorCapture::last_message() const {
+  const char* message = CPLGetLastErrorMsg();
+  return message ? std::string(message) : std::string{};
+}
+
+}  // namespace sphflood::io::detail

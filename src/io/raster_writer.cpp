@@ -1,0 +1,171 @@
+// GeoTIFF writing through GDAL (temporary name + rename) and QGIS .qml style sidecars.
+#include "sphflood/io/raster_writer.hpp"
+
+#include <gdal_priv.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "sphflood/core/error.hpp"
+#include "sphflood/core/text.hpp"
+#include "sphflood/core/version.hpp"
+#include "sphflood/io/gdal_session.hpp"
+
+namespace sphflood::io {
+namespace fs = std::filesystem;
+
+RasterGrid make_grid(const terrain::GeoReference& dem_geo, double resolution) {
+  RasterGrid grid;
+  grid.geo = dem_geo;
+  if (resolution > 0.0) {
+    auto& gt = grid.geo.geotransform;
+    const double width_m = dem_geo.width * std::abs(gt[1]);
+    const double height_m = dem_geo.height * std::abs(gt[5]);
+    grid.geo.width = std::max(1, static_cast<int>(std::ceil(width_m / resolution - 1e-9)));
+    grid.geo.height = std::max(1, static_cast<int>(std::ceil(height_m / resolution - 1e-9)));
+    gt[1] = std::copysign(resolution, gt[1]);
+    gt[5] = std::copysign(resolution, gt[5]);
+  }
+  grid.values.assign(static_cast<std::size_t>(grid.geo.width) * grid.geo.height, kNodata);
+  return grid;
+}
+
+void write_geotiff(const fs::path& path, const RasterGrid& grid, const RasterMeta& meta) {
+  detail::ensure_gdal_registered();
+  detail::GdalErrorCapture capture;
+  const int w = grid.geo.width, h = grid.geo.height;
+  if (grid.values.size() != static_cast<std::size_t>(w) * h)
+    throw Error(ExitCode::kNumerical, "internal: raster " + path.string() + " has " +
+                                          std::to_string(grid.values.size()) +
+                                          " values for a " + std::to_string(w) + " x " +
+                                          std::to_string(h) + " grid");
+  const fs::path temporary = path.parent_path() / ("." + path.filename().string() + ".partial");
+  GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
+  // Tiles must be multiples of 16; a raster smaller than one tile is written in strips.
+  const bool tiled = w >= 256 || h >= 256;
+  std::vector<const char*> options{"COMPRESS=DEFLATE", "PREDICTOR=3"};
+  if (tiled) options.insert(options.end(), {"TILED=YES", "BLOCKXSIZE=256", "BLOCKYSIZE=256"});
+  options.push_back(nullptr);
+  GDALDataset* ds = driver->Create(temporary.c_str(), w, h, 1, GDT_Float32,
+                                   const_cast<char**>(options.data()));
+  const auto fail = [&](const std::string& what) {
+    std::error_code ec;
+    fs::remove(temporary, ec);
+    throw Error(ExitCode::kBadInput, "cannot write raster " + path.string() + ": " + what +
+                                         (capture.last_message().empty()
+                                              ? std::string{}
+                                              : " (" + capture.last_message() + ")"));
+  };
+  if (!ds) fail("GDAL could not create the file");
+  double gt[6];
+  std::copy(grid.geo.geotransform.begin(), grid.geo.geotransform.end(), gt);
+  bool ok = ds->SetGeoTransform(gt) == CE_None;
+  if (!grid.geo.crs_wkt.empty()) {
+    OGRSpatialReference srs;
+    ok = ok && srs.importFromWkt(grid.geo.crs_wkt.c_str()) == OGRERR_NONE;
+    ok = ok && ds->SetSpatialRef(&srs) == CE_None;
+  }
+  ds->SetMetadataItem(GDALMD_AREA_OR_POINT, GDALMD_AOP_AREA);
+  ds->SetMetadataItem("SOFTWARE", (std::string("sphflood ") + kVersion).c_str());
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  ok = ok && band->SetNoDataValue(kNodata) == CE_None;
+  band->SetDescription(meta.description.c_str());
+  band->SetUnitType(meta.units.c_str());
+  band->SetMetadataItem("UNITS", meta.units.c_str());
+  ok = ok && band->RasterIO(GF_Write, 0, 0, w, h, const_cast<float*>(grid.values.data()), w, h,
+                            GDT_Float32, 0, 0) == CE_None;
+  ok = ok && band->FlushCache() == CE_None;
+  // GDAL 3.6's GDALClose returns nothing: a failure while closing shows as a captured error.
+  GDALClose(ds);
+  if (!ok || CPLGetLastErrorType() >= CE_Failure) fail("GDAL reported an error while writing");
+  std::error_code ec;
+  fs::rename(temporary, path, ec);
+  if (ec) fail("rename from the temporary file failed: " + ec.message());
+}
+
+std::pair<double, double> value_range(const RasterGrid& grid) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (float v : grid.values) {
+    if (v == kNodata || !std::isfinite(v)) continue;
+    lo = std::min<double>(lo, v);
+    hi = std::max<double>(hi, v);
+  }
+  if (lo > hi) return {0.0, 0.0};
+  return {lo, hi};
+}
+
+namespace {
+
+struct Stop {
+  double t;
+  const char* colour;
+};
+
+// Ramps: concentration and depth read from light to dark; elevation is a terrain ramp.
+const std::vector<Stop>& stops(ColourRamp ramp) {
+  static const std::vector<Stop> concentration{{0.0, "#ffffcc"}, {0.25, "#fed976"},
+                                               {0.5, "#fd8d3c"}, {0.75, "#e31a1c"},
+                                               {1.0, "#800026"}};
+  static const std::vector<Stop> depth{{0.0, "#f7fbff"}, {0.25, "#c6dbef"}, {0.5, "#6baed6"},
+                                       {0.75, "#2171b5"}, {1.0, "#08306b"}};
+  static const std::vector<Stop> elevation{{0.0, "#1a9641"}, {0.33, "#a6d96a"},
+                                           {0.66, "#fdae61"}, {1.0, "#f5f5f5"}};
+  static const std::vector<Stop> slope{{0.0, "#ffffff"}, {0.5, "#fc8d59"}, {1.0, "#7f0000"}};
+  static const std::vector<Stop> time{{0.0, "#440154"}, {0.25, "#3b528b"}, {0.5, "#21918c"},
+                                      {0.75, "#5ec962"}, {1.0, "#fde725"}};
+  switch (ramp) {
+    case ColourRamp::kConcentration: return concentration;
+    case ColourRamp::kDepth: return depth;
+    case ColourRamp::kElevation: return elevation;
+    case ColourRamp::kSlope: return slope;
+    case ColourRamp::kTime: return time;
+  }
+  return concentration;
+}
+
+}  // namespace
+
+void write_qml(const fs::path& raster_path, ColourRamp ramp, double min, double max) {
+  if (!(max > min)) max = min + 1.0;
+  const std::string lo = text::format_number(min, 12), hi = text::format_number(max, 12);
+  std::ostringstream xml;
+  xml << "<!DOCTYPE qgis PUBLIC 'http://mrcc.com/qgis.dtd' 'SYSTEM'>\n"
+      << "<qgis version=\"3.22.0\" styleCategories=\"AllStyleCategories\">\n"
+      << "  <pipe>\n"
+      << "    <rasterrenderer type=\"singlebandpseudocolor\" band=\"1\" opacity=\"1\""
+      << " alphaBand=\"-1\" classificationMin=\"" << lo << "\" classificationMax=\"" << hi
+      << "\" nodataColor=\"\">\n"
+      << "      <rastershader>\n"
+      << "        <colorrampshader colorRampType=\"INTERPOLATED\" classificationMode=\"1\""
+      << " clip=\"0\" minimumValue=\"" << lo << "\" maximumValue=\"" << hi << "\">\n";
+  for (const Stop& s : stops(ramp)) {
+    const std::string v = text::format_number(min + s.t * (max - min), 12);
+    xml << "          <item alpha=\"255\" value=\"" << v << "\" label=\"" << v << "\" color=\""
+        << s.colour << "\"/>\n";
+  }
+  xml << "        </colorrampshader>\n"
+      << "      </rastershader>\n"
+      << "    </rasterrenderer>\n"
+      << "    <brightnesscontrast brightness=\"0\" contrast=\"0\" gamma=\"1\"/>\n"
+      << "    <huesaturation saturation=\"0\" grayscaleMode=\"0\" colorizeOn=\"0\"/>\n"
+      << "    <rasterresampler maxOversampling=\"2\"/>\n"
+      << "  </pipe>\n"
+      << "  <blendMode>0</blendMode>\n"
+      << "</qgis>\n";
+  fs::path qml = raster_path;
+  qml.replace_extension(".qml");
+  const fs::path temporary = qml.parent_path() / ("." + qml.filename().string() + ".partial");
+  {
+    std::ofstream out(temporary);
+    out << xml.str();
+    if (!out) throw Error(ExitCode::kBadInput, "cannot write style " + qml.string());
+  }
+  std::error_code ec;
+  fs::rename(temporary, qml, ec);
+  if (ec) throw Error(ExitCode::kBadInput, "cannot write style " + qml.string() + ": " + ec.message());
+}
+
+}  // namespace sphflood::io

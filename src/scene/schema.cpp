@@ -1,0 +1,91 @@
+// The scene schema: every key, its unit, default and meaning (source of docs/scene_format.md).
+#include <sstream>
+
+#include "sphflood/core/text.hpp"
+#include "sphflood/scene/scene.hpp"
+
+namespace sphflood::scene {
+
+const std::vector<KeySpec>& schema() {
+  static const std::vector<KeySpec> keys{
+      {"dem.file", KeyType::kPath, "", std::string{},
+       "Digital elevation model: any single-band GDAL raster (GeoTIFF first), elevations in m. "
+       "Nodata, NaN and inf cells are masked."},
+      {"dem.geographic", KeyType::kWord, "", std::string{"reproject"},
+       "What to do with a DEM in degrees: `reproject` warps it to its WGS 84 / UTM zone with "
+       "GDAL (bilinear), `refuse` stops with the gdalwarp command to run.",
+       {"reproject", "refuse"}},
+      {"roughness", KeyType::kNumberOrPath, "s m^-1/3", 0.03,
+       "Manning n: one value, or a raster resampled onto the DEM grid with GDAL (average). "
+       "Values must lie in (0, 1].",
+       {}, 0.0, 1.0, true},
+      {"bed.kappa", KeyType::kNumber, "-", 1.2,
+       "Bed smoothing-length factor kappa_b: h_b = kappa_b * bed spacing. Larger values smooth "
+       "noisy DEMs and blur banks.",
+       {}, 0.5, 10.0},
+      {"bed.spacing_m", KeyType::kNumber, "m", 0.0,
+       "Bed particle spacing; 0 uses the DEM resolution, a larger value averages the DEM with "
+       "GDAL onto a coarser aligned grid.",
+       {}, 0.0},
+      {"bed.operator", KeyType::kWord, "", std::string{"mls"},
+       "Bed reconstruction: `mls` (kernel-weighted quadratic least squares: exact for planes "
+       "and quadratics, also beside nodata and the raster edge) or `sph` (formulation §3 as in "
+       "SWE-SPHysics: Shepard elevation, corrected gradient, Espanol-Revenga curvature).",
+       {"mls", "sph"}},
+      {"output.dir", KeyType::kPath, "", std::string{"sphflood_out"},
+       "Folder for every output; created if missing."},
+      {"output.resolution_m", KeyType::kNumber, "m", 0.0,
+       "Cell size of output rasters; 0 uses the DEM grid, otherwise a grid with the DEM's "
+       "upper-left corner and CRS.",
+       {}, 0.0},
+  };
+  return keys;
+}
+
+const KeySpec* find_key(const std::string& key) {
+  for (const auto& spec : schema())
+    if (spec.key == key) return &spec;
+  return nullptr;
+}
+
+namespace {
+
+std::string type_name(KeyType type) {
+  switch (type) {
+    case KeyType::kNumber: return "number";
+    case KeyType::kInteger: return "integer";
+    case KeyType::kBoolean: return "true/false";
+    case KeyType::kWord: return "word";
+    case KeyType::kPath: return "path";
+    case KeyType::kNumberOrPath: return "number or path";
+  }
+  return "";
+}
+
+std::string value_text(const Value& v) {
+  if (const auto* d = std::get_if<double>(&v)) return text::format_number(*d);
+  if (const auto* i = std::get_if<std::int64_t>(&v)) return std::to_string(*i);
+  if (const auto* b = std::get_if<bool>(&v)) return *b ? "true" : "false";
+  const auto& s = std::get<std::string>(v);
+  return s.empty() ? "(none)" : "\"" + s + "\"";
+}
+
+}  // namespace
+
+std::string schema_markdown() {
+  std::ostringstream md;
+  md << "| key | type | unit | default | meaning |\n|---|---|---|---|---|\n";
+  for (const auto& spec : schema()) {
+    std::string type = type_name(spec.type);
+    if (!spec.choices.empty()) {
+      type += ": ";
+      for (std::size_t k = 0; k < spec.choices.size(); ++k)
+        type += (k ? " \\| " : "") + std::string("`") + spec.choices[k] + "`";
+    }
+    md << "| `" << spec.key << "` | " << type << " | " << (spec.unit.empty() ? "" : spec.unit)
+       << " | " << value_text(spec.default_value) << " | " << spec.description << " |\n";
+  }
+  return md.str();
+}
+
+}  // namespace sphflood::scene

@@ -1,0 +1,205 @@
+// Bed particles on the DEM lattice and their sampling: MLS (default) or formulation §3's SPH sums.
+#include "sphflood/terrain/bed.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "sphflood/core/error.hpp"
+#include "sphflood/kernels/cubic_spline.hpp"
+
+namespace sphflood::terrain {
+
+using Kernel = kernels::CubicSpline2D;
+
+BedParticles::BedParticles(const Dem& dem, const Roughness& roughness, double kappa_b)
+    : width_(dem.width()), height_(dem.height()), kappa_(kappa_b) {
+  if (!(kappa_b > 0.0)) throw InputError("bed.kappa must be positive (got " +
+                                         std::to_string(kappa_b) + ")");
+  if (!roughness.per_cell.empty() && roughness.per_cell.size() != dem.cell_count())
+    throw InputError("roughness grid does not match the DEM grid");
+  first_ = dem.geo.cell_centre_local(0, 0);
+  step_x_ = dem.geo.geotransform[1];
+  step_y_ = dem.geo.geotransform[5];
+  area_ = dem.cell_area();
+  h_ = kappa_b * spacing();
+  b_ = dem.elevation;
+  valid_ = dem.valid;
+  n_.resize(b_.size());
+  for (std::size_t k = 0; k < b_.size(); ++k) {
+    n_[k] = roughness.at(k);
+    if (!valid_[k]) b_[k] = 0.0;
+  }
+  count_ = dem.valid_count();
+}
+
+void BedParticles::cell_range(const Vec2& p, double radius, int& col0, int& col1, int& row0,
+                              int& row1) const {
+  const double ca = (p.x() - radius - first_.x()) / step_x_;
+  const double cb = (p.x() + radius - first_.x()) / step_x_;
+  const double ra = (p.y() - radius - first_.y()) / step_y_;
+  const double rb = (p.y() + radius - first_.y()) / step_y_;
+  const auto clamp_floor = [](double v, int n) {
+    return static_cast<int>(std::clamp(std::floor(v), -1.0, static_cast<double>(n)));
+  };
+  const auto clamp_ceil = [](double v, int n) {
+    return static_cast<int>(std::clamp(std::ceil(v), -1.0, static_cast<double>(n)));
+  };
+  col0 = std::max(0, clamp_ceil(std::min(ca, cb), width_));
+  col1 = std::min(width_ - 1, clamp_floor(std::max(ca, cb), width_));
+  row0 = std::max(0, clamp_ceil(std::min(ra, rb), height_));
+  row1 = std::min(height_ - 1, clamp_floor(std::max(ra, rb), height_));
+}
+
+BedOperator bed_operator_from_name(const std::string& name) {
+  if (name == "mls") return BedOperator::kMls;
+  if (name == "sph") return BedOperator::kSph;
+  throw InputError("unknown bed operator '" + name + "': use \"mls\" or \"sph\"");
+}
+
+std::string to_string(BedOperator op) { return op == BedOperator::kMls ? "mls" : "sph"; }
+
+BedSampler::BedSampler(const BedParticles& bed, BedOperator op, double eta_factor)
+    : bed_(bed), op_(op), eta2_(std::pow(eta_factor * bed.smoothing_length(), 2)) {}
+
+BedSample BedSampler::sample(const Vec2& p) const {
+  return op_ == BedOperator::kMls ? sample_mls(p) : sample_sph(p);
+}
+
+// Moving least squares: minimise sum_b w_b (b_b - [c0 + g.r + r.H.r / 2])^2 with
+// w_b = V_b W(|r_b|, h_b), r_b = x_b - p. Offsets are scaled by h_b to keep the normal
+// matrix well conditioned, and elevations are taken relative to the first neighbour's so that
+// large absolute heights (3000 m) do not cost digits.
+BedSample BedSampler::sample_mls(const Vec2& p) const {
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  const double h = bed_.smoothing_length();
+  const double radius = Kernel::kSupport * h;
+  int col0, col1, row0, row1;
+  bed_.cell_range(p, radius, col0, col1, row0, row1);
+
+  // First pass: Shepard sums, the weighted centroid and a reference elevation.
+  BedSample s;
+  double weighted_n = 0.0, weighted_b = 0.0;
+  Vec2 centroid = Vec2::Zero();
+  double b_ref = 0.0;
+  for (int row = row0; row <= row1; ++row)
+    for (int col = col0; col <= col1; ++col) {
+      if (!bed_.valid(col, row)) continue;
+      const Vec2 r = bed_.position(col, row) - p;
+      const double w = bed_.area() * Kernel::value(r.norm(), h);
+      if (w <= 0.0) continue;
+      if (s.neighbours == 0) b_ref = bed_.elevation(col, row);
+      s.shepard_sum += w;
+      weighted_n += w * bed_.manning(col, row);
+      weighted_b += w * (bed_.elevation(col, row) - b_ref);
+      centroid += w * r;
+      ++s.neighbours;
+    }
+  if (s.neighbours == 0) return s;
+  s.manning = weighted_n / s.shepard_sum;
+  centroid /= s.shepard_sum;
+
+  // Second pass: normal equations of the fit in offsets from the centroid, scaled by h_b.
+  // Centring keeps the system well conditioned beside holes and edges, where p is far from
+  // the middle of its bed particles.
+  Mat6 A = Mat6::Zero();
+  Vec6 rhs = Vec6::Zero();
+  for (int row = row0; row <= row1; ++row)
+    for (int col = col0; col <= col1; ++col) {
+      if (!bed_.valid(col, row)) continue;
+      const Vec2 r = bed_.position(col, row) - p;
+      const double w = bed_.area() * Kernel::value(r.norm(), h);
+      if (w <= 0.0) continue;
+      const Vec2 q = (r - centroid) / h;
+      Vec6 phi;
+      phi << 1.0, q.x(), q.y(), 0.5 * q.x() * q.x(), q.x() * q.y(), 0.5 * q.y() * q.y();
+      A.selfadjointView<Eigen::Lower>().rankUpdate(phi, w);
+      rhs += w * (bed_.elevation(col, row) - b_ref) * phi;
+    }
+  A = A.selfadjointView<Eigen::Lower>();
+  const Vec2 q0 = -centroid / h;  // p in the fit's coordinates
+
+  // Try the quadratic, then the linear, then the constant fit; accept a fit only when its
+  // normal matrix is well conditioned (too few or collinear particles make it singular).
+  constexpr double kMinRcond = 1e-9;
+  if (s.neighbours >= 6) {
+    Eigen::LDLT<Mat6> ldlt(A);
+    if (ldlt.info() == Eigen::Success && ldlt.rcond() > kMinRcond) {
+      const Vec6 c = ldlt.solve(rhs);
+      Mat2 H;
+      H << c[3], c[4], c[4], c[5];
+      const Vec2 g(c[1], c[2]);
+      s.elevation = b_ref + c[0] + g.dot(q0) + 0.5 * q0.dot(H * q0);
+      s.gradient = (g + H * q0) / h;
+      s.curvature = H / (h * h);
+      s.order = 2;
+      return s;
+    }
+  }
+  if (s.neighbours >= 3) {
+    const Eigen::Matrix3d A3 = A.topLeftCorner<3, 3>();
+    Eigen::LDLT<Eigen::Matrix3d> ldlt(A3);
+    if (ldlt.info() == Eigen::Success && ldlt.rcond() > kMinRcond) {
+      const Eigen::Vector3d c = ldlt.solve(rhs.head<3>());
+      const Vec2 g(c[1], c[2]);
+      s.elevation = b_ref + c[0] + g.dot(q0);
+      s.gradient = g / h;
+      s.order = 1;
+      return s;
+    }
+  }
+  s.elevation = b_ref + weighted_b / s.shepard_sum;
+  s.order = 0;
+  return s;
+}
+
+// Formulation §3 as written for SWE-SPHysics (bottom_2D.f, celij_b_2D.f, celij_b_c_2D.f).
+BedSample BedSampler::sample_sph(const Vec2& p) const {
+  const double h = bed_.smoothing_length();
+  const double radius = Kernel::kSupport * h;
+  int col0, col1, row0, row1;
+  bed_.cell_range(p, radius, col0, col1, row0, row1);
+
+  BedSample s;
+  double sum_b = 0.0, sum_n = 0.0;
+  Mat2 M = Mat2::Zero();
+  for (int row = row0; row <= row1; ++row)
+    for (int col = col0; col <= col1; ++col) {
+      if (!bed_.valid(col, row)) continue;
+      const Vec2 x_ib = p - bed_.position(col, row);
+      const double r = x_ib.norm();
+      const double w = bed_.area() * Kernel::value(r, h);
+      if (w <= 0.0) continue;
+      s.shepard_sum += w;
+      sum_b += w * bed_.elevation(col, row);
+      sum_n += w * bed_.manning(col, row);
+      ++s.neighbours;
+      if (r > 0.0) {
+        const Vec2 grad_w = Kernel::derivative(r, h) * x_ib / r;
+        M -= bed_.area() * grad_w * x_ib.transpose();
+      }
+    }
+  if (s.neighbours == 0) return s;
+  s.elevation = sum_b / s.shepard_sum;
+  s.manning = sum_n / s.shepard_sum;
+  s.order = 0;
+  const Mat2 L = std::abs(M.determinant()) > 1e-6 ? Mat2(M.inverse()) : Mat2(Mat2::Identity());
+
+  for (int row = row0; row <= row1; ++row)
+    for (int col = col0; col <= col1; ++col) {
+      if (!bed_.valid(col, row)) continue;
+      const Vec2 x_ib = p - bed_.position(col, row);
+      const double r = x_ib.norm();
+      if (r <= 0.0 || r >= radius) continue;
+      const Vec2 grad_w = L * (Kernel::derivative(r, h) * x_ib / r);
+      const double db = bed_.elevation(col, row) - s.elevation;
+      s.gradient += bed_.area() * db * grad_w;
+      const double r2 = r * r + eta2_;
+      const double F = -grad_w.dot(x_ib) / r2;
+      s.curvature += bed_.area() * db * F * (4.0 * x_ib * x_ib.transpose() / r2 - Mat2::Identity());
+    }
+  return s;
+}
+
+}  // namespace sphflood::terrain

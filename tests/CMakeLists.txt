@@ -1,0 +1,22 @@
+# Unit tests mirror the modules (tests/unit/<module>/); ctest label `unit` for all of them.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+function(sphflood_unit_test name)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${name}/*.cpp)
+  add_executable(test_${name} ${sources})
+  target_link_libraries(test_${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_${name} PRIVATE
+    SPHFLOOD_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    SPHFLOOD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    SPHFLOOD_EXE="$<TARGET_FILE:sphflood>")
+  gtest_discover_tests(test_${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+endfunction()
+
+sphflood_unit_test(core sphflood_core)
+sphflood_unit_test(kernels sphflood_core)
+sphflood_unit_test(terrain sphflood_core)
+sphflood_unit_test(scene sphflood_core)
+sphflood_unit_test(io sphflood_io)
+sphflood_unit_test(cli sphflood_io)
+add_dependencies(test_cli sphflood)
