@@ -16,6 +16,11 @@ option(SPHFLOOD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(SPHFLOOD_BUILD_TESTS "Build the test suite" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# GCC 12 at -O3 reports a false -Wrestrict inside libstdc++'s std::string concatenation
+# (GCC bug 105329, fixed in GCC 13); silence only that one, only there.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
 if(SPHFLOOD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -33,7 +38,8 @@ configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/sphflood/core/
 
 # sphflood_core: everything that builds without GDAL or HDF5 (physics, terrain lattice, scene).
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS
-  src/core/*.cpp src/kernels/*.cpp src/terrain/*.cpp src/scene/*.cpp)
+  src/core/*.cpp src/kernels/*.cpp src/terrain/*.cpp src/particles/*.cpp src/neighbors/*.cpp
+  src/verify/*.cpp src/scene/*.cpp)
 add_library(sphflood_core STATIC ${CORE_SOURCES})
 target_include_directories(sphflood_core PUBLIC
   ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)

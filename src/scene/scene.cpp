@@ -2,6 +2,7 @@
 #include "sphflood/scene/scene.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -59,7 +60,10 @@ std::string describe(const Value& v) {
 
 std::string toml_literal(const Value& v) {
   if (const auto* d = std::get_if<double>(&v)) {
-    std::string s = text::format_number(*d, 17);
+    // Shortest text that reads back to the same double.
+    char buffer[64];
+    const auto result = std::to_chars(buffer, buffer + sizeof buffer, *d);
+    std::string s(buffer, result.ptr);
     if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
     return s;
   }
@@ -273,7 +277,12 @@ std::string Scene::to_toml(const std::string& header) const {
       const auto dot = spec.key.rfind('.');
       if ((dot == std::string::npos ? "" : spec.key.substr(0, dot)) != table) continue;
       const std::string leaf = dot == std::string::npos ? spec.key : spec.key.substr(dot + 1);
-      out << leaf << " = " << toml_literal(values_.at(spec.key)) << "  # "
+      Value value = values_.at(spec.key);
+      // Record paths absolute, so the record reruns the same way from any folder.
+      if ((spec.type == KeyType::kPath || spec.type == KeyType::kNumberOrPath) &&
+          std::holds_alternative<std::string>(value) && !std::get<std::string>(value).empty())
+        value = fs::absolute(std::get<std::string>(value)).lexically_normal().string();
+      out << leaf << " = " << toml_literal(value) << "  # "
           << (spec.unit.empty() || spec.unit == "-" ? "" : spec.unit + ", ") << "from "
           << origins_.at(spec.key) << '\n';
     }

@@ -180,7 +180,9 @@ TEST(BedParticles, CellRangeCoversEveryParticleInReach) {
       for (int col = 0; col < bed.width(); ++col) {
         const bool near = (bed.position(col, row) - p).norm() < radius;
         const bool in_range = col >= c0 && col <= c1 && row >= r0 && row <= r1;
-        if (near) EXPECT_TRUE(in_range) << p.transpose() << " col " << col << " row " << row;
+        if (near) {
+          EXPECT_TRUE(in_range) << p.transpose() << " col " << col << " row " << row;
+        }
       }
   }
 }
