@@ -25,3 +25,12 @@ sphflood_unit_test(scene sphflood_core)
 sphflood_unit_test(io sphflood_io)
 sphflood_unit_test(cli sphflood_io)
 add_dependencies(test_cli sphflood)
+
+# Validation cases against exact solutions: ctest label `validation`.
+file(GLOB validation_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/validation/*.cpp)
+if(validation_sources)
+  add_executable(test_validation ${validation_sources})
+  target_link_libraries(test_validation PRIVATE sphflood_core GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_validation PRIVATE SPHFLOOD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  gtest_discover_tests(test_validation PROPERTIES LABELS validation DISCOVERY_TIMEOUT 60)
+endif()

@@ -1,6 +1,8 @@
 // Cubic B-spline (M4) smoothing kernel in 1-D and 2-D, support 2h [formulation §1.1].
 #pragma once
 
+#include <cmath>
+
 #include "sphflood/core/types.hpp"
 
 namespace sphflood::kernels {
@@ -38,6 +40,20 @@ struct CubicSpline {
     return scale * (-0.75 * s * s);
   }
 };
+
+// Lattice sum S_d(kappa) = sum over the unit lattice Z^d of W(|k|, kappa): the SPH density of
+// particles of unit volume on a regular lattice with h = kappa dx is rho = (m / V) S_d(kappa).
+// It is 1.0018 in 1-D and 0.9978 in 2-D at kappa = 1.2, so particle masses m = rho_target V /
+// S_d(kappa) give the requested depth exactly on the initial lattice, with h = h0.
+template <int Dim>
+Real lattice_sum(Real kappa) {
+  const int n = static_cast<int>(2.0 * kappa) + 1;
+  Real sum = 0.0;
+  for (int a = -n; a <= n; ++a)
+    for (int b = (Dim == 2 ? -n : 0); b <= (Dim == 2 ? n : 0); ++b)
+      sum += CubicSpline<Dim>::value(std::sqrt(Real(a * a + b * b)), kappa);
+  return sum;
+}
 
 using CubicSpline1D = CubicSpline<1>;
 using CubicSpline2D = CubicSpline<2>;

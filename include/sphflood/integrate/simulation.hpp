@@ -1,0 +1,70 @@
+// Simulation: the one time loop (leapfrog under the CFL limit) used by every case.
+#pragma once
+
+#include <cstddef>
+#include <limits>
+#include <string>
+
+#include "sphflood/particles/fluid_particles.hpp"
+#include "sphflood/swe/swe_solver.hpp"
+
+namespace sphflood::integrate {
+
+struct SimulationConfig {
+  swe::SweParameters swe;
+  boundaries::MirrorWalls walls;
+  double cfl = 0.2;          // Courant number [formulation §5: 0.2-0.4 in the reference cases]
+  double dt_max = 10.0;      // s
+  int reorder_every = 20;    // steps between reorderings of the particles by cell
+  // Particles leaving this box are removed (and counted).
+  double x_lo = -std::numeric_limits<double>::infinity();
+  double x_hi = std::numeric_limits<double>::infinity();
+  double y_lo = -std::numeric_limits<double>::infinity();
+  double y_hi = std::numeric_limits<double>::infinity();
+  double manning = 0.0;      // s m^-1/3, used when there is no bed sampler
+};
+
+// Water that left the domain: particle count and mass, by reason.
+struct Removals {
+  std::size_t outside_domain = 0, outside_bed = 0, h_too_large = 0;
+  double mass = 0.0;  // kg
+  std::size_t count() const { return outside_domain + outside_bed + h_too_large; }
+};
+
+class Simulation {
+ public:
+  // `particles` holds fluid particles only, with x, y, mass, rho0 (= rho initial guess), h0,
+  // velocities and C set; `bed` may be null (flat frictionless or constant-n bed).
+  Simulation(particles::FluidParticles particles, SimulationConfig config,
+             const terrain::BedSampler* bed = nullptr);
+
+  // Advances until time() == t_end exactly (the last step is shortened to land on it).
+  void advance(double t_end);
+
+  double time() const { return t_; }
+  long steps() const { return steps_; }
+  double last_dt() const { return dt_prev_; }
+  std::size_t fluid_count() const { return solver_.fluid_count(); }
+  // Fluid particles are entries [0, fluid_count()); later entries are wall ghosts.
+  const particles::FluidParticles& particles() const { return f_; }
+  double water_mass() const;  // kg, fluid particles in the domain
+  const Removals& removals() const { return removed_; }
+  const swe::DensityStats& last_density_stats() const { return density_stats_; }
+
+ private:
+  void step(double t_end);
+  void remove_particles();
+  void check_state() const;
+
+  particles::FluidParticles f_;
+  SimulationConfig config_;
+  const terrain::BedSampler* bed_;
+  swe::SweSolver solver_;
+  double t_ = 0.0, dt_prev_ = 0.0, dt_initial_ = 0.0;
+  long steps_ = 0;
+  Removals removed_;
+  swe::DensityStats density_stats_;
+  std::vector<std::uint8_t> keep_;
+};
+
+}  // namespace sphflood::integrate

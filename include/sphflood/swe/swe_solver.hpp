@@ -1,0 +1,123 @@
+// SPH shallow-water operators: ghosts and neighbours, density/h by Newton-Raphson, accelerations.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "sphflood/boundaries/mirror_walls.hpp"
+#include "sphflood/neighbors/cell_grid.hpp"
+#include "sphflood/neighbors/neighbor_list.hpp"
+#include "sphflood/particles/fluid_particles.hpp"
+#include "sphflood/terrain/bed.hpp"
+
+namespace sphflood::swe {
+
+// The stabilisation term Pi_ij of formulation §2.3, chosen by name.
+enum class Stabilisation {
+  kLaxFriedrichs,  // "lax_friedrichs": Ata & Soulaimani (2005), the SWE-SPHysics default
+  kMonaghan,       // "monaghan": Monaghan (1994) artificial viscosity, linear term
+  kNone,           // "none": no stabilisation (tests only)
+};
+Stabilisation stabilisation_from_name(const std::string& name);
+std::string to_string(Stabilisation s);
+
+struct SweParameters {
+  int dim = 2;                     // 1 or 2
+  double nr_tolerance = 1e-3;      // |R| / rho at which Newton-Raphson stops [formulation §1.4]
+  int nr_max_iterations = 50;
+  int nr_every = 1;                // full solve every this many steps, predictor in between
+  Stabilisation stabilisation = Stabilisation::kLaxFriedrichs;
+  bool muscl = true;               // MUSCL reconstruction with minmod for Pi_ij [§2.4]
+  double monaghan_alpha = 2.0;
+  double friction_depth_min = 0.001;  // m, depth floor in Manning friction [§2.2]
+  double h_removal_factor = 100.0;    // remove particles with h > factor h0 [§2.6]
+  double search_margin = 1.3;         // neighbour candidates within 2 margin h (NR reuses them)
+};
+
+struct DensityStats {
+  int iterations = 0;        // largest number of Newton-Raphson passes of any particle
+  std::size_t fallbacks = 0; // particles that switched to the fixed-point safeguard
+  bool rebuilt = false;      // the candidate lists had to be rebuilt (h grew past the margin)
+};
+
+// Works on one FluidParticles set. The first `fluid_count()` entries are fluid; the solver
+// appends wall ghosts after them (same arrays, one index space, so the pair loops need no
+// branches) and removes them again in `strip_ghosts`.
+class SweSolver {
+ public:
+  SweSolver(SweParameters parameters, boundaries::MirrorWalls walls,
+            const terrain::BedSampler* bed);
+
+  const SweParameters& parameters() const { return p_; }
+  std::size_t fluid_count() const { return n_fluid_; }
+  std::size_t ghost_count() const { return ghost_source_.size(); }
+
+  // eta^2 = (0.1 h_max)^2 of Pi_ij, from the largest initial smoothing length [§2.3].
+  void set_reference_h(double h_max) { eta2_ = 0.01 * h_max * h_max; }
+
+  // Removes ghosts, adds the ghosts of the current fluid positions, builds the cell grid and
+  // the neighbour candidates (symmetric, radius 2 margin h). Optionally reorders the fluid
+  // particles by cell first (memory locality).
+  void prepare(particles::FluidParticles& f, bool reorder);
+  void strip_ghosts(particles::FluidParticles& f);
+
+  // rho^(0) = rho (1 + dt psi), h^(0) = h (1 - dt psi / d)  [§1.4 predictor]
+  void predict_density(particles::FluidParticles& f, double dt);
+  // Newton-Raphson on rho_i = sum_j m_j W(r_ij, h_i), h_i = h0 (rho0/rho)^(1/d) [§1.4], then
+  // alpha and Omega with the final h [§1.5], depth, and ghost states.
+  DensityStats solve_density(particles::FluidParticles& f);
+  // Only alpha/Omega, depth and ghosts for the predicted rho, h (steps without NR).
+  void finish_density(particles::FluidParticles& f);
+
+  // Bed elevation, Manning n, gradient and curvature at every fluid particle [§3]. Returns the
+  // number of particles outside the bed cloud (they are flagged in `outside_bed`).
+  std::size_t sample_bed(particles::FluidParticles& f);
+  const std::vector<std::uint8_t>& outside_bed() const { return outside_bed_; }
+
+  // Accelerations without friction (ax, ay) and the continuity rate psi, from x, v_full, rho,
+  // h, Omega [§2.2, §2.5]; MUSCL gradients first when enabled.
+  void compute_accelerations(particles::FluidParticles& f);
+
+  // Largest smoothing length and wave-speed time-step bound: min_i min(h_i, h_b) / (|v|+c).
+  double cfl_time_scale(const particles::FluidParticles& f) const;
+
+  // Copies the fluid state (rho, h, Omega, depth, velocities, C) into the ghost rows.
+  void refresh_ghosts(particles::FluidParticles& f);
+
+ private:
+  template <int Dim> DensityStats solve_density_impl(particles::FluidParticles& f);
+  template <int Dim> void alpha_impl(particles::FluidParticles& f);
+  template <int Dim> void gradients_impl(const particles::FluidParticles& f);
+  template <int Dim> void forces_impl(particles::FluidParticles& f);
+  void add_ghosts(particles::FluidParticles& f);
+  void build_neighbours(const particles::FluidParticles& f);
+
+  SweParameters p_;
+  boundaries::MirrorWalls walls_;
+  const terrain::BedSampler* bed_;
+  bool flat_bed_ = true;
+  double eta2_ = 0.0;
+  std::size_t n_fluid_ = 0;
+
+  // Ghost k (row n_fluid_ + k) is the image of fluid `ghost_source_[k]`:
+  // x' = ax + sx x, y' = ay + sy y, with velocity signs sx, sy (free slip) or -1 (no slip).
+  std::vector<std::uint32_t> ghost_source_;
+  std::vector<double> ghost_ax_, ghost_ay_;
+  std::vector<signed char> ghost_sx_, ghost_sy_;
+
+  neighbors::CellGrid grid_;
+  neighbors::NeighborList list_;
+  std::vector<double> search_h_;            // h used to build the candidate lists
+  std::span<const std::size_t> offsets_;    // candidates of particle i: pairs_[offsets_[i]..[i+1])
+  std::span<const neighbors::Index> pairs_;
+
+  std::vector<double> alpha_;               // alpha_i of §1.4
+  std::vector<double> grad_u_, grad_v_;     // MUSCL velocity gradients, Dim components each
+  std::vector<std::uint8_t> outside_bed_;
+  std::vector<double> scratch_;
+};
+
+}  // namespace sphflood::swe

@@ -1,0 +1,158 @@
+// The time loop: leapfrog with variable step, semi-implicit friction, removals, stability watch.
+#include "sphflood/integrate/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "sphflood/core/error.hpp"
+#include "sphflood/core/types.hpp"
+
+namespace sphflood::integrate {
+
+Simulation::Simulation(particles::FluidParticles particles, SimulationConfig config,
+                       const terrain::BedSampler* bed)
+    : f_(std::move(particles)), config_(config), bed_(bed), solver_(config.swe, config.walls, bed) {
+  if (f_.size() == 0) throw InputError("the scene has no water: no fluid particle was created");
+  if (!(config_.cfl > 0.0)) throw InputError("time.cfl must be positive");
+  double h_max = 0.0;
+  for (std::size_t i = 0; i < f_.size(); ++i) {
+    h_max = std::max(h_max, f_.h0[i]);
+    f_.u_full[i] = f_.u[i];
+    f_.v_full[i] = f_.v[i];
+    f_.rho[i] = f_.rho0[i];
+    f_.h[i] = f_.h0[i];
+    if (!bed_) f_.manning[i] = config_.manning;
+  }
+  solver_.set_reference_h(h_max);
+  // Initial state: bed, neighbours, one full density solve (start of formulation §5).
+  remove_particles();
+  solver_.prepare(f_, true);
+  density_stats_ = solver_.solve_density(f_);
+  solver_.compute_accelerations(f_);
+  dt_initial_ = std::min(config_.dt_max, config_.cfl * solver_.cfl_time_scale(f_));
+  dt_prev_ = dt_initial_;
+}
+
+double Simulation::water_mass() const {
+  double m = 0.0;
+  for (std::size_t i = 0; i < solver_.fluid_count(); ++i) m += f_.mass[i];
+  return m;
+}
+
+void Simulation::advance(double t_end) {
+  while (t_ < t_end) step(t_end);
+}
+
+// One leapfrog step from state n [formulation §5]:
+//   v^{n+1/2} = v^{n-1/2} + a^n (dt^n + dt^{n-1}) / 2,   v^{n+1} ~ v^{n+1/2} + a^n dt^n / 2,
+//   x^{n+1} = x^n + dt^n v^{n+1/2},
+// with Manning friction point-implicit: v <- v* / (1 + dt g n^2 |v*| / d^{4/3}), which stays
+// stable and never reverses the flow at 1 mm depths.
+void Simulation::step(double t_end) {
+  const std::size_t n = solver_.fluid_count();
+  // The accelerations a^n of the current state were computed at the end of the last step.
+  double dt = std::min(config_.dt_max, config_.cfl * solver_.cfl_time_scale(f_));
+  if (!(dt >= 1e-4 * dt_initial_)) {
+    std::ostringstream m;
+    m << "time step collapsed to " << dt << " s at t = " << t_ << " s (initial " << dt_initial_
+      << " s): the flow is unstable or a particle is isolated at a front";
+    throw NumericalError(m.str());
+  }
+  // Land exactly on t_end; avoid a sliver of a step just before it.
+  if (t_ + dt >= t_end || t_ + 1.5 * dt > t_end) dt = std::min(dt, t_end - t_);
+  if (t_ + dt >= t_end) dt = t_end - t_;
+  const double kick = 0.5 * (dt + dt_prev_);
+  const double g = kGravity, dmin = config_.swe.friction_depth_min;
+  const bool two_d = config_.swe.dim == 2;
+
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    double u = f_.u[i] + f_.ax[i] * kick;
+    double v = two_d ? f_.v[i] + f_.ay[i] * kick : 0.0;
+    const double nn = f_.manning[i];
+    double k = 0.0;
+    if (nn > 0.0) {
+      k = g * nn * nn * std::hypot(u, v) / std::pow(std::max(f_.depth[i], dmin), 4.0 / 3.0);
+      u /= 1.0 + kick * k;
+      v /= 1.0 + kick * k;
+    }
+    f_.u[i] = u;
+    f_.v[i] = v;
+    const double damp = 1.0 + 0.5 * dt * k;
+    f_.u_full[i] = (u + 0.5 * dt * f_.ax[i]) / damp;
+    f_.v_full[i] = two_d ? (v + 0.5 * dt * f_.ay[i]) / damp : 0.0;
+    f_.x[i] += dt * u;
+    if (two_d) f_.y[i] += dt * v;
+  }
+  // A particle that crossed a wall despite the ghosts' repulsion is reflected back.
+  const auto& w = config_.walls;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (w.x_min == w.x_min && f_.x[i] < w.x_min) f_.x[i] = 2 * w.x_min - f_.x[i], f_.u[i] = -f_.u[i], f_.u_full[i] = -f_.u_full[i];
+    if (w.x_max == w.x_max && f_.x[i] > w.x_max) f_.x[i] = 2 * w.x_max - f_.x[i], f_.u[i] = -f_.u[i], f_.u_full[i] = -f_.u_full[i];
+    if (two_d && w.y_min == w.y_min && f_.y[i] < w.y_min) f_.y[i] = 2 * w.y_min - f_.y[i], f_.v[i] = -f_.v[i], f_.v_full[i] = -f_.v_full[i];
+    if (two_d && w.y_max == w.y_max && f_.y[i] > w.y_max) f_.y[i] = 2 * w.y_max - f_.y[i], f_.v[i] = -f_.v[i], f_.v_full[i] = -f_.v_full[i];
+  }
+  t_ += dt;
+  ++steps_;
+  dt_prev_ = dt;
+
+  remove_particles();
+  solver_.prepare(f_, steps_ % config_.reorder_every == 0);
+  solver_.predict_density(f_, dt);
+  if (steps_ % config_.swe.nr_every == 0)
+    density_stats_ = solver_.solve_density(f_);
+  else
+    solver_.finish_density(f_);
+  solver_.compute_accelerations(f_);
+  check_state();
+}
+
+// Samples the bed at the new positions, then removes, and counts with their mass, the particles
+// that left the domain box or the bed cloud, or whose h exceeds h_removal_factor h0 [§2.6].
+void Simulation::remove_particles() {
+  solver_.strip_ghosts(f_);
+  solver_.sample_bed(f_);
+  const auto& off = solver_.outside_bed();
+  const std::size_t n = f_.size();
+  keep_.assign(n, 1);
+  const auto& c = config_;
+  bool any = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool outside = f_.x[i] < c.x_lo || f_.x[i] > c.x_hi ||
+                         (c.swe.dim == 2 && (f_.y[i] < c.y_lo || f_.y[i] > c.y_hi));
+    const bool too_big = f_.h[i] > c.swe.h_removal_factor * f_.h0[i];
+    const bool off_bed = off[i] != 0;
+    if (outside || too_big || off_bed) {
+      keep_[i] = 0;
+      any = true;
+      removed_.mass += f_.mass[i];
+      if (outside) ++removed_.outside_domain;
+      else if (off_bed) ++removed_.outside_bed;
+      else ++removed_.h_too_large;
+    }
+  }
+  if (any) f_.compact(keep_);
+  if (f_.size() == 0) throw NumericalError("every water particle has left the domain");
+}
+
+// The per-step stability watch: the first non-finite or negative quantity stops the run with
+// the particle, its position and the term that broke.
+void Simulation::check_state() const {
+  for (std::size_t i = 0; i < solver_.fluid_count(); ++i) {
+    const char* what = nullptr;
+    if (!std::isfinite(f_.x[i]) || !std::isfinite(f_.y[i])) what = "position";
+    else if (!std::isfinite(f_.u[i]) || !std::isfinite(f_.v[i])) what = "velocity";
+    else if (!std::isfinite(f_.ax[i]) || !std::isfinite(f_.ay[i])) what = "acceleration";
+    else if (!(f_.depth[i] > 0.0) || !std::isfinite(f_.depth[i])) what = "depth";
+    if (what) {
+      std::ostringstream m;
+      m << "non-finite or negative " << what << " of particle " << i << " at (" << f_.x[i]
+        << ", " << f_.y[i] << ") m, t = " << t_ << " s, step " << steps_ << " (depth "
+        << f_.depth[i] << " m, h " << f_.h[i] << " m)";
+      throw NumericalError(m.str());
+    }
+  }
+}
+
+}  // namespace sphflood::integrate

@@ -1,0 +1,48 @@
+// FluidParticles: resizing, appending, reordering by cell and compaction of all arrays at once.
+#include "sphflood/particles/fluid_particles.hpp"
+
+namespace sphflood::particles {
+
+template <class F>
+void FluidParticles::for_each_array(F&& f) {
+  for (std::vector<double>* a : {&x, &y, &u, &v, &u_full, &v_full, &ax, &ay, &mass, &rho, &h, &h0,
+                                 &rho0, &omega, &depth, &psi, &bed, &manning, &bed_dx, &bed_dy,
+                                 &bed_kxx, &bed_kxy, &bed_kyy, &conc})
+    f(*a);
+}
+
+void FluidParticles::resize(std::size_t n) {
+  for_each_array([n](std::vector<double>& a) { a.resize(n, 0.0); });
+}
+
+void FluidParticles::add(double px, double py, double m, double rho_ref, double h_ref, double c) {
+  const std::size_t i = size();
+  resize(i + 1);
+  x[i] = px;
+  y[i] = py;
+  mass[i] = m;
+  rho[i] = rho0[i] = rho_ref;
+  h[i] = h0[i] = h_ref;
+  omega[i] = 1.0;
+  conc[i] = c;
+}
+
+void FluidParticles::reorder(std::span<const std::uint32_t> order, std::vector<double>& scratch) {
+  scratch.resize(order.size());
+  for_each_array([&](std::vector<double>& a) {
+    for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = a[order[k]];
+    a.swap(scratch);
+    scratch.resize(order.size());
+  });
+}
+
+void FluidParticles::compact(std::span<const std::uint8_t> keep) {
+  for_each_array([&](std::vector<double>& a) {
+    std::size_t out = 0;
+    for (std::size_t k = 0; k < a.size(); ++k)
+      if (keep[k]) a[out++] = a[k];
+    a.resize(out);
+  });
+}
+
+}  // namespace sphflood::particles

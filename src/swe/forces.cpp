@@ -1,0 +1,167 @@
+// SPH-SWE accelerations: internal force with Pi_ij (Lax-Friedrichs + MUSCL or Monaghan), bed
+// gradient and curvature terms, and the continuity rate [formulation §2.2-2.5].
+#include <algorithm>
+#include <cmath>
+
+#include "sphflood/core/types.hpp"
+#include "sphflood/kernels/cubic_spline.hpp"
+#include "sphflood/swe/swe_solver.hpp"
+
+namespace sphflood::swe {
+namespace {
+
+// Minmod limiter psi(r) = max(0, min(1, r)) [SWE-SPHysics limiter_minmod.f].
+inline double minmod(double r) { return std::max(0.0, std::min(1.0, r)); }
+
+// MUSCL jump of one velocity component across the pair (i right, j left) [§2.4]: in smooth
+// regions (psi = 1) the reconstructed states meet and the jump vanishes; at a discontinuity
+// (psi = 0) the whole difference phi_i - phi_j remains.
+inline double muscl_jump(double phi_i, double phi_j, double slope_i, double slope_j) {
+  const double diff = phi_i - phi_j;
+  if (std::abs(diff) <= 1e-5) return 0.0;  // r = 10 on both sides: psi = 1, no jump
+  const double right = phi_i - minmod(slope_i / diff) * 0.5 * diff;
+  const double left = phi_j + minmod(slope_j / diff) * 0.5 * diff;
+  return right - left;
+}
+
+}  // namespace
+
+// Corrected velocity gradients grad phi_i = sum_j V_j (phi_j - phi_i) L_i grad_i W_ij(h_i),
+// L_i = M_i^-1, M_i = -sum_j V_j grad_i W_ij (x) x_ij; L = I if |det M| <= 1e-6 [§2.4].
+template <int Dim>
+void SweSolver::gradients_impl(const particles::FluidParticles& f) {
+  using K = kernels::CubicSpline<Dim>;
+  grad_u_.assign(Dim * n_fluid_, 0.0);
+  grad_v_.assign(Dim * n_fluid_, 0.0);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::size_t i = 0; i < n_fluid_; ++i) {
+    const double h = f.h[i], support = 2.0 * h;
+    double m00 = 0, m01 = 0, m10 = 0, m11 = 0;
+    double gu0 = 0, gu1 = 0, gv0 = 0, gv1 = 0;
+    for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
+      const std::size_t j = pairs_[o];
+      const double dx = f.x[i] - f.x[j], dy = Dim == 2 ? f.y[i] - f.y[j] : 0.0;
+      const double r = Dim == 1 ? std::abs(dx) : std::hypot(dx, dy);
+      if (r >= support || r <= 0.0) continue;
+      const double Vj = f.mass[j] / f.rho[j];
+      const double w = K::derivative(r, h) / r;  // grad_i W_ij = w * x_ij
+      const double wx = w * dx, wy = w * dy;
+      m00 -= Vj * wx * dx;
+      m01 -= Vj * wx * dy;
+      m10 -= Vj * wy * dx;
+      m11 -= Vj * wy * dy;
+      const double du = f.u_full[j] - f.u_full[i], dv = f.v_full[j] - f.v_full[i];
+      gu0 += Vj * du * wx;
+      gu1 += Vj * du * wy;
+      gv0 += Vj * dv * wx;
+      gv1 += Vj * dv * wy;
+    }
+    if (Dim == 1) {
+      const double L = std::abs(m00) > 1e-6 ? 1.0 / m00 : 1.0;
+      grad_u_[i] = L * gu0;
+    } else {
+      const double det = m00 * m11 - m01 * m10;
+      double l00 = 1, l01 = 0, l10 = 0, l11 = 1;
+      if (std::abs(det) > 1e-6) {
+        l00 = m11 / det;
+        l01 = -m01 / det;
+        l10 = -m10 / det;
+        l11 = m00 / det;
+      }
+      grad_u_[2 * i] = l00 * gu0 + l01 * gu1;
+      grad_u_[2 * i + 1] = l10 * gu0 + l11 * gu1;
+      grad_v_[2 * i] = l00 * gv0 + l01 * gv1;
+      grad_v_[2 * i + 1] = l10 * gv0 + l11 * gv1;
+    }
+  }
+}
+
+// a_i = -t_i - [(g + v.K.v - t_i.grad b) / (1 + |grad b|^2)] grad b   (friction: time loop)
+// t_i = sum_j m_j [(g/(2 rho_w Omega_i) + Pi_ij/2) grad_i W_ij(h_i)
+//                 + (g/(2 rho_w Omega_j) + Pi_ij/2) grad_i W_ij(h_j)]
+// psi_i = sum_j (m_j / rho_j) v_ij . grad_i W_ij(h_i)
+// Each particle sums over all its neighbours and writes its own result once, so the result
+// does not depend on the number of threads.
+template <int Dim>
+void SweSolver::forces_impl(particles::FluidParticles& f) {
+  using K = kernels::CubicSpline<Dim>;
+  constexpr double half_g = 0.5 * kGravity / kWaterDensity;
+  const bool lf = p_.stabilisation == Stabilisation::kLaxFriedrichs;
+  const bool monaghan = p_.stabilisation == Stabilisation::kMonaghan;
+  const bool muscl = p_.muscl && p_.stabilisation != Stabilisation::kNone;
+  const double eta2 = eta2_;
+  const double alpha_m = p_.monaghan_alpha;
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::size_t i = 0; i < n_fluid_; ++i) {
+    const double hi = f.h[i], ui = f.u_full[i], vi = Dim == 2 ? f.v_full[i] : 0.0;
+    const double ci = std::sqrt(kGravity * f.depth[i]);
+    const double si = ci + std::hypot(ui, vi);
+    const double pi_i = half_g / f.omega[i];
+    double tx = 0.0, ty = 0.0, psi = 0.0;
+    for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
+      const std::size_t j = pairs_[o];
+      const double dx = f.x[i] - f.x[j], dy = Dim == 2 ? f.y[i] - f.y[j] : 0.0;
+      const double r = Dim == 1 ? std::abs(dx) : std::hypot(dx, dy);
+      const double hj = f.h[j];
+      if (r <= 0.0 || (r >= 2.0 * hi && r >= 2.0 * hj)) continue;
+      const double dwi = r < 2.0 * hi ? K::derivative(r, hi) / r : 0.0;  // grad W = dw x_ij
+      const double dwj = r < 2.0 * hj ? K::derivative(r, hj) / r : 0.0;
+      const double uj = f.u_full[j], vj = Dim == 2 ? f.v_full[j] : 0.0;
+      const double du = ui - uj, dv = vi - vj;
+
+      double pi_ij = 0.0;
+      if (lf || monaghan) {
+        double ju = du, jv = dv;
+        if (muscl && j < n_fluid_) {
+          const double sui = Dim == 1 ? grad_u_[i] * dx : grad_u_[2 * i] * dx + grad_u_[2 * i + 1] * dy;
+          const double suj = Dim == 1 ? grad_u_[j] * dx : grad_u_[2 * j] * dx + grad_u_[2 * j + 1] * dy;
+          ju = muscl_jump(ui, uj, sui, suj);
+          if (Dim == 2) {
+            const double svi = grad_v_[2 * i] * dx + grad_v_[2 * i + 1] * dy;
+            const double svj = grad_v_[2 * j] * dx + grad_v_[2 * j + 1] * dy;
+            jv = muscl_jump(vi, vj, svi, svj);
+          }
+        }
+        const double w = dx * ju + dy * jv;
+        const double cj = std::sqrt(kGravity * f.depth[j]);
+        const double c_bar = std::max(si, cj + std::hypot(uj, vj));
+        const double rho_bar = 0.5 * kWaterDensity * (f.depth[i] + f.depth[j]);
+        if (lf) {
+          pi_ij = -c_bar * w / (rho_bar * std::sqrt(r * r + eta2));
+        } else if (w < 0.0) {
+          const double mu = 0.5 * (hi + hj) * w / (r * r + eta2);
+          pi_ij = -alpha_m * c_bar * mu / rho_bar;
+        }
+      }
+      const double coef = f.mass[j] * ((pi_i + 0.5 * pi_ij) * dwi +
+                                       (half_g / f.omega[j] + 0.5 * pi_ij) * dwj);
+      tx += coef * dx;
+      ty += coef * dy;
+      psi += f.mass[j] / f.rho[j] * dwi * (du * dx + dv * dy);
+    }
+    double ax = -tx, ay = -ty;
+    if (!flat_bed_) {
+      const double bx = f.bed_dx[i], by = Dim == 2 ? f.bed_dy[i] : 0.0;
+      const double vkv = f.bed_kxx[i] * ui * ui + 2.0 * f.bed_kxy[i] * ui * vi + f.bed_kyy[i] * vi * vi;
+      const double lambda = (kGravity + vkv - (tx * bx + ty * by)) / (1.0 + bx * bx + by * by);
+      ax -= lambda * bx;
+      ay -= lambda * by;
+    }
+    f.ax[i] = ax;
+    f.ay[i] = Dim == 2 ? ay : 0.0;
+    f.psi[i] = psi;
+  }
+}
+
+void SweSolver::compute_accelerations(particles::FluidParticles& f) {
+  const bool muscl = p_.muscl && p_.stabilisation != Stabilisation::kNone;
+  if (p_.dim == 1) {
+    if (muscl) gradients_impl<1>(f);
+    forces_impl<1>(f);
+  } else {
+    if (muscl) gradients_impl<2>(f);
+    forces_impl<2>(f);
+  }
+}
+
+}  // namespace sphflood::swe

@@ -1,0 +1,116 @@
+// Validation: 1-D dam breaks against Stoker (wet bed) and Ritter (dry bed) at t = 50 s.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+
+#include "sphflood/integrate/simulation.hpp"
+#include "sphflood/kernels/cubic_spline.hpp"
+#include "sphflood/verify/dam_break.hpp"
+#include "sphflood/verify/error_norms.hpp"
+
+namespace {
+
+using namespace sphflood;
+
+struct DamBreakResult {
+  double e1_h = 0.0, e1_u = 0.0;
+  double shock = 0.0;   // x where the depth first drops below (h_m + h_R) / 2, from the right
+  double front = 0.0;   // last particle with d > 1 mm
+  double mass_before = 0.0, mass_after = 0.0;
+  std::size_t particles = 0;
+  long steps = 0;
+  double wall_s = 0.0;
+};
+
+// Flat frictionless channel [0, 2000] with walls at both ends, dam at 1000 m; spacing dx_left
+// upstream and dx_right downstream (equal particle masses when h_l dx_l = h_r dx_r).
+DamBreakResult run_dam_break(double h_left, double h_right, double dx_left, double dx_right) {
+  particles::FluidParticles f;
+  const double kappa = 1.2;
+  // Masses calibrated so that the initial lattice has exactly the requested depths.
+  const double s = kernels::lattice_sum<1>(kappa);
+  for (double x = 0.5 * dx_left; x < 1000.0; x += dx_left)
+    f.add(x, 0.0, kWaterDensity * h_left * dx_left / s, kWaterDensity * h_left, kappa * dx_left);
+  if (h_right > 0.0)
+    for (double x = 1000.0 + 0.5 * dx_right; x < 2000.0; x += dx_right)
+      f.add(x, 0.0, kWaterDensity * h_right * dx_right / s, kWaterDensity * h_right, kappa * dx_right);
+  integrate::SimulationConfig config;
+  config.swe.dim = 1;
+  config.walls.x_min = 0.0;
+  config.walls.x_max = 2000.0;
+  config.cfl = 0.2;
+  const auto start = std::chrono::steady_clock::now();
+  integrate::Simulation sim(std::move(f), config);
+  DamBreakResult r;
+  r.mass_before = sim.water_mass();
+  sim.advance(50.0);
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.mass_after = sim.water_mass();
+  r.steps = sim.steps();
+  r.particles = sim.fluid_count();
+
+  // Particles sorted by x; depth and velocity linearly interpolated onto the reference nodes
+  // x = 0, 1, ..., 2000 (the nodes of shared/reference/stoker_wet_t50.csv).
+  const auto& p = sim.particles();
+  std::vector<std::size_t> idx(sim.fluid_count());
+  std::iota(idx.begin(), idx.end(), 0);
+  std::sort(idx.begin(), idx.end(), [&](auto a, auto b) { return p.x[a] < p.x[b]; });
+  std::vector<double> xs, ds, us;
+  for (auto i : idx) {
+    xs.push_back(p.x[i]);
+    ds.push_back(p.depth[i]);
+    us.push_back(p.u_full[i]);
+  }
+  std::vector<double> nodes(2001), h_num(2001), u_num(2001), h_ex(2001), u_ex(2001);
+  const verify::StokerDamBreak stoker({h_left, h_right > 0.0 ? h_right : 1.0, 1000.0});
+  const verify::RitterDamBreak ritter{h_left, 1000.0};
+  for (int k = 0; k <= 2000; ++k) {
+    const double x = k;
+    nodes[k] = x;
+    // Between the walls and the outermost particles the profile is extended as a constant
+    // (the water reaches the wall); beyond the last particle of a dry-bed run it is dry.
+    const bool dry = h_right == 0.0 && x > xs.back();
+    h_num[k] = dry ? 0.0 : verify::interpolate_linear(xs, ds, x);
+    u_num[k] = dry ? 0.0 : verify::interpolate_linear(xs, us, x);
+    const auto s = h_right > 0 ? stoker.state(x, 50.0) : ritter.state(x, 50.0);
+    h_ex[k] = s.h;
+    u_ex[k] = s.u;
+  }
+  r.e1_h = verify::error_norms(h_num, h_ex).e1;
+  r.e1_u = verify::error_norms(u_num, u_ex, verify::mask_above(h_ex, 0.0)).e1;
+  if (h_right > 0) {
+    const double level = 0.5 * (stoker.h_middle() + h_right);
+    for (std::size_t k = xs.size(); k-- > 1;)
+      if (ds[k - 1] >= level && ds[k] < level) {
+        r.shock = xs[k - 1] + (level - ds[k - 1]) / (ds[k] - ds[k - 1]) * (xs[k] - xs[k - 1]);
+        break;
+      }
+  }
+  for (std::size_t k = 0; k < xs.size(); ++k)
+    if (ds[k] > 1e-3) r.front = xs[k];
+  return r;
+}
+
+TEST(Stoker, WetDamBreakAtTenAndTwentyMetres) {
+  const DamBreakResult r = run_dam_break(10.0, 5.0, 10.0, 20.0);
+  std::printf("stoker 10|20 m: E1(h) %.5f E1(u) %.5f shock %.2f m, %zu particles, %ld steps, %.2f s\n",
+              r.e1_h, r.e1_u, r.shock, r.particles, r.steps, r.wall_s);
+  EXPECT_EQ(r.mass_after, r.mass_before);  // particle masses are fixed and nothing left
+  EXPECT_LE(r.e1_h, 0.006);
+  EXPECT_NEAR(r.shock, 1467.69, 2 * 20.0);
+}
+
+TEST(Ritter, DryDamBreak) {
+  const DamBreakResult r = run_dam_break(10.0, 0.0, 10.0, 10.0);
+  std::printf("ritter 10 m: E1(h) %.5f E1(u) %.5f front %.2f m (exact 1990.45), %zu particles, %ld steps, %.2f s\n",
+              r.e1_h, r.e1_u, r.front, r.particles, r.steps, r.wall_s);
+  EXPECT_EQ(r.mass_after, r.mass_before);
+  EXPECT_LE(r.e1_h, 0.05);
+  EXPECT_NEAR(r.front, 1990.45, 0.03 * 1990.45);
+}
+
+}  // namespace
