@@ -11,8 +11,12 @@
 namespace sphflood::integrate {
 
 Simulation::Simulation(particles::FluidParticles particles, SimulationConfig config,
-                       const terrain::BedSampler* bed)
-    : f_(std::move(particles)), config_(config), bed_(bed), solver_(config.swe, config.walls, bed) {
+                       const terrain::BedSampler* bed, const terrain::BedLine* line)
+    : f_(std::move(particles)),
+      config_(config),
+      bed_(bed),
+      line_(line),
+      solver_(config.swe, config.walls, bed, line) {
   if (f_.size() == 0) throw InputError("the scene has no water: no fluid particle was created");
   if (!(config_.cfl > 0.0)) throw InputError("time.cfl must be positive");
   double h_max = 0.0;
@@ -22,13 +26,29 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
     f_.v_full[i] = f_.v[i];
     f_.rho[i] = f_.rho0[i];
     f_.h[i] = f_.h0[i];
-    if (!bed_) f_.manning[i] = config_.manning;
+    if (!bed_ && !line_) f_.manning[i] = config_.manning;
   }
   solver_.set_reference_h(h_max);
   // Initial state: bed, neighbours, one full density solve (start of formulation §5).
   remove_particles();
   solver_.prepare(f_, true);
   density_stats_ = solver_.solve_density(f_);
+  if (config_.calibrate_masses) {
+    // m_i <- m_i rho0_i / rho_i: the summation density is nearly linear in the masses, so a
+    // few passes converge; h returns to h0 with it.
+    for (int pass = 0; pass < 30; ++pass) {
+      double worst = 0.0;
+      for (std::size_t i = 0; i < solver_.fluid_count(); ++i) {
+        worst = std::max(worst, std::abs(f_.rho[i] / f_.rho0[i] - 1.0));
+        f_.mass[i] *= f_.rho0[i] / f_.rho[i];
+        f_.rho[i] = f_.rho0[i];
+        f_.h[i] = f_.h0[i];
+      }
+      solver_.prepare(f_, false);
+      density_stats_ = solver_.solve_density(f_);
+      if (worst < 1e-12) break;
+    }
+  }
   solver_.compute_accelerations(f_);
   dt_initial_ = std::min(config_.dt_max, config_.cfl * solver_.cfl_time_scale(f_));
   dt_prev_ = dt_initial_;

@@ -33,11 +33,13 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
   using K = kernels::CubicSpline<Dim>;
   grad_u_.assign(Dim * n_fluid_, 0.0);
   grad_v_.assign(Dim * n_fluid_, 0.0);
+  grad_eta_.assign(Dim * n_fluid_, 0.0);
 #pragma omp parallel for schedule(dynamic, 256)
   for (std::size_t i = 0; i < n_fluid_; ++i) {
     const double h = f.h[i], support = 2.0 * h;
     double m00 = 0, m01 = 0, m10 = 0, m11 = 0;
-    double gu0 = 0, gu1 = 0, gv0 = 0, gv1 = 0;
+    double gu0 = 0, gu1 = 0, gv0 = 0, gv1 = 0, ge0 = 0, ge1 = 0;
+    const double eta_i = f.depth[i] + f.bed[i];
     for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
       const std::size_t j = pairs_[o];
       const double dx = f.x[i] - f.x[j], dy = Dim == 2 ? f.y[i] - f.y[j] : 0.0;
@@ -55,10 +57,14 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
       gu1 += Vj * du * wy;
       gv0 += Vj * dv * wx;
       gv1 += Vj * dv * wy;
+      const double de = f.depth[j] + f.bed[j] - eta_i;
+      ge0 += Vj * de * wx;
+      ge1 += Vj * de * wy;
     }
     if (Dim == 1) {
       const double L = std::abs(m00) > 1e-6 ? 1.0 / m00 : 1.0;
       grad_u_[i] = L * gu0;
+      grad_eta_[i] = L * ge0;
     } else {
       const double det = m00 * m11 - m01 * m10;
       double l00 = 1, l01 = 0, l10 = 0, l11 = 1;
@@ -72,6 +78,8 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
       grad_u_[2 * i + 1] = l10 * gu0 + l11 * gu1;
       grad_v_[2 * i] = l00 * gv0 + l01 * gv1;
       grad_v_[2 * i + 1] = l10 * gv0 + l11 * gv1;
+      grad_eta_[2 * i] = l00 * ge0 + l01 * ge1;
+      grad_eta_[2 * i + 1] = l10 * ge0 + l11 * ge1;
     }
   }
 }
@@ -96,7 +104,10 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
     const double hi = f.h[i], ui = f.u_full[i], vi = Dim == 2 ? f.v_full[i] : 0.0;
     const double ci = std::sqrt(kGravity * f.depth[i]);
     const double si = ci + std::hypot(ui, vi);
-    const double pi_i = half_g / f.omega[i];
+    // Balanced form: the pair sum carries only Pi_ij; g grad eta comes from the corrected
+    // gradient of the surface computed in gradients_impl.
+    const bool balanced = balanced_;
+    const double pi_i = balanced ? 0.0 : half_g / f.omega[i];
     double tx = 0.0, ty = 0.0, psi = 0.0;
     for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
       const std::size_t j = pairs_[o];
@@ -133,17 +144,25 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
           pi_ij = -alpha_m * c_bar * mu / rho_bar;
         }
       }
-      const double coef = f.mass[j] * ((pi_i + 0.5 * pi_ij) * dwi +
-                                       (half_g / f.omega[j] + 0.5 * pi_ij) * dwj);
+      const double pi_j = balanced ? 0.0 : half_g / f.omega[j];
+      const double coef = f.mass[j] * ((pi_i + 0.5 * pi_ij) * dwi + (pi_j + 0.5 * pi_ij) * dwj);
       tx += coef * dx;
       ty += coef * dy;
       psi += f.mass[j] / f.rho[j] * dwi * (du * dx + dv * dy);
     }
+    if (balanced) {
+      tx += kGravity * (Dim == 1 ? grad_eta_[i] : grad_eta_[2 * i]);
+      if (Dim == 2) ty += kGravity * grad_eta_[2 * i + 1];
+    }
     double ax = -tx, ay = -ty;
     if (!flat_bed_) {
+      // Variational: a = -t - [(g + v.K.v - t.grad b) / (1 + |grad b|^2)] grad b.
+      // Balanced, with t = g grad eta + t_Pi = (g grad d + t_Pi) + g grad b substituted:
+      //   a = -t - [(v.K.v - t.grad b) / (1 + |grad b|^2)] grad b.
       const double bx = f.bed_dx[i], by = Dim == 2 ? f.bed_dy[i] : 0.0;
       const double vkv = f.bed_kxx[i] * ui * ui + 2.0 * f.bed_kxy[i] * ui * vi + f.bed_kyy[i] * vi * vi;
-      const double lambda = (kGravity + vkv - (tx * bx + ty * by)) / (1.0 + bx * bx + by * by);
+      const double g_term = balanced ? 0.0 : kGravity;
+      const double lambda = (g_term + vkv - (tx * bx + ty * by)) / (1.0 + bx * bx + by * by);
       ax -= lambda * bx;
       ay -= lambda * by;
     }
@@ -154,12 +173,12 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
 }
 
 void SweSolver::compute_accelerations(particles::FluidParticles& f) {
-  const bool muscl = p_.muscl && p_.stabilisation != Stabilisation::kNone;
+  const bool need_gradients = balanced_ || (p_.muscl && p_.stabilisation != Stabilisation::kNone);
   if (p_.dim == 1) {
-    if (muscl) gradients_impl<1>(f);
+    if (need_gradients) gradients_impl<1>(f);
     forces_impl<1>(f);
   } else {
-    if (muscl) gradients_impl<2>(f);
+    if (need_gradients) gradients_impl<2>(f);
     forces_impl<2>(f);
   }
 }

@@ -27,11 +27,21 @@ std::string to_string(Stabilisation s) {
   return "";
 }
 
+PressureForm pressure_form_from_name(const std::string& name) {
+  if (name == "variational") return PressureForm::kVariational;
+  if (name == "balanced") return PressureForm::kBalanced;
+  if (name == "auto") return PressureForm::kAuto;
+  throw InputError("swe.pressure must be \"auto\", \"variational\" or \"balanced\" (got \"" +
+                   name + "\")");
+}
+
 SweSolver::SweSolver(SweParameters parameters, boundaries::MirrorWalls walls,
-                     const terrain::BedSampler* bed)
-    : p_(parameters), walls_(walls), bed_(bed) {
+                     const terrain::BedSampler* bed, const terrain::BedLine* line)
+    : p_(parameters), walls_(walls), bed_(bed), line_(line) {
   if (p_.dim != 1 && p_.dim != 2) throw InputError("swe: dimension must be 1 or 2");
   if (p_.dim == 1 && bed_) throw InputError("swe: a 2-D bed sampler cannot drive a 1-D run");
+  if (p_.dim == 2 && line_) throw InputError("swe: a 1-D bed line cannot drive a 2-D run");
+  if (line_) flat_bed_ = line_->flat();
   // "No bed terms on a flat bed": a bed whose valid cells all have one elevation has zero
   // gradient and curvature everywhere, so those terms are skipped.
   if (bed_) {
@@ -45,6 +55,8 @@ SweSolver::SweSolver(SweParameters parameters, boundaries::MirrorWalls walls,
         }
     flat_bed_ = !(hi > lo);
   }
+  balanced_ = p_.pressure == PressureForm::kBalanced ||
+              (p_.pressure == PressureForm::kAuto && !flat_bed_);
 }
 
 void SweSolver::strip_ghosts(particles::FluidParticles& f) {
@@ -109,6 +121,7 @@ void SweSolver::refresh_ghosts(particles::FluidParticles& f) {
     f.omega[g] = f.omega[i];
     f.depth[g] = f.depth[i];
     f.conc[g] = f.conc[i];
+    f.bed[g] = f.bed[i];  // the bed is taken as mirror-symmetric about the wall
     const double sx = no_slip ? -1.0 : ghost_sx_[k], sy = no_slip ? -1.0 : ghost_sy_[k];
     f.u[g] = sx * f.u[i];
     f.v[g] = sy * f.v[i];
@@ -155,7 +168,7 @@ std::size_t SweSolver::sample_bed(particles::FluidParticles& f) {
   // Works before or after prepare(): the fluid rows are the ones that are not ghosts.
   const std::size_t n_fluid = f.size() - ghost_source_.size();
   outside_bed_.assign(n_fluid, 0);
-  if (!bed_) {
+  if (!bed_ && !line_) {
     for (std::size_t i = 0; i < n_fluid; ++i) {
       f.bed[i] = f.bed_dx[i] = f.bed_dy[i] = 0.0;
       f.bed_kxx[i] = f.bed_kxy[i] = f.bed_kyy[i] = 0.0;
@@ -165,7 +178,7 @@ std::size_t SweSolver::sample_bed(particles::FluidParticles& f) {
   std::size_t outside = 0;
 #pragma omp parallel for schedule(static) reduction(+ : outside)
   for (std::size_t i = 0; i < n_fluid; ++i) {
-    const terrain::BedSample s = bed_->sample(Vec2(f.x[i], f.y[i]));
+    const terrain::BedSample s = bed_ ? bed_->sample(Vec2(f.x[i], f.y[i])) : line_->sample(f.x[i]);
     if (!s.inside()) {
       outside_bed_[i] = 1;
       ++outside;
@@ -183,7 +196,9 @@ std::size_t SweSolver::sample_bed(particles::FluidParticles& f) {
 }
 
 double SweSolver::cfl_time_scale(const particles::FluidParticles& f) const {
-  const double hb = bed_ ? bed_->particles().smoothing_length() : std::numeric_limits<double>::infinity();
+  const double hb = bed_    ? bed_->particles().smoothing_length()
+                    : line_ ? line_->smoothing_length()
+                            : std::numeric_limits<double>::infinity();
   double t = std::numeric_limits<double>::infinity();
 #pragma omp parallel for schedule(static) reduction(min : t)
   for (std::size_t i = 0; i < n_fluid_; ++i) {

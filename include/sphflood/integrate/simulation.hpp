@@ -22,6 +22,10 @@ struct SimulationConfig {
   double y_lo = -std::numeric_limits<double>::infinity();
   double y_hi = std::numeric_limits<double>::infinity();
   double manning = 0.0;      // s m^-1/3, used when there is no bed sampler
+  // Adjust the particle masses once at the start so that the SPH depth of every particle
+  // equals its requested initial depth rho0 / rho_w (to 1e-12): a still surface then starts
+  // exactly flat instead of carrying the O(h^2) smoothing error of the summation density.
+  bool calibrate_masses = true;
 };
 
 // Water that left the domain: particle count and mass, by reason.
@@ -36,7 +40,7 @@ class Simulation {
   // `particles` holds fluid particles only, with x, y, mass, rho0 (= rho initial guess), h0,
   // velocities and C set; `bed` may be null (flat frictionless or constant-n bed).
   Simulation(particles::FluidParticles particles, SimulationConfig config,
-             const terrain::BedSampler* bed = nullptr);
+             const terrain::BedSampler* bed = nullptr, const terrain::BedLine* line = nullptr);
 
   // Advances until time() == t_end exactly (the last step is shortened to land on it).
   void advance(double t_end);
@@ -59,6 +63,7 @@ class Simulation {
   particles::FluidParticles f_;
   SimulationConfig config_;
   const terrain::BedSampler* bed_;
+  const terrain::BedLine* line_;
   swe::SweSolver solver_;
   double t_ = 0.0, dt_prev_ = 0.0, dt_initial_ = 0.0;
   long steps_ = 0;

@@ -12,6 +12,7 @@
 #include "sphflood/neighbors/neighbor_list.hpp"
 #include "sphflood/particles/fluid_particles.hpp"
 #include "sphflood/terrain/bed.hpp"
+#include "sphflood/terrain/bed_line.hpp"
 
 namespace sphflood::swe {
 
@@ -24,6 +25,20 @@ enum class Stabilisation {
 Stabilisation stabilisation_from_name(const std::string& name);
 std::string to_string(Stabilisation s);
 
+// How the depth-gradient ("pressure") part of the internal force is discretised.
+enum class PressureForm {
+  // "variational": the symmetric grad-h form of Rodriguez-Paz & Bonet (formulation §2.2);
+  // conserves momentum exactly, the best choice for bores on a flat bed.
+  kVariational,
+  // "balanced": g grad(eta) by the corrected gradient sum_j V_j (eta_j - eta_i) L_i grad W_ij,
+  // eta = d + b, with the bed terms rewritten accordingly (formulation §10.2 remedy): a flat
+  // surface gives exactly zero force whatever the bed, so a lake at rest stays at rest.
+  kBalanced,
+  // "auto": variational on a flat bed, balanced otherwise (default).
+  kAuto,
+};
+PressureForm pressure_form_from_name(const std::string& name);
+
 struct SweParameters {
   int dim = 2;                     // 1 or 2
   double nr_tolerance = 1e-3;      // |R| / rho at which Newton-Raphson stops [formulation §1.4]
@@ -31,6 +46,7 @@ struct SweParameters {
   int nr_every = 1;                // full solve every this many steps, predictor in between
   Stabilisation stabilisation = Stabilisation::kLaxFriedrichs;
   bool muscl = true;               // MUSCL reconstruction with minmod for Pi_ij [§2.4]
+  PressureForm pressure = PressureForm::kAuto;
   double monaghan_alpha = 2.0;
   double friction_depth_min = 0.001;  // m, depth floor in Manning friction [§2.2]
   double h_removal_factor = 100.0;    // remove particles with h > factor h0 [§2.6]
@@ -48,8 +64,9 @@ struct DensityStats {
 // branches) and removes them again in `strip_ghosts`.
 class SweSolver {
  public:
+  // `bed` drives 2-D runs, `line` 1-D runs; either may be null (flat bed, no bed terms).
   SweSolver(SweParameters parameters, boundaries::MirrorWalls walls,
-            const terrain::BedSampler* bed);
+            const terrain::BedSampler* bed, const terrain::BedLine* line = nullptr);
 
   const SweParameters& parameters() const { return p_; }
   std::size_t fluid_count() const { return n_fluid_; }
@@ -98,6 +115,7 @@ class SweSolver {
   SweParameters p_;
   boundaries::MirrorWalls walls_;
   const terrain::BedSampler* bed_;
+  const terrain::BedLine* line_;
   bool flat_bed_ = true;
   double eta2_ = 0.0;
   std::size_t n_fluid_ = 0;
@@ -116,6 +134,8 @@ class SweSolver {
 
   std::vector<double> alpha_;               // alpha_i of §1.4
   std::vector<double> grad_u_, grad_v_;     // MUSCL velocity gradients, Dim components each
+  std::vector<double> grad_eta_;            // g-free surface gradient (balanced form)
+  bool balanced_ = false;
   std::vector<std::uint8_t> outside_bed_;
   std::vector<double> scratch_;
 };

@@ -1,0 +1,91 @@
+// Validation: still water over the SWASHES bump (immersed and emerged) must stay at rest.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "sphflood/integrate/simulation.hpp"
+#include "sphflood/kernels/cubic_spline.hpp"
+#include "sphflood/terrain/bed_line.hpp"
+
+namespace {
+
+using namespace sphflood;
+
+double bump(double x) { return std::max(0.0, 0.2 - 0.05 * (x - 10.0) * (x - 10.0)); }
+
+struct RestResult {
+  double max_u_early = 0.0, max_u = 0.0;      // m/s, over [10, 50] s and [50, 100] s
+  double max_eta_early = 0.0, max_eta = 0.0;  // m, |eta - eta0| over the same windows
+  double wall_s = 0.0;
+  std::size_t particles = 0;
+  long steps = 0;
+};
+
+// 1-D channel [0, 25] with walls, bed particles and fluid particles at spacing dx.
+RestResult run_lake(double eta0, double dx, double t_end) {
+  std::vector<double> b;
+  for (double x = 0.5 * dx; x < 25.0; x += dx) b.push_back(bump(x));
+  const terrain::BedLine line(0.5 * dx, dx, b, {0.0});
+  particles::FluidParticles f;
+  const double kappa = 1.2, s = kernels::lattice_sum<1>(kappa);
+  for (double x = 0.5 * dx; x < 25.0; x += dx) {
+    const double d0 = eta0 - line.sample(x).elevation;
+    if (d0 <= 1e-3) continue;  // the dry island of the emerged case
+    f.add(x, 0.0, kWaterDensity * d0 * dx / s, kWaterDensity * d0, kappa * dx);
+  }
+  integrate::SimulationConfig config;
+  config.swe.dim = 1;
+  config.walls.x_min = 0.0;
+  config.walls.x_max = 25.0;
+  const auto start = std::chrono::steady_clock::now();
+  integrate::Simulation sim(std::move(f), config, nullptr, &line);
+  RestResult r;
+  for (double t = 1.0; t <= t_end + 1e-9; t += 1.0) {
+    sim.advance(t);
+    const auto& p = sim.particles();
+    double mu = 0.0, me = 0.0;
+    for (std::size_t i = 0; i < sim.fluid_count(); ++i) {
+      mu = std::max(mu, std::abs(p.u_full[i]));
+      // Judge the surface away from the shoreline particles (d > 1 cm).
+      if (p.depth[i] > 0.01) me = std::max(me, std::abs(p.depth[i] + p.bed[i] - eta0));
+    }
+    if (t >= 10.0 && t <= 0.5 * t_end) {
+      r.max_u_early = std::max(r.max_u_early, mu);
+      r.max_eta_early = std::max(r.max_eta_early, me);
+    } else if (t > 0.5 * t_end) {
+      r.max_u = std::max(r.max_u, mu);
+      r.max_eta = std::max(r.max_eta, me);
+    }
+  }
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.particles = sim.fluid_count();
+  r.steps = sim.steps();
+  return r;
+}
+
+void report(const char* name, const RestResult& r) {
+  std::printf("%s: max|u| %.2e (10-50 s) %.2e (50-100 s) m/s, max|eta-eta0| %.2e / %.2e m, %zu particles, %ld steps, %.1f s\n",
+              name, r.max_u_early, r.max_u, r.max_eta_early, r.max_eta, r.particles, r.steps, r.wall_s);
+}
+
+TEST(LakeAtRest, ImmersedBump1D) {
+  const RestResult r = run_lake(0.5, 0.05, 100.0);
+  report("lake at rest, immersed bump, dx 0.05 m", r);
+  EXPECT_LE(r.max_u, 1e-3);
+  EXPECT_LE(r.max_eta, 1e-3);
+  // Not growing: the second half of the run is no worse than the first half plus 20 %.
+  EXPECT_LE(r.max_u, 1.2 * r.max_u_early + 1e-6);
+}
+
+TEST(LakeAtRest, EmergedBump1D) {
+  const RestResult r = run_lake(0.1, 0.05, 100.0);
+  report("lake at rest, emerged bump, dx 0.05 m", r);
+  EXPECT_LE(r.max_u, 1e-3);
+  EXPECT_LE(r.max_eta, 1e-3);
+  EXPECT_LE(r.max_u, 1.2 * r.max_u_early + 1e-6);
+}
+
+}  // namespace
