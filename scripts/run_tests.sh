@@ -3,4 +3,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}  # ctest runs tests side by side: do not spin
 ctest --test-dir build/release --output-on-failure -j "$(nproc)" "$@"

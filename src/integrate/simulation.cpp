@@ -86,7 +86,7 @@ void Simulation::step(double t_end) {
   const double g = kGravity, dmin = config_.swe.friction_depth_min;
   const bool two_d = config_.swe.dim == 2;
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (n > swe::kParallelMin) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     double u = f_.u[i] + f_.ax[i] * kick;
     double v = two_d ? f_.v[i] + f_.ay[i] * kick : 0.0;

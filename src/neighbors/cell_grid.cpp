@@ -16,6 +16,8 @@ namespace {
 constexpr double kCellAllowance = 1024.0;
 // Hard ceiling: cell indices are stored as Index and cell counts per axis as int.
 constexpr double kMaxCells = static_cast<double>(std::numeric_limits<int>::max() - 1);
+// Below this many particles the loops run on one thread: waking the team costs more.
+constexpr std::size_t kMinParallel = 2048;
 
 std::string describe(const char* name, std::size_t i, double value) {
   return std::string(name) + "[" + std::to_string(i) + "] = " + std::to_string(value);
@@ -80,15 +82,13 @@ void CellGrid::build(std::span<const double> x, std::span<const double> y,
   }
 
   // Validation and bounding box in one parallel sweep.
-  const long long count = static_cast<long long>(n);
   double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin;
   // In 1-D the y bounds stay 0 so that y0 is well defined.
   double ymin = dim == 2 ? xmin : 0.0, ymax = dim == 2 ? xmax : 0.0;
   bool bad = false;
 #pragma omp parallel for reduction(min : xmin, ymin) reduction(max : xmax, ymax) \
-    reduction(|| : bad) schedule(static)
-  for (long long p = 0; p < count; ++p) {
-    const auto i = static_cast<std::size_t>(p);
+    reduction(|| : bad) schedule(static) if (n >= kMinParallel)
+  for (std::size_t i = 0; i < n; ++i) {
     bad = bad || !std::isfinite(x[i]) || !(h[i] > 0.0) || !std::isfinite(h[i]);
     xmin = std::min(xmin, x[i]);
     xmax = std::max(xmax, x[i]);
@@ -136,9 +136,8 @@ void CellGrid::build(std::span<const double> x, std::span<const double> y,
   ny_ = static_cast<int>(cells_y);
   const std::size_t cells = cell_count();
 
-#pragma omp parallel for schedule(static)
-  for (long long p = 0; p < count; ++p) {
-    const auto i = static_cast<std::size_t>(p);
+#pragma omp parallel for schedule(static) if (n >= kMinParallel)
+  for (std::size_t i = 0; i < n; ++i) {
     cell_of_[i] = static_cast<Index>(cell_index(cell_x(x[i]), dim == 2 ? cell_y(y[i]) : 0));
   }
 
@@ -157,9 +156,8 @@ void CellGrid::build(std::span<const double> x, std::span<const double> y,
   cell_start_[cells] = running;
   for (std::size_t i = 0; i < n; ++i) order_[cursor_[cell_of_[i]]++] = static_cast<Index>(i);
 
-#pragma omp parallel for schedule(static)
-  for (long long p = 0; p < count; ++p) {
-    const auto k_sorted = static_cast<std::size_t>(p);
+#pragma omp parallel for schedule(static) if (n >= kMinParallel)
+  for (std::size_t k_sorted = 0; k_sorted < n; ++k_sorted) {
     const Index i = order_[k_sorted];
     sorted_cell_[k_sorted] = cell_of_[i];
     sorted_x_[k_sorted] = x[i];

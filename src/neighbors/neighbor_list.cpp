@@ -16,6 +16,10 @@ namespace {
 // x_j is a double, and CellGrid::cell_x is monotone.
 constexpr double kBoxSlack = 1.0 + 1e-12;
 
+// Below this many particles the build runs on one thread: waking the team costs more than
+// the work (and much more on an oversubscribed machine, where spinning threads get parked).
+constexpr std::size_t kMinParallel = 2048;
+
 // Inclusive range of cells [x0, x1] x [y0, y1].
 struct Box {
   int x0, x1, y0, y1;
@@ -174,13 +178,13 @@ void NeighborList::build_impl(const CellGrid& grid) {
 
   // Pass 1: count. Dynamic scheduling because one huge-h particle can cost as much as
   // thousands of ordinary ones. Iterating in cell order keeps the scanned cells in cache.
-#pragma omp parallel for schedule(dynamic, 64)
+#pragma omp parallel for schedule(dynamic, 64) if (n >= kMinParallel)
   for (std::size_t k = 0; k < n; ++k) {
     Index count = 0;
     search.for_each_forward(k, [&count](std::size_t) { ++count; });
     forward_count_[order[k]] = count;
   }
-#pragma omp parallel for schedule(dynamic, 16)
+#pragma omp parallel for schedule(dynamic, 16) if (n >= kMinParallel)
   for (std::size_t w = 0; w < wide_count; ++w) {
     search.for_each_reverse(wide_[w], [&](std::size_t m) {
       Index& slot = reverse_count_[order[m]];
@@ -204,12 +208,12 @@ void NeighborList::build_impl(const CellGrid& grid) {
   // Pass 2: fill. Forward entries go first in each segment, at fixed positions; reverse
   // entries take the remaining slots in whatever order the threads reach them (counting the
   // per-particle counter back down to zero), which the sort below makes irrelevant.
-#pragma omp parallel for schedule(dynamic, 64)
+#pragma omp parallel for schedule(dynamic, 64) if (n >= kMinParallel)
   for (std::size_t k = 0; k < n; ++k) {
     Index* out = indices_.data() + offsets_[order[k]];
     search.for_each_forward(k, [&](std::size_t m) { *out++ = order[m]; });
   }
-#pragma omp parallel for schedule(dynamic, 16)
+#pragma omp parallel for schedule(dynamic, 16) if (n >= kMinParallel)
   for (std::size_t w = 0; w < wide_count; ++w) {
     const Index j = order[wide_[w]];
     search.for_each_reverse(wide_[w], [&](std::size_t m) {
@@ -224,7 +228,7 @@ void NeighborList::build_impl(const CellGrid& grid) {
 
   // Ascending order makes the lists independent of the thread count and scan order, and
   // gives the solver monotone memory access over j.
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kMinParallel)
   for (std::size_t i = 0; i < n; ++i)
     std::sort(indices_.begin() + static_cast<std::ptrdiff_t>(offsets_[i]),
               indices_.begin() + static_cast<std::ptrdiff_t>(offsets_[i + 1]));

@@ -28,7 +28,7 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
   int worst = 0;
   std::size_t fallbacks = 0;
   bool outgrown = false;
-#pragma omp parallel for schedule(dynamic, 256) reduction(max : worst) reduction(+ : fallbacks) \
+#pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(dynamic, 256) reduction(max : worst) reduction(+ : fallbacks) \
     reduction(|| : outgrown)
   for (std::size_t i = 0; i < n_fluid_; ++i) {
     double rho = f.rho[i];
@@ -41,7 +41,7 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
       for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
         const std::size_t j = pairs_[o];
         const double dx = f.x[i] - f.x[j];
-        const double r = Dim == 1 ? std::abs(dx) : std::hypot(dx, f.y[i] - f.y[j]);
+        const double r = Dim == 1 ? std::abs(dx) : std::sqrt(dx * dx + (f.y[i] - f.y[j]) * (f.y[i] - f.y[j]));
         if (r >= support) continue;
         S += f.mass[j] * K::value(r, h);
         alpha -= f.mass[j] * r * K::derivative(r, h);
@@ -74,14 +74,14 @@ template <int Dim>
 void SweSolver::alpha_impl(particles::FluidParticles& f) {
   using K = kernels::CubicSpline<Dim>;
   alpha_.resize(n_fluid_);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(dynamic, 256)
   for (std::size_t i = 0; i < n_fluid_; ++i) {
     const double h = f.h[i], support = 2.0 * h;
     double alpha = 0.0;
     for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
       const std::size_t j = pairs_[o];
       const double dx = f.x[i] - f.x[j];
-      const double r = Dim == 1 ? std::abs(dx) : std::hypot(dx, f.y[i] - f.y[j]);
+      const double r = Dim == 1 ? std::abs(dx) : std::sqrt(dx * dx + (f.y[i] - f.y[j]) * (f.y[i] - f.y[j]));
       if (r < support) alpha -= f.mass[j] * r * K::derivative(r, h);
     }
     alpha_[i] = alpha;

@@ -34,7 +34,7 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
   grad_u_.assign(Dim * n_fluid_, 0.0);
   grad_v_.assign(Dim * n_fluid_, 0.0);
   grad_eta_.assign(Dim * n_fluid_, 0.0);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(dynamic, 256)
   for (std::size_t i = 0; i < n_fluid_; ++i) {
     const double h = f.h[i], support = 2.0 * h;
     double m00 = 0, m01 = 0, m10 = 0, m11 = 0;
@@ -43,7 +43,7 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
     for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
       const std::size_t j = pairs_[o];
       const double dx = f.x[i] - f.x[j], dy = Dim == 2 ? f.y[i] - f.y[j] : 0.0;
-      const double r = Dim == 1 ? std::abs(dx) : std::hypot(dx, dy);
+      const double r = Dim == 1 ? std::abs(dx) : std::sqrt(dx * dx + dy * dy);
       if (r >= support || r <= 0.0) continue;
       const double Vj = f.mass[j] / f.rho[j];
       const double w = K::derivative(r, h) / r;  // grad_i W_ij = w * x_ij
@@ -99,20 +99,21 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
   const bool muscl = p_.muscl && p_.stabilisation != Stabilisation::kNone;
   const double eta2 = eta2_;
   const double alpha_m = p_.monaghan_alpha;
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(dynamic, 256)
   for (std::size_t i = 0; i < n_fluid_; ++i) {
     const double hi = f.h[i], ui = f.u_full[i], vi = Dim == 2 ? f.v_full[i] : 0.0;
     const double ci = std::sqrt(kGravity * f.depth[i]);
-    const double si = ci + std::hypot(ui, vi);
+    const double si = ci + std::sqrt(ui * ui + vi * vi);
     // Balanced form: the pair sum carries only Pi_ij; g grad eta comes from the corrected
     // gradient of the surface computed in gradients_impl.
     const bool balanced = balanced_;
+    const bool classical = p_.bed_model == BedModel::kClassical;
     const double pi_i = balanced ? 0.0 : half_g / f.omega[i];
     double tx = 0.0, ty = 0.0, psi = 0.0;
     for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
       const std::size_t j = pairs_[o];
       const double dx = f.x[i] - f.x[j], dy = Dim == 2 ? f.y[i] - f.y[j] : 0.0;
-      const double r = Dim == 1 ? std::abs(dx) : std::hypot(dx, dy);
+      const double r = Dim == 1 ? std::abs(dx) : std::sqrt(dx * dx + dy * dy);
       const double hj = f.h[j];
       if (r <= 0.0 || (r >= 2.0 * hi && r >= 2.0 * hj)) continue;
       const double dwi = r < 2.0 * hi ? K::derivative(r, hi) / r : 0.0;  // grad W = dw x_ij
@@ -135,7 +136,7 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
         }
         const double w = dx * ju + dy * jv;
         const double cj = std::sqrt(kGravity * f.depth[j]);
-        const double c_bar = std::max(si, cj + std::hypot(uj, vj));
+        const double c_bar = std::max(si, cj + std::sqrt(uj * uj + vj * vj));
         const double rho_bar = 0.5 * kWaterDensity * (f.depth[i] + f.depth[j]);
         if (lf) {
           pi_ij = -c_bar * w / (rho_bar * std::sqrt(r * r + eta2));
@@ -155,8 +156,15 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
       if (Dim == 2) ty += kGravity * grad_eta_[2 * i + 1];
     }
     double ax = -tx, ay = -ty;
-    if (!flat_bed_) {
-      // Variational: a = -t - [(g + v.K.v - t.grad b) / (1 + |grad b|^2)] grad b.
+    if (!flat_bed_ && classical) {
+      // Classical depth-averaged SWE: a = -g grad(d + b) - t_Pi. The balanced form already
+      // holds g grad b inside g grad eta.
+      if (!balanced) {
+        ax -= kGravity * f.bed_dx[i];
+        if (Dim == 2) ay -= kGravity * f.bed_dy[i];
+      }
+    } else if (!flat_bed_) {
+      // Bed-following (Rodriguez-Paz & Bonet), variational: a = -t - [(g + v.K.v - t.grad b) / (1 + |grad b|^2)] grad b.
       // Balanced, with t = g grad eta + t_Pi = (g grad d + t_Pi) + g grad b substituted:
       //   a = -t - [(v.K.v - t.grad b) / (1 + |grad b|^2)] grad b.
       const double bx = f.bed_dx[i], by = Dim == 2 ? f.bed_dy[i] : 0.0;

@@ -27,6 +27,12 @@ std::string to_string(Stabilisation s) {
   return "";
 }
 
+BedModel bed_model_from_name(const std::string& name) {
+  if (name == "classical") return BedModel::kClassical;
+  if (name == "bed_following") return BedModel::kBedFollowing;
+  throw InputError("swe.bed_model must be \"classical\" or \"bed_following\" (got \"" + name + "\")");
+}
+
 PressureForm pressure_form_from_name(const std::string& name) {
   if (name == "variational") return PressureForm::kVariational;
   if (name == "balanced") return PressureForm::kBalanced;
@@ -157,7 +163,7 @@ void SweSolver::prepare(particles::FluidParticles& f, bool reorder) {
 
 void SweSolver::predict_density(particles::FluidParticles& f, double dt) {
   const double d = p_.dim;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(static)
   for (std::size_t i = 0; i < n_fluid_; ++i) {
     f.rho[i] *= 1.0 + dt * f.psi[i];
     f.h[i] *= 1.0 - dt * f.psi[i] / d;
@@ -176,7 +182,7 @@ std::size_t SweSolver::sample_bed(particles::FluidParticles& f) {
     return 0;
   }
   std::size_t outside = 0;
-#pragma omp parallel for schedule(static) reduction(+ : outside)
+#pragma omp parallel for if (n_fluid > kParallelMin) schedule(static) reduction(+ : outside)
   for (std::size_t i = 0; i < n_fluid; ++i) {
     const terrain::BedSample s = bed_ ? bed_->sample(Vec2(f.x[i], f.y[i])) : line_->sample(f.x[i]);
     if (!s.inside()) {
@@ -200,7 +206,7 @@ double SweSolver::cfl_time_scale(const particles::FluidParticles& f) const {
                     : line_ ? line_->smoothing_length()
                             : std::numeric_limits<double>::infinity();
   double t = std::numeric_limits<double>::infinity();
-#pragma omp parallel for schedule(static) reduction(min : t)
+#pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(static) reduction(min : t)
   for (std::size_t i = 0; i < n_fluid_; ++i) {
     const double speed = std::hypot(f.u_full[i], f.v_full[i]) + std::sqrt(kGravity * f.depth[i]);
     if (speed > 0.0) t = std::min(t, std::min(f.h[i], hb) / speed);

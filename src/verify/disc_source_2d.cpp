@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "sphflood/verify/special_functions.hpp"
 
@@ -48,42 +50,78 @@ ChannelSeries resolve_series(ChannelSeries series, int images, int modes) {
   return modes <= 2 * images + 1 ? ChannelSeries::kCosine : ChannelSeries::kImages;
 }
 
-// Half-open interval [low, high] of source offsets y' - y_c inside the disc that can matter.
+// The interval [low, high] of source offsets y' - y_c inside the disc that can matter.
 struct Range {
   double low;
   double high;
   bool empty() const { return !(low < high); }
 };
 
+// The channel kernel of channel_kernel() for one receiving point y and many source positions:
+// everything that does not depend on the source (series choice, decay factors, cos(n pi y / W))
+// is computed once, which the quadrature over the disc calls ~100 times per point.
+class ChannelSum {
+ public:
+  ChannelSum(double y, double width, double diffusivity, double t, ChannelSeries series)
+      : y_(y), width_(width), four_dt_(4.0 * diffusivity * t) {
+    if (!(width > 0.0) || !(diffusivity * t > 0.0)) {
+      throw std::invalid_argument("channel kernel needs width > 0 and diffusivity * t > 0 (got W = " +
+                                  std::to_string(width) + ", D t = " +
+                                  std::to_string(diffusivity * t) + ")");
+    }
+    const double spread = std::sqrt(four_dt_);
+    images_ = images_needed(spread, width);
+    const int modes = modes_needed(diffusivity * t, width);
+    use_images_ = resolve_series(series, images_, modes) == ChannelSeries::kImages;
+    if (use_images_) {
+      norm_ = 1.0 / (std::sqrt(kPi) * spread);
+      return;
+    }
+    norm_ = 1.0 / width;
+    const double decay = kPi * kPi * diffusivity * t / (width * width);
+    amplitudes_.resize(static_cast<std::size_t>(modes));
+    for (int n = 1; n <= modes; ++n) {
+      amplitudes_[static_cast<std::size_t>(n - 1)] =
+          2.0 * std::exp(-static_cast<double>(n) * n * decay) * std::cos(n * kPi * y / width);
+    }
+  }
+
+  double at(double y_source) const {
+    if (use_images_) {
+      double sum = 0.0;
+      for (int k = -images_; k <= images_; ++k) {
+        const double direct = y_ - y_source - 2.0 * width_ * k;
+        const double mirrored = y_ + y_source - 2.0 * width_ * k;
+        sum += std::exp(-direct * direct / four_dt_) + std::exp(-mirrored * mirrored / four_dt_);
+      }
+      return norm_ * sum;
+    }
+    // cos(n theta) by the Chebyshev recurrence cos((n+1) theta) = 2 cos(theta) cos(n theta) -
+    // cos((n-1) theta): one cosine per source instead of one per mode.
+    const double first = std::cos(kPi * y_source / width_);
+    double previous = 1.0, current = first, sum = 1.0;
+    for (const double amplitude : amplitudes_) {
+      sum += amplitude * current;
+      const double next = 2.0 * first * current - previous;
+      previous = current;
+      current = next;
+    }
+    return norm_ * sum;
+  }
+
+ private:
+  double y_, width_, four_dt_;
+  double norm_ = 0.0;
+  int images_ = 0;
+  bool use_images_ = true;
+  std::vector<double> amplitudes_;  // 2 exp(-n^2 pi^2 D t / W^2) cos(n pi y / W), n = 1..N
+};
+
 }  // namespace
 
 double channel_kernel(double y, double y_source, double width, double diffusivity, double t,
                       ChannelSeries series) {
-  if (!(width > 0.0) || !(diffusivity * t > 0.0)) {
-    throw std::invalid_argument("channel_kernel needs width > 0 and diffusivity * t > 0 (got W = " +
-                                std::to_string(width) + ", D t = " + std::to_string(diffusivity * t) +
-                                ")");
-  }
-  const double four_dt = 4.0 * diffusivity * t;
-  const double spread = std::sqrt(four_dt);
-  const int images = images_needed(spread, width);
-  const int modes = modes_needed(diffusivity * t, width);
-  if (resolve_series(series, images, modes) == ChannelSeries::kImages) {
-    double sum = 0.0;
-    for (int k = -images; k <= images; ++k) {
-      const double direct = y - y_source - 2.0 * width * k;
-      const double mirrored = y + y_source - 2.0 * width * k;
-      sum += std::exp(-direct * direct / four_dt) + std::exp(-mirrored * mirrored / four_dt);
-    }
-    return sum / (std::sqrt(kPi) * spread);
-  }
-  const double decay = kPi * kPi * diffusivity * t / (width * width);
-  double sum = 1.0;
-  for (int n = 1; n <= modes; ++n) {
-    const double wave = n * kPi / width;
-    sum += 2.0 * std::exp(-n * n * decay) * std::cos(wave * y) * std::cos(wave * y_source);
-  }
-  return sum / width;
+  return ChannelSum(y, width, diffusivity, t, series).at(y_source);
 }
 
 double DiscSource2D::concentration(double x, double y, double t) const {
@@ -107,6 +145,12 @@ double DiscSource2D::concentration(double x, double y, double t) const {
     }
   }
 
+  // The channel solution is even about each wall, so a point just outside (an SPH particle
+  // that overshot a wall) sees the mirror value; this also keeps the image count below valid.
+  if (channel) {
+    if (y < 0.0) y = -y;
+    if (y > channel_width) y = 2.0 * channel_width - y;
+  }
   // Offsets from the advected centre, along the flow (xi) and across it (eta). The channel's
   // walls fix the axes to x and y.
   const Vec2 offset = Vec2(x, y) - centre_at(std::max(t, 0.0));
@@ -178,6 +222,8 @@ double DiscSource2D::concentration(double x, double y, double t) const {
   const GaussLegendreRule& rule = rule_of_order(panels == 1 ? quadrature_order : kPanelOrder);
   const double panel_half = 0.5 * (phi_high - phi_low) / panels;
   const double free_norm = 1.0 / (std::sqrt(kPi) * spread_trans);
+  std::optional<ChannelSum> channel_sum;
+  if (channel) channel_sum.emplace(y, channel_width, d_trans, t, series);
 
   double sum = 0.0;
   for (int p = 0; p < panels; ++p) {
@@ -188,7 +234,7 @@ double DiscSource2D::concentration(double x, double y, double t) const {
       const double w = radius * std::cos(phi);
       double across;
       if (channel) {
-        across = channel_kernel(y, centre.y() + source, channel_width, d_trans, t, series);
+        across = channel_sum->at(centre.y() + source);
       } else {
         const double gap = eta - source;
         across = free_norm * std::exp(-gap * gap / (spread_trans * spread_trans));

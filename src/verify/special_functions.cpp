@@ -2,6 +2,7 @@
 #include "sphflood/verify/special_functions.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -15,6 +16,8 @@ namespace {
 // x^2 * eps of relative accuracy (1e-14 at x = 10) in the exponential.
 double exp_of_square(double x) {
   const double hi = x * x;
+  // Past exp's overflow threshold; also keeps fma(x, x, -inf) = -inf out of the product.
+  if (hi > 710.0) return std::numeric_limits<double>::infinity();
   const double lo = std::fma(x, x, -hi);
   return std::exp(hi) * (1.0 + lo);
 }
@@ -32,7 +35,8 @@ double erfcx_nonnegative(double x) {
   // up to the largest doubles.
   double tail = x;
   for (int k = kContinuedFractionTerms; k >= 1; --k) tail = x + 0.5 * k / tail;
-  return 1.0 / (std::sqrt(kPi) * tail);
+  // Divide last: sqrt(pi) * tail would overflow for x near the largest double.
+  return (1.0 / std::sqrt(kPi)) / tail;
 }
 
 }  // namespace

@@ -50,8 +50,9 @@ inline double pair_radius(NeighborCriterion criterion, double h_i, double h_j) {
 //
 // Build. OpenMP, two passes over the particles (count, then fill at offsets from an
 // exclusive prefix sum), then each list is sorted ascending; the result is identical for
-// any thread count. Storage is kept across rebuilds: when neither the particle count nor the
-// number of entries grows past an earlier build, nothing is allocated. Lists are meant to be
+// any thread count. Storage is kept across rebuilds: when neither the particle count, the
+// number of entries nor the number of wide particles grows past an earlier build, nothing is
+// allocated (entry storage grows with 1/8 headroom for that reason). Lists are meant to be
 // built once per time step and reused across the Newton-Raphson iterations of §1.4; pass
 // h inflated by a safety factor to CellGrid::build if h may grow during those iterations.
 class NeighborList {

@@ -16,6 +16,10 @@
 
 namespace sphflood::swe {
 
+// Below this many particles the loops run on one thread: a parallel region costs more than
+// it saves, and on a loaded machine waiting threads can cost far more.
+inline constexpr std::size_t kParallelMin = 4096;
+
 // The stabilisation term Pi_ij of formulation §2.3, chosen by name.
 enum class Stabilisation {
   kLaxFriedrichs,  // "lax_friedrichs": Ata & Soulaimani (2005), the SWE-SPHysics default
@@ -39,6 +43,20 @@ enum class PressureForm {
 };
 PressureForm pressure_form_from_name(const std::string& name);
 
+// Which momentum equation the bed enters.
+enum class BedModel {
+  // "classical": the depth-averaged shallow-water equations, Dv/Dt = -g grad(d + b) - S_f,
+  // which the exact solutions, TELEMAC, HEC-RAS and Iber all solve. Default.
+  kClassical,
+  // "bed_following": formulation §2.2, the particle constrained to the bed surface
+  // [Rodriguez-Paz & Bonet 2005; SWE-SPHysics]: -[(g + v.K.v - t.grad b)/(1 + |grad b|^2)]
+  // grad b with the curvature K. It differs from the classical equations by O(|grad b|^2):
+  // on the SWASHES Thacker case (slopes up to 0.3) it leaves E1(h) = 0.020 after one period
+  // at a/dx = 30 and 60 alike, where the classical form gives 0.0024 and 0.0017.
+  kBedFollowing,
+};
+BedModel bed_model_from_name(const std::string& name);
+
 struct SweParameters {
   int dim = 2;                     // 1 or 2
   double nr_tolerance = 1e-3;      // |R| / rho at which Newton-Raphson stops [formulation §1.4]
@@ -47,6 +65,7 @@ struct SweParameters {
   Stabilisation stabilisation = Stabilisation::kLaxFriedrichs;
   bool muscl = true;               // MUSCL reconstruction with minmod for Pi_ij [§2.4]
   PressureForm pressure = PressureForm::kAuto;
+  BedModel bed_model = BedModel::kClassical;
   double monaghan_alpha = 2.0;
   double friction_depth_min = 0.001;  // m, depth floor in Manning friction [§2.2]
   double h_removal_factor = 100.0;    // remove particles with h > factor h0 [§2.6]

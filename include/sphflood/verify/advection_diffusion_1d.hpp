@@ -3,8 +3,9 @@
 
 namespace sphflood::verify {
 
-// Instantaneous finite source in uniform flow on the unbounded line [formulation §9.1;
-// Fischer et al. 1979 §2.3]: C(x, 0) = c0 on [x_a, x_b], 0 elsewhere, then
+// Instantaneous finite source in uniform flow on the unbounded line [formulation §9.1; Crank
+// 1975, The Mathematics of Diffusion, ch. 2, moved with the flow]: C(x, 0) = c0 on [x_a, x_b],
+// 0 elsewhere, then
 //   C(x, t) = (c0/2) [erf((x - x_a - u t) / (2 sqrt(D t))) - erf((x - x_b - u t) / (2 sqrt(D t)))].
 // D = 0 (or t = 0) is the translated box, with c0/2 exactly on its two edges. Defaults: the
 // reference files advdiff1d_box_D*_t*.csv (box [1000, 1500] m, c0 = 1 kg m^-3, u = 2 m s^-1).

@@ -17,7 +17,7 @@ struct StokerParameters {
   double g = kGravity;    // m s^-2
 };
 
-// Stoker's wet-bed dam break [Stoker 1957 Water Waves §10.8; SWASHES §4.1.1, doi:10.1002/fld.3741]:
+// Stoker's wet-bed dam break [Stoker 1957, Water Waves; SWASHES §4.1.1, doi:10.1002/fld.3741]:
 // a rarefaction into the reservoir, a constant middle state (h_m, u_m) and a bore into still water.
 // With c_L = sqrt(g h_L) the middle depth solves
 //   f(h_m) = 2 (c_L - sqrt(g h_m)) - (h_m - h_R) sqrt(g (h_m + h_R) / (2 h_m h_R)) = 0

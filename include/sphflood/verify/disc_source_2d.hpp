@@ -19,7 +19,7 @@ enum class ChannelSeries {
 };
 
 // Green's function of 1-D diffusion between reflecting walls at 0 and W, i.e. the concentration
-// at y at time t from a unit line source at y_source in [0, W] [Carslaw & Jaeger 1959 §14.2]:
+// at y at time t from a unit line source at y_source in [0, W] [formulation §9.4; Carslaw & Jaeger 1959]:
 //   images: sum_k [g(y - y_s - 2 W k) + g(y + y_s - 2 W k)],  g(s) = exp(-s^2/(4 D t)) / sqrt(4 pi D t)
 //   cosine: (1/W) [1 + 2 sum_{n>=1} exp(-n^2 pi^2 D t / W^2) cos(n pi y / W) cos(n pi y_s / W)]
 // Both series are truncated where their terms fall below 1e-18 of the leading one.
@@ -39,7 +39,8 @@ double channel_kernel(double y, double y_source, double width, double diffusivit
 // ~1e-15 c0. In the channel the y-Gaussian becomes channel_kernel (D_L then acts along x, and U
 // must be along x). Limits: D_L = D_T = 0 or t <= 0 is the disc translated to x_c + U t (c0 on
 // its rim); D_T = 0 < D_L is exact in closed form; D_L = 0 < D_T is rejected (std::invalid_argument),
-// as is a disc that does not fit in the channel.
+// as is a disc that does not fit in the channel. In the channel a point just outside a wall
+// gets the mirror value (the solution is even about the walls).
 // Defaults: the reference files (R = 50 m at (200, 200) m, U = 2.9 m s^-1 along x, D = 1e4 m^2 s^-1,
 // channel width 400 m; the anisotropic files have d_trans = 1e3).
 struct DiscSource2D {

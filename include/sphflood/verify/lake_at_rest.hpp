@@ -6,7 +6,7 @@
 namespace sphflood::verify {
 
 // Still water over z(x) = max(0, z_b - k (x - x_b)^2) with a flat free surface eta:
-// h = max(0, eta - z), u = 0, for all t [SWASHES §3.1.1, doi:10.1002/fld.3741; Delestre et al. 2013].
+// h = max(0, eta - z), u = 0, for all t [Delestre et al. 2013, SWASHES §3.1.1, doi:10.1002/fld.3741].
 // Defaults: the SWASHES bump on [0, 25] m (x_b = 10 m, z_b = 0.2 m, k = 0.05 m^-1) and eta = 0.5 m.
 struct LakeAtRestBump {
   double surface = 0.5;         // eta, m

@@ -56,9 +56,13 @@ void expect_consistent(const CellGrid& grid, const Set& s) {
       EXPECT_EQ(grid.sorted_cell()[k], c);
       EXPECT_EQ(grid.sorted_x()[k], s.x[i]);
       EXPECT_EQ(grid.sorted_h()[k], s.h[i]);
-      if (grid.dim() == 2) EXPECT_EQ(grid.sorted_y()[k], s.y[i]);
+      if (grid.dim() == 2) {
+        EXPECT_EQ(grid.sorted_y()[k], s.y[i]);
+      }
       // Stable sort: ascending original index within a cell.
-      if (k > grid.cell_start()[c]) EXPECT_LT(grid.order()[k - 1], i);
+      if (k > grid.cell_start()[c]) {
+        EXPECT_LT(grid.order()[k - 1], i);
+      }
     }
   }
   // Every particle lies inside its cell (half-open cells, the last one closed by the clamp).
