@@ -11,6 +11,10 @@ namespace sphflood::swe {
 namespace {
 
 // Minmod limiter psi(r) = max(0, min(1, r)) [SWE-SPHysics limiter_minmod.f].
+// Velocity differences below this (m/s) count as no jump [SWE-SPHysics: r = 10]. Smaller
+// values (1e-6 ... 1e-9) damp the round-off mode of a lake at rest at a lower level but let
+// the shoreline particles of the emerged-bump case drift up to 9e-4 m/s: measured, kept 1e-5.
+constexpr double kMusclThreshold = 1e-5;
 inline double minmod(double r) { return std::max(0.0, std::min(1.0, r)); }
 
 // MUSCL jump of one velocity component across the pair (i right, j left) [§2.4]: in smooth
@@ -18,7 +22,7 @@ inline double minmod(double r) { return std::max(0.0, std::min(1.0, r)); }
 // (psi = 0) the whole difference phi_i - phi_j remains.
 inline double muscl_jump(double phi_i, double phi_j, double slope_i, double slope_j) {
   const double diff = phi_i - phi_j;
-  if (std::abs(diff) <= 1e-5) return 0.0;  // r = 10 on both sides: psi = 1, no jump
+  if (std::abs(diff) <= kMusclThreshold) return 0.0;  // r = 10 on both sides: psi = 1, no jump
   const double right = phi_i - minmod(slope_i / diff) * 0.5 * diff;
   const double left = phi_j + minmod(slope_j / diff) * 0.5 * diff;
   return right - left;
