@@ -36,3 +36,7 @@ if(validation_sources)
   target_compile_definitions(test_validation PRIVATE SPHFLOOD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   gtest_discover_tests(test_validation PROPERTIES LABELS validation DISCOVERY_TIMEOUT 60)
 endif()
+
+# Benchmarks: executables that print tables, never timed tests.
+add_executable(sphflood_bench bench/swe_bench.cpp)
+target_link_libraries(sphflood_bench PRIVATE sphflood_core)

@@ -11,6 +11,7 @@
 #include "sphflood/kernels/cubic_spline.hpp"
 #include "sphflood/verify/dam_break.hpp"
 #include "sphflood/verify/error_norms.hpp"
+#include "record.hpp"
 
 namespace {
 
@@ -108,6 +109,10 @@ TEST(Stoker, WetDamBreakConverges) {
     const DamBreakResult r = run_dam_break(10.0, 5.0, dx, 2 * dx);
     std::printf("stoker %g|%g m: E1(h) %.5f E1(u) %.5f bore %.2f m, %zu particles, %ld steps, %.2f s\n",
                 dx, 2 * dx, r.e1_h, r.e1_u, r.shock, r.particles, r.steps, r.wall_s);
+    validation::record("Stoker wet dam break (h 10|5 m, t 50 s)", 1, dx, r.particles, r.steps, r.wall_s,
+                    "E1(h) " + validation::fmt("%.5f", r.e1_h) + ", E1(u) " + validation::fmt("%.4f", r.e1_u) +
+                        ", bore " + validation::fmt("%.1f", r.shock) + " m (exact 1467.7)",
+                    dx == 10.0 ? "E1(h) <= 0.006" : (dx == 2.5 ? "E1(h) <= 0.003" : "decreasing"));
     EXPECT_EQ(r.mass_after, r.mass_before);  // particle masses are fixed and nothing left
     EXPECT_NEAR(r.shock, 1467.69, 2 * 2 * dx);
     if (dx == 10.0) {
@@ -130,6 +135,10 @@ TEST(Ritter, DryDamBreak) {
   const DamBreakResult r = run_dam_break(10.0, 0.0, 10.0, 10.0);
   std::printf("ritter 10 m: E1(h) %.5f E1(u) %.5f front %.2f m (exact 1990.45), %zu particles, %ld steps, %.2f s\n",
               r.e1_h, r.e1_u, r.front, r.particles, r.steps, r.wall_s);
+  validation::record("Ritter dry dam break (h 10|0 m, t 50 s)", 1, 10.0, r.particles, r.steps, r.wall_s,
+                  "E1(h) " + validation::fmt("%.5f", r.e1_h) + ", front (last particle d > 1 mm) " +
+                      validation::fmt("%.1f", r.front) + " m (exact 1990.5)",
+                  "E1(h) <= 0.05; front within 3 % (not met: see note)");
   EXPECT_EQ(r.mass_after, r.mass_before);
   EXPECT_LE(r.e1_h, 0.05);
   // Target: the front (last particle with d > 1 mm) within 3 % of 1990.45 m. Not met: measured

@@ -8,6 +8,7 @@
 
 #include "sphflood/integrate/simulation.hpp"
 #include "sphflood/kernels/cubic_spline.hpp"
+#include "record.hpp"
 
 namespace {
 
@@ -60,6 +61,9 @@ TEST(CylindricalDamBreak, StaysRadiallySymmetric) {
   }
   std::printf("cylindrical dam break dx 2 m, t 4 s: largest sector spread %.4f of the mean depth, %zu particles, %ld steps, %.1f s\n",
               worst, sim.fluid_count(), sim.steps(), wall_s);
+  validation::record("cylindrical dam break (10|1 m, r 30 m, t 4 s)", 2, dx, sim.fluid_count(), sim.steps(),
+                  wall_s, "largest angular spread of the sector-mean depth " + validation::fmt("%.4f", worst),
+                  "< 0.03");
   // Measured 0.0083 (the bore front, where the depth changes by a factor 2 within one bin,
   // dominates); 3 % leaves room for platform rounding, while a broken symmetry (a wall or
   // search bug) gives spreads of tens of percent.

@@ -10,6 +10,7 @@
 #include "sphflood/kernels/cubic_spline.hpp"
 #include "sphflood/terrain/bed.hpp"
 #include "sphflood/terrain/bed_line.hpp"
+#include "record.hpp"
 
 namespace {
 
@@ -116,14 +117,18 @@ RestResult run_lake_2d(double eta0, double dx, double t_end) {
   return r;
 }
 
-void report(const char* name, const RestResult& r) {
+void report(const char* name, const RestResult& r, int dim, double dx) {
+  validation::record(name, dim, dx, r.particles, r.steps, r.wall_s,
+                  "max|u| " + validation::fmt("%.2e", r.max_u) + " m/s, max|eta - eta0| " +
+                      validation::fmt("%.2e", r.max_eta) + " m (75-100 s)",
+                  "both <= 1e-3, not growing");
   std::printf("%s: max|u| %.2e (50-75 s) %.2e (75-100 s) m/s, max|eta-eta0| %.2e / %.2e m, %zu particles, %ld steps, %.1f s\n",
               name, r.max_u_early, r.max_u, r.max_eta_early, r.max_eta, r.particles, r.steps, r.wall_s);
 }
 
 TEST(LakeAtRest, ImmersedBump1D) {
   const RestResult r = run_lake(0.5, 0.05, 100.0);
-  report("lake at rest, immersed bump, dx 0.05 m", r);
+  report("lake at rest, immersed bump, 100 s", r, 1, 0.05);
   EXPECT_LE(r.max_u, 1e-3);
   EXPECT_LE(r.max_eta, 1e-3);
   // Not growing: the second half of the run is no worse than the first half plus 20 %.
@@ -132,7 +137,7 @@ TEST(LakeAtRest, ImmersedBump1D) {
 
 TEST(LakeAtRest, EmergedBump1D) {
   const RestResult r = run_lake(0.1, 0.05, 100.0);
-  report("lake at rest, emerged bump, dx 0.05 m", r);
+  report("lake at rest, emerged bump, 100 s", r, 1, 0.05);
   EXPECT_LE(r.max_u, 1e-3);
   EXPECT_LE(r.max_eta, 1e-3);
   EXPECT_LE(r.max_u, 1.5 * r.max_u_early + 2e-5);
@@ -140,7 +145,7 @@ TEST(LakeAtRest, EmergedBump1D) {
 
 TEST(LakeAtRest, ImmersedBump2D) {
   const RestResult r = run_lake_2d(0.5, 0.125, 100.0);
-  report("lake at rest 2-D, immersed bump, dx 0.125 m", r);
+  report("lake at rest, immersed bump extruded, 100 s", r, 2, 0.125);
   EXPECT_LE(r.max_u, 1e-3);
   EXPECT_LE(r.max_eta, 1e-3);
   EXPECT_LE(r.max_u, 1.5 * r.max_u_early + 2e-5);
@@ -148,7 +153,7 @@ TEST(LakeAtRest, ImmersedBump2D) {
 
 TEST(LakeAtRest, EmergedBump2D) {
   const RestResult r = run_lake_2d(0.1, 0.125, 100.0);
-  report("lake at rest 2-D, emerged bump, dx 0.125 m", r);
+  report("lake at rest, emerged bump extruded, 100 s", r, 2, 0.125);
   EXPECT_LE(r.max_u, 1e-3);
   EXPECT_LE(r.max_eta, 1e-3);
   EXPECT_LE(r.max_u, 1.5 * r.max_u_early + 2e-5);

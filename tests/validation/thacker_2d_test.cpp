@@ -10,6 +10,7 @@
 #include "sphflood/terrain/bed.hpp"
 #include "sphflood/verify/error_norms.hpp"
 #include "sphflood/verify/thacker.hpp"
+#include "record.hpp"
 
 namespace {
 
@@ -107,6 +108,11 @@ TEST(Thacker, PlanarSurfaceAfterOnePeriod) {
               r.e1, r.e1_inner, r.centre_error, r.particles, r.steps, r.wall_s);
   // The same measurement on the initial state gives E1 = 0.00167 (the SPH summation depth at
   // the nodes next to the shoreline), so the run adds almost nothing: measured 0.00167.
+  validation::record("Thacker planar oscillation (a 1 m, h0 0.1 m), one period", 2, 1.0 / 60.0, r.particles,
+                  r.steps, r.wall_s,
+                  "E1(h) " + validation::fmt("%.5f", r.e1) + " (initial-state floor 0.00167), centre error " +
+                      validation::fmt("%.4f", r.centre_error) + " m",
+                  "E1(h) <= 0.003, centre within one spacing");
   // Particle masses are fixed and none is removed; the sums differ only by the summation order
   // after reordering by cell.
   EXPECT_NEAR(r.mass_after, r.mass_before, 1e-12 * r.mass_before);
