@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "sphflood/core/error.hpp"
@@ -29,6 +30,7 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
     if (!bed_ && !line_) f_.manning[i] = config_.manning;
   }
   solver_.set_reference_h(h_max);
+  solver_.set_virtual_walls(config_.virtual_walls, config_.walls.slip);
   // Initial state: bed, neighbours, one full density solve (start of formulation §5).
   remove_particles();
   solver_.prepare(f_, true);
@@ -113,6 +115,7 @@ void Simulation::step(double t_end) {
     if (two_d && w.y_min == w.y_min && f_.y[i] < w.y_min) f_.y[i] = 2 * w.y_min - f_.y[i], f_.v[i] = -f_.v[i], f_.v_full[i] = -f_.v_full[i];
     if (two_d && w.y_max == w.y_max && f_.y[i] > w.y_max) f_.y[i] = 2 * w.y_max - f_.y[i], f_.v[i] = -f_.v[i], f_.v_full[i] = -f_.v_full[i];
   }
+  if (config_.virtual_walls) reflect_through_virtual_walls(n);
   t_ += dt;
   ++steps_;
   dt_prev_ = dt;
@@ -126,6 +129,42 @@ void Simulation::step(double t_end) {
     solver_.finish_density(f_);
   solver_.compute_accelerations(f_);
   check_state();
+}
+
+// The ghosts repel particles from a wall but cannot stop every particle of a violent impact
+// within one step; a particle found behind the wall (behind the nearest virtual particle's
+// face) is reflected back across it with its normal velocity reversed, so water never leaks.
+void Simulation::reflect_through_virtual_walls(std::size_t n) {
+  const auto& walls = *config_.virtual_walls;
+#pragma omp parallel for if (n > swe::kParallelMin) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 p(f_.x[i], f_.y[i]);
+    double best = std::numeric_limits<double>::infinity();
+    const boundaries::VirtualParticle* nearest = nullptr;
+    walls.for_each_within(p, std::max(2.0 * f_.h[i], 1e-12), [&](std::size_t v) {
+      const auto& vp = walls[v];
+      if (vp.corner_extension) return;
+      const double d = (vp.x - p).squaredNorm();
+      if (d < best) best = d, nearest = &vp;
+    });
+    if (!nearest) continue;
+    const double behind = (p - nearest->x).dot(nearest->n);
+    if (behind >= 0.0) continue;
+    const Vec2 q = p - 2.0 * behind * nearest->n;
+    f_.x[i] = q.x();
+    f_.y[i] = q.y();
+    const auto flip = [&](double& u, double& v) {
+      const Vec2 w(u, v);
+      const double wn = w.dot(nearest->n);
+      if (wn < 0.0) {
+        const Vec2 r = w - 2.0 * wn * nearest->n;
+        u = r.x();
+        v = r.y();
+      }
+    };
+    flip(f_.u[i], f_.v[i]);
+    flip(f_.u_full[i], f_.v_full[i]);
+  }
 }
 
 // Samples the bed at the new positions, then removes, and counts with their mass, the particles

@@ -46,6 +46,13 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
         S += f.mass[j] * K::value(r, h);
         alpha -= f.mass[j] * r * K::derivative(r, h);
       }
+      for (std::size_t k = vghost_offsets_[i]; k < vghost_offsets_[i + 1]; ++k) {
+        const double dx = f.x[i] - vghosts_.x[k], dy = f.y[i] - vghosts_.y[k];
+        const double r = std::sqrt(dx * dx + dy * dy);
+        if (r >= support) continue;
+        S += vghosts_.mass[k] * K::value(r, h);
+        alpha -= vghosts_.mass[k] * r * K::derivative(r, h);
+      }
       const double R = rho - S;
       if (std::abs(R) <= p_.nr_tolerance * rho) break;
       double next = fixed_point ? S : rho * (1.0 - Dim * R / (Dim * R + alpha));
@@ -84,6 +91,11 @@ void SweSolver::alpha_impl(particles::FluidParticles& f) {
       const double r = Dim == 1 ? std::abs(dx) : std::sqrt(dx * dx + (f.y[i] - f.y[j]) * (f.y[i] - f.y[j]));
       if (r < support) alpha -= f.mass[j] * r * K::derivative(r, h);
     }
+    for (std::size_t k = vghost_offsets_[i]; k < vghost_offsets_[i + 1]; ++k) {
+      const double dx = f.x[i] - vghosts_.x[k], dy = f.y[i] - vghosts_.y[k];
+      const double r = std::sqrt(dx * dx + dy * dy);
+      if (r < support) alpha -= vghosts_.mass[k] * r * K::derivative(r, h);
+    }
     alpha_[i] = alpha;
     // An isolated particle has alpha = 0 and no defined force; Omega = 1 keeps the arithmetic
     // finite until the time loop removes it (isolated() below).
@@ -93,6 +105,7 @@ void SweSolver::alpha_impl(particles::FluidParticles& f) {
 }
 
 DensityStats SweSolver::solve_density(particles::FluidParticles& f) {
+  generate_virtual_ghosts(f);
   DensityStats stats = p_.dim == 1 ? solve_density_impl<1>(f) : solve_density_impl<2>(f);
   if (stats.rebuilt) {
     // Some h grew past the candidate radius: rebuild with the new h and solve again.
@@ -107,6 +120,7 @@ DensityStats SweSolver::solve_density(particles::FluidParticles& f) {
 }
 
 void SweSolver::finish_density(particles::FluidParticles& f) {
+  generate_virtual_ghosts(f);  // with the final h (the ghost cap scales with h_i / h0_i)
   if (p_.dim == 1)
     alpha_impl<1>(f);
   else

@@ -65,6 +65,24 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
       ge0 += Vj * de * wx;
       ge1 += Vj * de * wy;
     }
+    // Private wall ghosts: volume m_k / rho_i, the particle's own surface (no flux of eta).
+    for (std::size_t k = vghost_offsets_[i]; k < vghost_offsets_[i + 1]; ++k) {
+      const double dx = f.x[i] - vghosts_.x[k], dy = f.y[i] - vghosts_.y[k];
+      const double r = std::sqrt(dx * dx + dy * dy);
+      if (r >= support || r <= 0.0) continue;
+      const double Vk = vghosts_.mass[k] / f.rho[i];
+      const double w = K::derivative(r, h) / r;
+      const double wx = w * dx, wy = w * dy;
+      m00 -= Vk * wx * dx;
+      m01 -= Vk * wx * dy;
+      m10 -= Vk * wy * dx;
+      m11 -= Vk * wy * dy;
+      const double du = vghosts_.u[k] - f.u_full[i], dv = vghosts_.v[k] - f.v_full[i];
+      gu0 += Vk * du * wx;
+      gu1 += Vk * du * wy;
+      gv0 += Vk * dv * wx;
+      gv1 += Vk * dv * wy;
+    }
     if (Dim == 1) {
       const double L = std::abs(m00) > 1e-6 ? 1.0 / m00 : 1.0;
       grad_u_[i] = L * gu0;
@@ -155,6 +173,31 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
       ty += coef * dy;
       psi += f.mass[j] / f.rho[j] * dwi * (du * dx + dv * dy);
     }
+    // Private wall ghosts [formulation §4.1, §2.2]: m_k [g / (rho_w Omega_i) + Pi_ik] grad W(h_i)
+    // with full weights; Pi_ik uses rho_bar = rho_i and no MUSCL (the wall is a jump).
+    for (std::size_t k = vghost_offsets_[i]; k < vghost_offsets_[i + 1]; ++k) {
+      const double dx = f.x[i] - vghosts_.x[k], dy = f.y[i] - vghosts_.y[k];
+      const double r = std::sqrt(dx * dx + dy * dy);
+      if (r <= 0.0 || r >= 2.0 * hi) continue;
+      const double dwi = K::derivative(r, hi) / r;
+      const double du = ui - vghosts_.u[k], dv = vi - vghosts_.v[k];
+      double pi_ik = 0.0;
+      if (lf || monaghan) {
+        const double w = dx * du + dy * dv;
+        const double uk = vghosts_.u[k], vk = vghosts_.v[k];
+        const double c_bar = std::max(si, ci + std::sqrt(uk * uk + vk * vk));
+        const double rho_bar = kWaterDensity * f.depth[i];
+        if (lf) {
+          pi_ik = -c_bar * w / (rho_bar * std::sqrt(r * r + eta2));
+        } else if (w < 0.0) {
+          pi_ik = -alpha_m * c_bar * hi * w / ((r * r + eta2) * rho_bar);
+        }
+      }
+      const double coef = vghosts_.mass[k] * (2.0 * pi_i + pi_ik) * dwi;
+      tx += coef * dx;
+      ty += coef * dy;
+      psi += vghosts_.mass[k] / f.rho[i] * dwi * (du * dx + dv * dy);
+    }
     if (balanced) {
       tx += kGravity * (Dim == 1 ? grad_eta_[i] : grad_eta_[2 * i]);
       if (Dim == 2) ty += kGravity * grad_eta_[2 * i + 1];
@@ -185,6 +228,7 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
 }
 
 void SweSolver::compute_accelerations(particles::FluidParticles& f) {
+  generate_virtual_ghosts(f);  // ghost velocities follow the current v_i
   const bool need_gradients = balanced_ || (p_.muscl && p_.stabilisation != Stabilisation::kNone);
   if (p_.dim == 1) {
     if (need_gradients) gradients_impl<1>(f);

@@ -118,6 +118,18 @@ void SweSolver::add_ghosts(particles::FluidParticles& f) {
   refresh_ghosts(f);
 }
 
+void SweSolver::generate_virtual_ghosts(const particles::FluidParticles& f) {
+  vghost_offsets_.assign(n_fluid_ + 1, 0);
+  vghosts_.clear();
+  if (!virtual_walls_ || virtual_walls_->empty()) return;
+  for (std::size_t i = 0; i < n_fluid_; ++i) {
+    const boundaries::FluidPoint p{Vec2(f.x[i], f.y[i]), Vec2(f.u_full[i], f.v_full[i]), f.h[i],
+                                   f.h0[i], f.mass[i]};
+    virtual_walls_->append_ghosts(p, virtual_slip_, vghosts_);
+    vghost_offsets_[i + 1] = vghosts_.size();
+  }
+}
+
 void SweSolver::refresh_ghosts(particles::FluidParticles& f) {
   const bool no_slip = walls_.slip == boundaries::WallSlip::kNoSlip;
   for (std::size_t k = 0; k < ghost_source_.size(); ++k) {

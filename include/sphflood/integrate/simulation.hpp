@@ -26,6 +26,9 @@ struct SimulationConfig {
   // equals its requested initial depth rho0 / rho_w (to 1e-12): a still surface then starts
   // exactly flat instead of carrying the O(h^2) smoothing error of the summation density.
   bool calibrate_masses = true;
+  // Walls along polylines (modified virtual boundary particles); null for none. Must outlive
+  // the Simulation.
+  const boundaries::VirtualWalls* virtual_walls = nullptr;
 };
 
 // Water that left the domain: particle count and mass, by reason.
@@ -58,6 +61,7 @@ class Simulation {
  private:
   void step(double t_end);
   void remove_particles();
+  void reflect_through_virtual_walls(std::size_t n);
   void check_state() const;
 
   particles::FluidParticles f_;

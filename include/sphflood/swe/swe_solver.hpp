@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sphflood/boundaries/mirror_walls.hpp"
+#include "sphflood/boundaries/virtual_walls.hpp"
 #include "sphflood/neighbors/cell_grid.hpp"
 #include "sphflood/neighbors/neighbor_list.hpp"
 #include "sphflood/particles/fluid_particles.hpp"
@@ -91,6 +92,15 @@ class SweSolver {
   std::size_t fluid_count() const { return n_fluid_; }
   std::size_t ghost_count() const { return ghost_source_.size(); }
 
+  // Walls along polylines by modified virtual boundary particles [formulation §4.1]: every
+  // fluid particle near a wall gets its own ghosts (two per virtual particle in reach), which
+  // enter its density, alpha, gradients and forces with its own h_i and full weights.
+  void set_virtual_walls(const boundaries::VirtualWalls* walls, boundaries::WallSlip slip) {
+    virtual_walls_ = walls;
+    virtual_slip_ = slip;
+  }
+  std::size_t virtual_ghost_count() const { return vghosts_.size(); }
+
   // eta^2 = (0.1 h_max)^2 of Pi_ij, from the largest initial smoothing length [§2.3].
   void set_reference_h(double h_max) { eta2_ = 0.01 * h_max * h_max; }
 
@@ -129,6 +139,7 @@ class SweSolver {
   template <int Dim> void gradients_impl(const particles::FluidParticles& f);
   template <int Dim> void forces_impl(particles::FluidParticles& f);
   void add_ghosts(particles::FluidParticles& f);
+  void generate_virtual_ghosts(const particles::FluidParticles& f);
   void build_neighbours(const particles::FluidParticles& f);
 
   SweParameters p_;
@@ -144,6 +155,11 @@ class SweSolver {
   std::vector<std::uint32_t> ghost_source_;
   std::vector<double> ghost_ax_, ghost_ay_;
   std::vector<signed char> ghost_sx_, ghost_sy_;
+
+  const boundaries::VirtualWalls* virtual_walls_ = nullptr;
+  boundaries::WallSlip virtual_slip_ = boundaries::WallSlip::kFreeSlip;
+  boundaries::GhostBuffer vghosts_;            // private ghosts of fluid particle i:
+  std::vector<std::size_t> vghost_offsets_;    // vghosts_[vghost_offsets_[i] .. [i + 1])
 
   neighbors::CellGrid grid_;
   neighbors::NeighborList list_;
