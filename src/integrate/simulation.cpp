@@ -138,32 +138,38 @@ void Simulation::reflect_through_virtual_walls(std::size_t n) {
   const auto& walls = *config_.virtual_walls;
 #pragma omp parallel for if (n > swe::kParallelMin) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec2 p(f_.x[i], f_.y[i]);
-    double best = std::numeric_limits<double>::infinity();
-    const boundaries::VirtualParticle* nearest = nullptr;
-    walls.for_each_within(p, std::max(2.0 * f_.h[i], 1e-12), [&](std::size_t v) {
-      const auto& vp = walls[v];
-      if (vp.corner_extension) return;
-      const double d = (vp.x - p).squaredNorm();
-      if (d < best) best = d, nearest = &vp;
-    });
-    if (!nearest) continue;
-    const double behind = (p - nearest->x).dot(nearest->n);
-    if (behind >= 0.0) continue;
-    const Vec2 q = p - 2.0 * behind * nearest->n;
-    f_.x[i] = q.x();
-    f_.y[i] = q.y();
-    const auto flip = [&](double& u, double& v) {
-      const Vec2 w(u, v);
-      const double wn = w.dot(nearest->n);
-      if (wn < 0.0) {
-        const Vec2 r = w - 2.0 * wn * nearest->n;
-        u = r.x();
-        v = r.y();
-      }
-    };
-    flip(f_.u[i], f_.v[i]);
-    flip(f_.u_full[i], f_.v_full[i]);
+    // Up to two reflections: a particle that ran into a corner can be behind two faces.
+    for (int pass = 0; pass < 2; ++pass) {
+      const Vec2 p(f_.x[i], f_.y[i]);
+      // The face patch the particle is behind: a virtual particle whose face (half a spacing
+      // either side along the wall) lies over the particle, closest to it along the normal.
+      double best = -std::numeric_limits<double>::infinity();
+      const boundaries::VirtualParticle* face = nullptr;
+      walls.for_each_within(p, std::max(2.0 * f_.h[i], 1e-12), [&](std::size_t v) {
+        const auto& vp = walls[v];
+        if (vp.corner_extension) return;
+        const Vec2 r = p - vp.x;
+        const double behind = r.dot(vp.n);
+        if (behind >= 0.0) return;
+        const double lateral = (r - behind * vp.n).norm();
+        if (lateral <= 0.75 * vp.dx && behind > best) best = behind, face = &vp;
+      });
+      if (!face) break;
+      const Vec2 q = p - 2.0 * best * face->n;
+      f_.x[i] = q.x();
+      f_.y[i] = q.y();
+      const auto flip = [&](double& u, double& v) {
+        const Vec2 w(u, v);
+        const double wn = w.dot(face->n);
+        if (wn < 0.0) {
+          const Vec2 out = w - 2.0 * wn * face->n;
+          u = out.x();
+          v = out.y();
+        }
+      };
+      flip(f_.u[i], f_.v[i]);
+      flip(f_.u_full[i], f_.v_full[i]);
+    }
   }
 }
 

@@ -250,7 +250,8 @@ std::string Scene::string(const std::string& key) const {
   const Value& v = values_.at(key);
   if (const auto* s = std::get_if<std::string>(&v)) return *s;
   if (const auto* d = std::get_if<double>(&v)) return text::format_number(*d, 17);
-  throw InputError("scene key '" + key + "' is not text");
+  if (const auto* i = std::get_if<std::int64_t>(&v)) return std::to_string(*i);
+  return std::get<bool>(v) ? "true" : "false";
 }
 
 bool Scene::is_number(const std::string& key) const {

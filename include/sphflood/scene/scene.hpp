@@ -59,7 +59,7 @@ class Scene {
   double number(const std::string& key) const;
   std::int64_t integer(const std::string& key) const;
   bool boolean(const std::string& key) const;
-  std::string string(const std::string& key) const;  // words and paths
+  std::string string(const std::string& key) const;  // words and paths (any value as text)
   // For kNumberOrPath keys: true if the value is a number.
   bool is_number(const std::string& key) const;
   const std::string& origin(const std::string& key) const;

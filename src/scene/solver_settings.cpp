@@ -1,0 +1,24 @@
+// Scene keys → SimulationConfig: every model choice is made here once, by name.
+#include "sphflood/scene/solver_settings.hpp"
+
+namespace sphflood::scene {
+
+integrate::SimulationConfig simulation_config(const Scene& scene, int dim) {
+  integrate::SimulationConfig c;
+  c.swe.dim = dim;
+  c.swe.stabilisation = swe::stabilisation_from_name(scene.string("swe.stabilisation"));
+  c.swe.muscl = scene.boolean("swe.muscl");
+  c.swe.monaghan_alpha = scene.number("swe.monaghan_alpha");
+  c.swe.pressure = swe::pressure_form_from_name(scene.string("swe.pressure"));
+  c.swe.bed_model = swe::bed_model_from_name(scene.string("swe.bed_model"));
+  c.swe.nr_tolerance = scene.number("swe.nr_tolerance");
+  c.swe.nr_max_iterations = static_cast<int>(scene.integer("swe.nr_max_iterations"));
+  c.swe.nr_every = static_cast<int>(scene.integer("swe.nr_every"));
+  c.swe.friction_depth_min = scene.number("swe.friction_depth_min_m");
+  c.walls.slip = boundaries::wall_slip_from_name(scene.string("walls.slip"));
+  c.cfl = scene.number("time.cfl");
+  c.dt_max = scene.number("time.dt_max_s");
+  return c;
+}
+
+}  // namespace sphflood::scene
