@@ -17,7 +17,7 @@ namespace {
 using namespace sphflood;
 
 struct ThackerResult {
-  double e1 = 0.0, e1_inner = 0.0, centre_error = 0.0, mass_before = 0.0, mass_after = 0.0, wall_s = 0.0;
+  double e1 = 0.0, e1_inner = 0.0, e1_particles = 0.0, e1_half_particles = 0.0, centre_error = 0.0, mass_before = 0.0, mass_after = 0.0, wall_s = 0.0;
   std::size_t particles = 0;
   long steps = 0;
 };
@@ -52,6 +52,17 @@ ThackerResult run_thacker(int n_per_radius, double periods) {
   ThackerResult r;
   r.mass_before = sim.water_mass();
   const double t_end = periods * exact.period();
+  if (periods > 0.5) {
+    // Half a period in, where the disc is farthest from its start: E1 on the particles.
+    sim.advance(0.5 * exact.period());
+    const auto& q = sim.particles();
+    std::vector<double> dq, hq;
+    for (std::size_t j = 0; j < sim.fluid_count(); ++j) {
+      dq.push_back(q.depth[j]);
+      hq.push_back(exact.depth(q.x[j], q.y[j], 0.5 * exact.period()));
+    }
+    r.e1_half_particles = verify::error_norms(dq, hq).e1;
+  }
   sim.advance(t_end);
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   r.mass_after = sim.water_mass();
@@ -89,6 +100,13 @@ ThackerResult run_thacker(int n_per_radius, double periods) {
         ei.push_back(ex[a * nodes + b]);
       }
   r.e1_inner = verify::error_norms(ni, ei).e1;
+  // The same norm on the particles themselves: sum |d_i - h(x_i)| / sum h(x_i).
+  std::vector<double> dp, hp;
+  for (std::size_t j = 0; j < sim.fluid_count(); ++j) {
+    dp.push_back(p.depth[j]);
+    hp.push_back(exact.depth(p.x[j], p.y[j], t_end));
+  }
+  r.e1_particles = verify::error_norms(dp, hp).e1;
   // Wet-disc centre: mass-weighted centroid of the particles (the exact disc's centroid is its
   // centre because the depth is radially symmetric about it).
   double mx = 0, my = 0, m = 0;
@@ -104,13 +122,17 @@ ThackerResult run_thacker(int n_per_radius, double periods) {
 TEST(Thacker, PlanarSurfaceAfterOnePeriod) {
   // a / dx = 60, the resolution at which SWE-SPHysics reaches E1(h) = 1.3e-3 after one period.
   const ThackerResult r = run_thacker(60, 1.0);
-  std::printf("thacker a/dx 60, one period: E1(h) %.5f (r < 0.8 a: %.5f), centre error %.4f m, %zu particles, %ld steps, %.1f s\n",
-              r.e1, r.e1_inner, r.centre_error, r.particles, r.steps, r.wall_s);
+  std::printf("thacker a/dx 60, one period: E1(h) %.5f (r < 0.8 a: %.5f, on particles %.5f), centre error %.4f m, %zu particles, %ld steps, %.1f s\n",
+              r.e1, r.e1_inner, r.e1_particles, r.centre_error, r.particles, r.steps, r.wall_s);
+  std::printf("  E1 on particles at T/2: %.5f\n", r.e1_half_particles);
   // The same measurement on the initial state gives E1 = 0.00167 (the SPH summation depth at
-  // the nodes next to the shoreline), so the run adds almost nothing: measured 0.00167.
+  // the nodes next to the shoreline), so the run adds almost nothing: measured 0.00167. On the
+  // particles themselves E1 is 1e-5 at T/2 and at T (SWE-SPHysics: 1.3e-3 on its own case).
   validation::record("Thacker planar oscillation (a 1 m, h0 0.1 m), one period", 2, 1.0 / 60.0, r.particles,
                   r.steps, r.wall_s,
-                  "E1(h) " + validation::fmt("%.5f", r.e1) + " (initial-state floor 0.00167), centre error " +
+                  "E1(h) " + validation::fmt("%.5f", r.e1) + " on the nodes (initial-state floor 0.00167), " +
+                      validation::fmt("%.1e", r.e1_particles) + " on the particles (" +
+                      validation::fmt("%.1e", r.e1_half_particles) + " at T/2), centre error " +
                       validation::fmt("%.4f", r.centre_error) + " m",
                   "E1(h) <= 0.003, centre within one spacing");
   // Particle masses are fixed and none is removed; the sums differ only by the summation order
