@@ -40,3 +40,8 @@ endif()
 # Benchmarks: executables that print tables, never timed tests.
 add_executable(sphflood_bench bench/swe_bench.cpp)
 target_link_libraries(sphflood_bench PRIVATE sphflood_core)
+
+# The outputs open in QGIS as they are (headless QGIS from python3-qgis): label `gis`.
+add_test(NAME QgisOpensOutputs
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gis/qgis_opens_outputs.sh $<TARGET_FILE:sphflood> ${CMAKE_SOURCE_DIR})
+set_tests_properties(QgisOpensOutputs PROPERTIES LABELS gis TIMEOUT 120)
