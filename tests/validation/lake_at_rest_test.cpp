@@ -31,69 +31,10 @@ struct RestResult {
   long steps = 0;
 };
 
-// 1-D channel [0, 25] with walls, bed particles and fluid particles at spacing dx.
-RestResult run_lake(double eta0, double dx, double t_end) {
-  std::vector<double> b;
-  for (double x = 0.5 * dx; x < 25.0; x += dx) b.push_back(bump(x));
-  const terrain::BedLine line(0.5 * dx, dx, b, {0.0});
-  particles::FluidParticles f;
-  const double kappa = 1.2, s = kernels::lattice_sum<1>(kappa);
-  for (double x = 0.5 * dx; x < 25.0; x += dx) {
-    const double d0 = eta0 - line.sample(x).elevation;
-    if (d0 <= 1e-3) continue;  // the dry island of the emerged case
-    f.add(x, 0.0, kWaterDensity * d0 * dx / s, kWaterDensity * d0, kappa * dx);
-  }
-  integrate::SimulationConfig config;
-  config.swe.dim = 1;
-  config.walls.x_min = 0.0;
-  config.walls.x_max = 25.0;
+// Runs to t_end, taking every second the largest speed and the largest surface error (away
+// from the shoreline particles, d > 1 cm) over the third and the last quarter of the run.
+RestResult observe(integrate::Simulation& sim, double eta0, double t_end) {
   const auto start = std::chrono::steady_clock::now();
-  integrate::Simulation sim(std::move(f), config, nullptr, &line);
-  RestResult r;
-  for (double t = 1.0; t <= t_end + 1e-9; t += 1.0) {
-    sim.advance(t);
-    const auto& p = sim.particles();
-    double mu = 0.0, me = 0.0;
-    for (std::size_t i = 0; i < sim.fluid_count(); ++i) {
-      mu = std::max(mu, std::abs(p.u_full[i]));
-      // Judge the surface away from the shoreline particles (d > 1 cm).
-      if (p.depth[i] > 0.01) me = std::max(me, std::abs(p.depth[i] + p.bed[i] - eta0));
-    }
-    if (t > 0.5 * t_end && t <= 0.75 * t_end) {
-      r.max_u_early = std::max(r.max_u_early, mu);
-      r.max_eta_early = std::max(r.max_eta_early, me);
-    } else if (t > 0.75 * t_end) {
-      r.max_u = std::max(r.max_u, mu);
-      r.max_eta = std::max(r.max_eta, me);
-    }
-  }
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  r.particles = sim.fluid_count();
-  r.steps = sim.steps();
-  return r;
-}
-
-// The same bed extruded over y in [0, 1] m, walls on all four sides, bed and fluid at dx.
-RestResult run_lake_2d(double eta0, double dx, double t_end) {
-  const int nx = static_cast<int>(std::lround(25.0 / dx)), ny = static_cast<int>(std::lround(1.0 / dx));
-  const terrain::Dem dem = terrain::Dem::from_function(nx, ny, dx, [](double x, double) { return bump(x); });
-  const terrain::BedParticles bed(dem, terrain::Roughness{0.0, {}, "none"});
-  const terrain::BedSampler sampler(bed);
-  particles::FluidParticles f;
-  const double kappa = 1.2;
-  for (int row = 0; row < ny; ++row)
-    for (int col = 0; col < nx; ++col) {
-      const Vec2 p = dem.geo.cell_centre_local(col, row);
-      const double d0 = eta0 - sampler.sample(p).elevation;
-      if (d0 <= 1e-3) continue;
-      f.add(p.x(), p.y(), kWaterDensity * d0 * dx * dx, kWaterDensity * d0, kappa * dx);
-    }
-  integrate::SimulationConfig config;
-  config.walls.x_min = config.walls.y_min = 0.0;
-  config.walls.x_max = 25.0;
-  config.walls.y_max = 1.0;
-  const auto start = std::chrono::steady_clock::now();
-  integrate::Simulation sim(std::move(f), config, &sampler);
   RestResult r;
   for (double t = 1.0; t <= t_end + 1e-9; t += 1.0) {
     sim.advance(t);
@@ -115,6 +56,49 @@ RestResult run_lake_2d(double eta0, double dx, double t_end) {
   r.particles = sim.fluid_count();
   r.steps = sim.steps();
   return r;
+}
+
+// 1-D channel [0, 25] with walls, bed particles and fluid particles at spacing dx.
+RestResult run_lake(double eta0, double dx, double t_end) {
+  std::vector<double> b;
+  for (double x = 0.5 * dx; x < 25.0; x += dx) b.push_back(bump(x));
+  const terrain::BedLine line(0.5 * dx, dx, b, {0.0});
+  particles::FluidParticles f;
+  const double kappa = 1.2, s = kernels::lattice_sum<1>(kappa);
+  for (double x = 0.5 * dx; x < 25.0; x += dx) {
+    const double d0 = eta0 - line.sample(x).elevation;
+    if (d0 <= 1e-3) continue;  // the dry island of the emerged case
+    f.add(x, 0.0, kWaterDensity * d0 * dx / s, kWaterDensity * d0, kappa * dx);
+  }
+  integrate::SimulationConfig config;
+  config.swe.dim = 1;
+  config.walls.x_min = 0.0;
+  config.walls.x_max = 25.0;
+  integrate::Simulation sim(std::move(f), config, nullptr, &line);
+  return observe(sim, eta0, t_end);
+}
+
+// The same bed extruded over y in [0, 1] m, walls on all four sides, bed and fluid at dx.
+RestResult run_lake_2d(double eta0, double dx, double t_end) {
+  const int nx = static_cast<int>(std::lround(25.0 / dx)), ny = static_cast<int>(std::lround(1.0 / dx));
+  const terrain::Dem dem = terrain::Dem::from_function(nx, ny, dx, [](double x, double) { return bump(x); });
+  const terrain::BedParticles bed(dem, terrain::Roughness{0.0, {}, "none"});
+  const terrain::BedSampler sampler(bed);
+  particles::FluidParticles f;
+  const double kappa = 1.2;
+  for (int row = 0; row < ny; ++row)
+    for (int col = 0; col < nx; ++col) {
+      const Vec2 p = dem.geo.cell_centre_local(col, row);
+      const double d0 = eta0 - sampler.sample(p).elevation;
+      if (d0 <= 1e-3) continue;
+      f.add(p.x(), p.y(), kWaterDensity * d0 * dx * dx, kWaterDensity * d0, kappa * dx);
+    }
+  integrate::SimulationConfig config;
+  config.walls.x_min = config.walls.y_min = 0.0;
+  config.walls.x_max = 25.0;
+  config.walls.y_max = 1.0;
+  integrate::Simulation sim(std::move(f), config, &sampler);
+  return observe(sim, eta0, t_end);
 }
 
 void report(const char* name, const RestResult& r, int dim, double dx) {
