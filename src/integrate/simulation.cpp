@@ -17,7 +17,9 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
       config_(config),
       bed_(bed),
       line_(line),
-      solver_(config.swe, config.walls, bed, line) {
+      solver_(config.swe, config.walls, bed, line),
+      diffusion_(config.swe.dim, config.pair_mean) {
+  if (config_.diffusivity < 0.0) throw InputError("the diffusivity must be >= 0 m^2/s");
   if (f_.size() == 0) throw InputError("the scene has no water: no fluid particle was created");
   if (!(config_.cfl > 0.0)) throw InputError("time.cfl must be positive");
   double h_max = 0.0;
@@ -54,6 +56,12 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
   solver_.compute_accelerations(f_);
   dt_initial_ = std::min(config_.dt_max, config_.cfl * solver_.cfl_time_scale(f_));
   dt_prev_ = dt_initial_;
+}
+
+double Simulation::pollutant_mass() const {
+  double m = 0.0;
+  for (std::size_t i = 0; i < solver_.fluid_count(); ++i) m += f_.mass[i] / kWaterDensity * f_.conc[i];
+  return m;
 }
 
 double Simulation::water_mass() const {
@@ -128,6 +136,14 @@ void Simulation::step(double t_end) {
   else
     solver_.finish_density(f_);
   solver_.compute_accelerations(f_);
+  // Pollutant diffusion over this step on the new positions (operator splitting; advection is
+  // the particle motion itself). Nothing at all is done when D = 0.
+  if (config_.diffusivity > 0.0) {
+    diffusivity_.assign(solver_.fluid_count(), config_.diffusivity);
+    diffusion_stats_ = diffusion_.advance(f_, solver_.fluid_count(), diffusivity_,
+                                          solver_.neighbour_offsets(), solver_.neighbour_pairs(), dt);
+    solver_.refresh_ghosts(f_);
+  }
   check_state();
 }
 
@@ -192,6 +208,7 @@ void Simulation::remove_particles() {
       keep_[i] = 0;
       any = true;
       removed_.mass += f_.mass[i];
+      removed_.pollutant += f_.mass[i] / kWaterDensity * f_.conc[i];
       if (outside) ++removed_.outside_domain;
       else if (off_bed) ++removed_.outside_bed;
       else ++removed_.h_too_large;

@@ -7,6 +7,7 @@
 
 #include "sphflood/particles/fluid_particles.hpp"
 #include "sphflood/swe/swe_solver.hpp"
+#include "sphflood/transport/diffusion.hpp"
 
 namespace sphflood::integrate {
 
@@ -29,12 +30,16 @@ struct SimulationConfig {
   // Walls along polylines (modified virtual boundary particles); null for none. Must outlive
   // the Simulation.
   const boundaries::VirtualWalls* virtual_walls = nullptr;
+  // Pollutant diffusivity D (m^2/s), constant; 0 skips all diffusion work.
+  double diffusivity = 0.0;
+  transport::PairMean pair_mean = transport::PairMean::kArithmetic;
 };
 
 // Water that left the domain: particle count and mass, by reason.
 struct Removals {
   std::size_t outside_domain = 0, outside_bed = 0, h_too_large = 0;
-  double mass = 0.0;  // kg
+  double mass = 0.0;       // kg of water
+  double pollutant = 0.0;  // kg of pollutant they carried
   std::size_t count() const { return outside_domain + outside_bed + h_too_large; }
 };
 
@@ -54,7 +59,9 @@ class Simulation {
   std::size_t fluid_count() const { return solver_.fluid_count(); }
   // Fluid particles are entries [0, fluid_count()); later entries are wall ghosts.
   const particles::FluidParticles& particles() const { return f_; }
-  double water_mass() const;  // kg, fluid particles in the domain
+  double water_mass() const;      // kg, fluid particles in the domain
+  double pollutant_mass() const;  // kg, sum_i (m_i / rho_w) C_i over the fluid particles
+  const transport::DiffusionStats& last_diffusion_stats() const { return diffusion_stats_; }
   const Removals& removals() const { return removed_; }
   const swe::DensityStats& last_density_stats() const { return density_stats_; }
 
@@ -73,6 +80,9 @@ class Simulation {
   long steps_ = 0;
   Removals removed_;
   swe::DensityStats density_stats_;
+  transport::Diffusion diffusion_;
+  transport::DiffusionStats diffusion_stats_;
+  std::vector<double> diffusivity_;
   std::vector<std::uint8_t> keep_;
 };
 

@@ -130,6 +130,11 @@ class SweSolver {
   // Largest smoothing length and wave-speed time-step bound: min_i min(h_i, h_b) / (|v|+c).
   double cfl_time_scale(const particles::FluidParticles& f) const;
 
+  // The current neighbour candidates (CSR over all rows, fluid first), for other operators
+  // that work on the same pairs (pollutant diffusion).
+  std::span<const std::size_t> neighbour_offsets() const { return offsets_; }
+  std::span<const neighbors::Index> neighbour_pairs() const { return pairs_; }
+
   // Copies the fluid state (rho, h, Omega, depth, velocities, C) into the ghost rows.
   void refresh_ghosts(particles::FluidParticles& f);
 
