@@ -77,8 +77,8 @@ void Simulation::advance(double t_end) {
 // One leapfrog step from state n [formulation §5]:
 //   v^{n+1/2} = v^{n-1/2} + a^n (dt^n + dt^{n-1}) / 2,   v^{n+1} ~ v^{n+1/2} + a^n dt^n / 2,
 //   x^{n+1} = x^n + dt^n v^{n+1/2},
-// with Manning friction point-implicit: v <- v* / (1 + dt g n^2 |v*| / d^{4/3}), which stays
-// stable and never reverses the flow at 1 mm depths.
+// with Manning friction fully implicit (backward Euler in S_f, solved in closed form), which
+// stays stable, never reverses the flow and gives Manning's velocity at 1 mm depths.
 void Simulation::step(double t_end) {
   const std::size_t n = solver_.fluid_count();
   // The accelerations a^n of the current state were computed at the end of the last step.
@@ -98,20 +98,29 @@ void Simulation::step(double t_end) {
 
 #pragma omp parallel for if (n > swe::kParallelMin) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
+    const double nn = f_.manning[i];
+    // Friction coefficient c = g n^2 / d^{4/3}: S_f = c |v| v.
+    const double c = nn > 0.0 ? g * nn * nn / std::pow(std::max(f_.depth[i], dmin), 4.0 / 3.0) : 0.0;
+    // Backward Euler in the friction term: v = v* - tau c |v| v has the magnitude
+    // |v| = 2 |v*| / (1 + sqrt(1 + 4 tau c |v*|)), so v = v* 2 / (1 + sqrt(1 + 4 tau c |v*|)).
+    // Unconditionally stable, never reverses the flow, and exact in steady uniform flow.
+    const auto implicit = [c](double& u, double& v, double tau) {
+      if (c <= 0.0) return;
+      const double speed = std::sqrt(u * u + v * v);
+      const double factor = 2.0 / (1.0 + std::sqrt(1.0 + 4.0 * tau * c * speed));
+      u *= factor;
+      v *= factor;
+    };
     double u = f_.u[i] + f_.ax[i] * kick;
     double v = two_d ? f_.v[i] + f_.ay[i] * kick : 0.0;
-    const double nn = f_.manning[i];
-    double k = 0.0;
-    if (nn > 0.0) {
-      k = g * nn * nn * std::hypot(u, v) / std::pow(std::max(f_.depth[i], dmin), 4.0 / 3.0);
-      u /= 1.0 + kick * k;
-      v /= 1.0 + kick * k;
-    }
+    implicit(u, v, kick);
     f_.u[i] = u;
     f_.v[i] = v;
-    const double damp = 1.0 + 0.5 * dt * k;
-    f_.u_full[i] = (u + 0.5 * dt * f_.ax[i]) / damp;
-    f_.v_full[i] = two_d ? (v + 0.5 * dt * f_.ay[i]) / damp : 0.0;
+    double uf = u + 0.5 * dt * f_.ax[i];
+    double vf = two_d ? v + 0.5 * dt * f_.ay[i] : 0.0;
+    implicit(uf, vf, 0.5 * dt);
+    f_.u_full[i] = uf;
+    f_.v_full[i] = vf;
     f_.x[i] += dt * u;
     if (two_d) f_.y[i] += dt * v;
   }
