@@ -98,7 +98,8 @@ void SweSolver::alpha_impl(particles::FluidParticles& f) {
     }
     alpha_[i] = alpha;
     // An isolated particle has alpha = 0 and no defined force; Omega = 1 keeps the arithmetic
-    // finite until the time loop removes it (isolated() below).
+    // finite; the fixed-point safeguard then lets its h grow until the h > 100 h0 rule of the
+    // time loop removes it.
     f.omega[i] = alpha > 0.0 ? alpha / (Dim * f.rho[i]) : 1.0;
     f.depth[i] = f.rho[i] / kWaterDensity;
   }
