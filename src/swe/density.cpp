@@ -80,7 +80,6 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
 template <int Dim>
 void SweSolver::alpha_impl(particles::FluidParticles& f) {
   using K = kernels::CubicSpline<Dim>;
-  alpha_.resize(n_fluid_);
 #pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(dynamic, 256)
   for (std::size_t i = 0; i < n_fluid_; ++i) {
     const double h = f.h[i], support = 2.0 * h;
@@ -96,7 +95,6 @@ void SweSolver::alpha_impl(particles::FluidParticles& f) {
       const double r = std::sqrt(dx * dx + dy * dy);
       if (r < support) alpha -= vghosts_.mass[k] * r * K::derivative(r, h);
     }
-    alpha_[i] = alpha;
     // An isolated particle has alpha = 0 and no defined force; Omega = 1 keeps the arithmetic
     // finite; the fixed-point safeguard then lets its h grow until the h > 100 h0 rule of the
     // time loop removes it.

@@ -110,37 +110,37 @@ void report(const char* name, const RestResult& r, int dim, double dx) {
               name, r.max_u_early, r.max_u, r.max_eta_early, r.max_eta, r.particles, r.steps, r.wall_s);
 }
 
+// Targets: max|u| <= 1e-3 m/s and max|eta - eta0| <= 1e-3 m over the last quarter, and not
+// growing: the last quarter no worse than 1.5 x the third quarter plus twice the MUSCL
+// no-jump threshold (the level at which the round-off mode saturates, see RestResult).
+void expect_at_rest(const RestResult& r) {
+  EXPECT_LE(r.max_u, 1e-3);
+  EXPECT_LE(r.max_eta, 1e-3);
+  EXPECT_LE(r.max_u, 1.5 * r.max_u_early + 2e-5);
+}
+
 TEST(LakeAtRest, ImmersedBump1D) {
   const RestResult r = run_lake(0.5, 0.05, 100.0);
   report("lake at rest, immersed bump, 100 s", r, 1, 0.05);
-  EXPECT_LE(r.max_u, 1e-3);
-  EXPECT_LE(r.max_eta, 1e-3);
-  // Not growing: the second half of the run is no worse than the first half plus 20 %.
-  EXPECT_LE(r.max_u, 1.5 * r.max_u_early + 2e-5);
+  expect_at_rest(r);
 }
 
 TEST(LakeAtRest, EmergedBump1D) {
   const RestResult r = run_lake(0.1, 0.05, 100.0);
   report("lake at rest, emerged bump, 100 s", r, 1, 0.05);
-  EXPECT_LE(r.max_u, 1e-3);
-  EXPECT_LE(r.max_eta, 1e-3);
-  EXPECT_LE(r.max_u, 1.5 * r.max_u_early + 2e-5);
+  expect_at_rest(r);
 }
 
 TEST(LakeAtRest, ImmersedBump2D) {
   const RestResult r = run_lake_2d(0.5, 0.125, 100.0);
   report("lake at rest, immersed bump extruded, 100 s", r, 2, 0.125);
-  EXPECT_LE(r.max_u, 1e-3);
-  EXPECT_LE(r.max_eta, 1e-3);
-  EXPECT_LE(r.max_u, 1.5 * r.max_u_early + 2e-5);
+  expect_at_rest(r);
 }
 
 TEST(LakeAtRest, EmergedBump2D) {
   const RestResult r = run_lake_2d(0.1, 0.125, 100.0);
   report("lake at rest, emerged bump extruded, 100 s", r, 2, 0.125);
-  EXPECT_LE(r.max_u, 1e-3);
-  EXPECT_LE(r.max_eta, 1e-3);
-  EXPECT_LE(r.max_u, 1.5 * r.max_u_early + 2e-5);
+  expect_at_rest(r);
 }
 
 }  // namespace

@@ -172,7 +172,6 @@ class SweSolver {
   std::span<const std::size_t> offsets_;    // candidates of particle i: pairs_[offsets_[i]..[i+1])
   std::span<const neighbors::Index> pairs_;
 
-  std::vector<double> alpha_;               // alpha_i of §1.4
   std::vector<double> grad_u_, grad_v_;     // MUSCL velocity gradients, Dim components each
   std::vector<double> grad_eta_;            // g-free surface gradient (balanced form)
   bool balanced_ = false;
