@@ -27,7 +27,7 @@ double run_box(double D, double dx, double t_end, double* mass_error, double* mi
   config.swe.dim = 1;
   config.walls.x_min = 0.0;
   config.walls.x_max = 4000.0;
-  config.diffusivity = D;
+  config.diffusivity = transport::DiffusivityParameters::isotropic_constant(D);
   const auto start = std::chrono::steady_clock::now();
   integrate::Simulation sim(std::move(f), config);
   const double m0 = sim.pollutant_mass();

@@ -29,7 +29,7 @@ TEST(DiscDiffusion, StillWaterMatchesExactSolution) {
   integrate::SimulationConfig config;
   config.walls.x_min = config.walls.y_min = 0.0;
   config.walls.x_max = config.walls.y_max = 100.0;
-  config.diffusivity = D;
+  config.diffusivity = transport::DiffusivityParameters::isotropic_constant(D);
   const auto start = std::chrono::steady_clock::now();
   integrate::Simulation sim(std::move(f), config);
   const double m0 = sim.pollutant_mass();

@@ -1,13 +1,17 @@
-// Pollutant diffusion on the particles: depth-weighted Cleary-Monaghan operator, explicit
-// sub-cycles under the directly computed positivity bound [formulation §7.2, §7.5, §7.6].
+// Pollutant diffusion on the particles: the depth-weighted Cleary-Monaghan operator for
+// isotropic D, a flux-corrected tensor operator for flow-aligned D, explicit sub-cycles under the
+// directly computed positivity bound or backward Euler when that bound is far below the flow
+// step [formulation §7.2-§7.6].
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "sphflood/particles/fluid_particles.hpp"
+#include "sphflood/transport/diffusivity.hpp"
 
 namespace sphflood::transport {
 
@@ -18,40 +22,92 @@ enum class PairMean {
 };
 PairMean pair_mean_from_name(const std::string& name);
 
-struct DiffusionStats {
-  int substeps = 0;          // explicit sub-steps used in the last call
-  double stable_dt = 0.0;    // s, the positivity bound 1 / max_i sum_j w_ij
+enum class DiffusionOperator {
+  // "isotropic": Cleary-Monaghan pair form (§7.2); monotone; needs D_L = D_T.
+  kIsotropic,
+  // "tensor": flux-corrected transport (§7.5): low order = Espanol-Revenga pair weights clipped
+  // at zero (monotone for any anisotropy, but too much transverse diffusion), high order =
+  // Biriukov-Price two-first-derivatives form (consistent for any tensor), antidiffusive pair
+  // fluxes limited by Zalesak's limiter against the neighbours' old and low-order values.
+  kTensor,
+  // "auto": isotropic when the model's D is isotropic, tensor otherwise.
+  kAuto,
+};
+DiffusionOperator diffusion_operator_from_name(const std::string& name);
+std::string to_string(DiffusionOperator op);
+
+enum class DiffusionStepping {
+  kExplicit,  // "explicit": always sub-cycle under the positivity bound
+  kImplicit,  // "implicit": always backward Euler (conjugate gradients)
+  kAuto,      // "auto": explicit up to `implicit_above` sub-steps per flow step, implicit beyond
+};
+DiffusionStepping diffusion_stepping_from_name(const std::string& name);
+
+struct DiffusionSettings {
+  int dim = 2;
+  DiffusionOperator op = DiffusionOperator::kAuto;
+  PairMean mean = PairMean::kArithmetic;
+  DiffusionStepping stepping = DiffusionStepping::kAuto;
+  int implicit_above = 50;       // sub-steps per flow step beyond which auto goes implicit
+  double safety = 0.9;           // explicit sub-step = safety / max_i sum_j w_ij
+  double cg_tolerance = 1e-12;   // relative residual of the implicit solve
+  int cg_max_iterations = 2000;
 };
 
-// Isotropic diffusion DC_i/Dt = sum_j (m_j / (rho_i rho_j)) K_ij (C_j - C_i) F_ij with
-// F_ij = -(x_ij . grad_bar W_ij) / (r_ij^2 + eta_ij^2) >= 0, grad_bar W_ij the mean of the
-// gradients with h_i and h_j and eta_ij = 0.1 (h_i + h_j) / 2. Every pair weight is non-negative
-// and the exchange m_i dC_i = -m_j dC_j is antisymmetric, so explicit Euler steps of at most
-// 1 / max_i sum_j w_ij conserve the pollutant mass sum_i (m_i / rho_w) C_i and never create a
-// new extremum (hence never a negative C). Ghost rows carry C_i and contribute nothing.
+struct DiffusionStats {
+  bool implicit = false;      // the last call used backward Euler
+  bool tensor = false;        // the last call used the flux-corrected tensor operator
+  int substeps = 0;           // explicit sub-steps of the last call (1 when implicit)
+  double stable_dt = 0.0;     // s, the positivity bound 1 / max_i sum_j w_ij of the last call
+  int cg_iterations = 0;      // conjugate-gradient iterations of the last implicit call
+  double cg_residual = 0.0;   // its relative residual
+  // kg of pollutant added by the round-off guard of the implicit update (values beyond the old
+  // extrema by the solver tolerance are clamped back); part of the run's mass balance.
+  double clamp_mass = 0.0;
+};
+
+// DC_i/Dt = (1/rho_i) div(rho D grad C) on the particles, with positions, rho and h frozen over
+// the flow step. Every pair exchange m_i dC_i = -m_j dC_j is antisymmetric, so the pollutant mass
+// sum_i (m_i / rho_w) C_i is conserved to round-off; every update is bounded by the old local
+// extrema, so no negative C ever appears.
+//
+// Pairs come from the flow solver's CSR neighbour lists over all rows (fluid first, then ghosts).
+// `row_source[r]` names the fluid particle whose C row r carries as a real neighbour: r itself for
+// fluid rows, the original for a periodic image, -1 for a wall ghost (walls carry no flux).
 class Diffusion {
  public:
-  Diffusion(int dim, PairMean mean, double safety = 0.9);
+  explicit Diffusion(DiffusionSettings settings);
 
-  // Advances C over dt with positions, rho and h frozen, in as many equal sub-steps as the
-  // positivity bound requires. `diffusivity` holds D_i (m^2/s) per fluid particle; the pairs
-  // are the solver's neighbour lists (CSR over all rows, fluid first).
+  const DiffusionSettings& settings() const { return s_; }
+
   DiffusionStats advance(particles::FluidParticles& f, std::size_t n_fluid,
-                         std::span<const double> diffusivity, std::span<const std::size_t> offsets,
-                         std::span<const std::uint32_t> pairs, double dt);
+                         const DiffusivityField& d, std::span<const std::size_t> offsets,
+                         std::span<const std::uint32_t> pairs,
+                         std::span<const std::int32_t> row_source, double dt);
 
  private:
   template <int Dim>
-  void build_weights(const particles::FluidParticles& f, std::size_t n_fluid,
-                     std::span<const double> diffusivity, std::span<const std::size_t> offsets,
-                     std::span<const std::uint32_t> pairs);
+  void build_pairs(const particles::FluidParticles& f, std::size_t n_fluid,
+                   const DiffusivityField& d, bool tensor, std::span<const std::size_t> offsets,
+                   std::span<const std::uint32_t> pairs, std::span<const std::int32_t> row_source);
+  void explicit_isotropic_step(std::vector<double>& c, std::size_t n, std::span<const std::size_t> offsets,
+                               double tau);
+  template <int Dim>
+  void explicit_tensor_step(const particles::FluidParticles& f, std::vector<double>& c, std::size_t n,
+                            const DiffusivityField& d, std::span<const std::size_t> offsets, double tau);
+  void implicit_step(const particles::FluidParticles& f, std::vector<double>& c, std::size_t n,
+                     std::span<const std::size_t> offsets, double tau, DiffusionStats& stats);
 
-  int dim_;
-  PairMean mean_;
-  double safety_;
-  std::vector<double> weight_;       // w_ij per CSR entry (0 for ghosts)
-  std::vector<double> row_sum_;      // sum_j w_ij
-  std::vector<double> next_;         // C after a sub-step
+  DiffusionSettings s_;
+  // Per CSR entry o of row i (neighbour j, fluid partner p = row_source[j]):
+  std::vector<std::int32_t> partner_;  // p, or -1 (wall ghost, out of reach, or i itself)
+  std::vector<double> weight_;         // a_ij >= 0, symmetric: m_i dC_i = tau sum_o a_o (C_p - C_i)
+  std::vector<double> grad_;           // g_ij: grad_bar W_ij = g_ij (x_i - x_j)   (tensor only)
+  std::vector<double> dx_, dy_;        // x_i - x_j                                (tensor only)
+  std::vector<double> row_sum_;        // sum_o a_o / m_i (the positivity bound is its inverse)
+  std::vector<double> inv_mass_;       // 1 / m_i
+  // Work arrays.
+  std::vector<double> next_, low_, gx_, gy_, qx_, qy_, anti_, p_plus_, p_minus_, r_plus_, r_minus_;
 };
 
 }  // namespace sphflood::transport

@@ -26,8 +26,8 @@ integrate::Simulation pond(double diffusivity, transport::PairMean mean) {
   integrate::SimulationConfig config;
   config.walls.x_min = config.walls.y_min = 0.0;
   config.walls.x_max = config.walls.y_max = 30.0;
-  config.diffusivity = diffusivity;
-  config.pair_mean = mean;
+  config.diffusivity = transport::DiffusivityParameters::isotropic_constant(diffusivity);
+  config.diffusion.mean = mean;
   return integrate::Simulation(std::move(f), config);
 }
 
