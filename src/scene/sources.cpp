@@ -1,0 +1,431 @@
+// [[source]] tables and --source flags: parsing, validation, map-to-local resolution, the record.
+#include "sphflood/scene/sources.hpp"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <optional>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "sphflood/core/error.hpp"
+#include "sphflood/core/text.hpp"
+
+namespace sphflood::scene {
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::vector<std::string> kSourceKeys{"name", "x",  "y",    "radius", "polygon",
+                                           "mask", "c0", "rate", "start",  "end"};
+
+constexpr const char* kShapeHelp =
+    "give x, y and radius (a disc), polygon = [[x1, y1], [x2, y2], [x3, y3]], or mask = "
+    "\"file.tif\"";
+
+// Shortest text that reads back to the same double, always with a decimal point or exponent.
+std::string number_literal(double d) {
+  if (std::isinf(d)) return d > 0 ? "inf" : "-inf";
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, d);
+  std::string s(buffer, result.ptr);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string string_literal(const std::string& s) {
+  std::ostringstream out;
+  out << toml::value<std::string>(s);
+  return out.str();
+}
+
+// Reads one [[source]] table; `where` is "scene 'f' line L: [[source]] #k" for messages.
+class TableReader {
+ public:
+  TableReader(const toml::table& table, std::string where)
+      : table_(table), where_(std::move(where)) {}
+
+  [[noreturn]] void fail(const std::string& what) const { throw InputError(where_ + ": " + what); }
+
+  [[noreturn]] void fail_at(const toml::node& node, const std::string& key,
+                            const std::string& what) const {
+    throw InputError(where_ + ", '" + key + "' (line " + std::to_string(node.source().begin.line) +
+                     "): " + what);
+  }
+
+  bool has(const std::string& key) const { return table_.contains(key); }
+
+  double number(const std::string& key, const std::string& unit, bool allow_inf = false) const {
+    const toml::node& node = *table_.get(key);
+    double x = 0.0;
+    if (node.is_integer()) {
+      x = static_cast<double>(*node.value<std::int64_t>());
+    } else if (node.is_floating_point()) {
+      x = *node.value<double>();
+    } else {
+      fail_at(node, key, "must be a number in " + unit + ", e.g. " + key + " = 10.0");
+    }
+    if (std::isnan(x) || (!allow_inf && std::isinf(x)))
+      fail_at(node, key, "must be a finite number in " + unit);
+    return x;
+  }
+
+  std::string string(const std::string& key, const std::string& example) const {
+    const toml::node& node = *table_.get(key);
+    const auto s = node.value<std::string>();
+    if (!node.is_string() || !s || s->empty())
+      fail_at(node, key, "must be a non-empty text in quotes, e.g. " + key + " = " + example);
+    return *s;
+  }
+
+  std::vector<Vec2> vertices() const {
+    const toml::node& node = *table_.get("polygon");
+    const auto* array = node.as_array();
+    const std::string example =
+        "polygon = [[500000.0, 4400000.0], [500100.0, 4400000.0], "
+        "[500050.0, 4400080.0]]";
+    if (!array) fail_at(node, "polygon", "must be an array of [x, y] pairs: " + example);
+    std::vector<Vec2> v;
+    for (std::size_t k = 0; k < array->size(); ++k) {
+      const auto* pair = (*array)[k].as_array();
+      const auto coordinate = [&](std::size_t c, double& out) {
+        const toml::node& e = (*pair)[c];
+        if (e.is_integer())
+          out = static_cast<double>(*e.value<std::int64_t>());
+        else if (e.is_floating_point())
+          out = *e.value<double>();
+        else
+          return false;
+        return std::isfinite(out);
+      };
+      double x = 0.0, y = 0.0;
+      if (!pair || pair->size() != 2 || !coordinate(0, x) || !coordinate(1, y))
+        fail_at(node, "polygon",
+                "vertex " + std::to_string(k + 1) +
+                    " is not a pair of finite numbers [x, y] (m): " + example);
+      v.emplace_back(x, y);
+    }
+    if (v.size() < 3)
+      fail_at(node, "polygon",
+              "has " + std::to_string(v.size()) +
+                  " vertices; a polygon needs at least 3 [x, y] pairs: " + example);
+    if (v.size() > 3 && v.front() == v.back()) v.pop_back();  // an explicitly closed ring
+    double twice_area = 0.0;
+    for (std::size_t k = 0, l = v.size() - 1; k < v.size(); l = k++)
+      twice_area += v[l].x() * v[k].y() - v[l].y() * v[k].x();
+    if (twice_area == 0.0) fail_at(node, "polygon", "has zero area: its vertices are collinear");
+    return v;
+  }
+
+  const toml::table& table() const { return table_; }
+
+ private:
+  const toml::table& table_;
+  std::string where_;
+};
+
+SourceSpec read_source(const toml::table& table, const std::string& where,
+                       const std::string& default_name, const fs::path& base) {
+  TableReader r(table, where);
+  for (const auto& [key, node] : table) {
+    const std::string k(key.str());
+    if (std::find(kSourceKeys.begin(), kSourceKeys.end(), k) != kSourceKeys.end()) continue;
+    std::string message = "unknown key '" + k + "'";
+    const std::string near = text::nearest(k, kSourceKeys);
+    if (!near.empty()) message += "; did you mean '" + near + "'?";
+    message +=
+        " (a [[source]] takes x, y, radius | polygon | mask, c0 | rate, start, end, name; "
+        "see docs/scene_format.md)";
+    r.fail_at(node, k, message);
+  }
+
+  SourceSpec s;
+  s.origin = where;
+  s.name = r.has("name") ? r.string("name", "\"outfall\"") : default_name;
+
+  // The region: exactly one of disc, polygon, mask.
+  const bool disc = r.has("x") || r.has("y") || r.has("radius");
+  const int shapes = int(disc) + int(r.has("polygon")) + int(r.has("mask"));
+  if (shapes == 0) r.fail("has no region; " + std::string(kShapeHelp));
+  if (shapes > 1) {
+    std::string found;
+    if (disc) found += "a disc (x, y, radius)";
+    if (r.has("polygon")) found += std::string(found.empty() ? "" : " and ") + "a polygon";
+    if (r.has("mask")) found += std::string(found.empty() ? "" : " and ") + "a mask";
+    r.fail("has " + found +
+           "; a source has one region: keep one, or write one [[source]] per region");
+  }
+  if (disc) {
+    s.shape = SourceShape::kDisc;
+    if (!r.has("x") || !r.has("y"))
+      r.fail(
+          std::string("a disc needs both x and y (map coordinates of its centre, m, in the DEM's "
+                      "CRS); ") +
+          (r.has("x")   ? "add y"
+           : r.has("y") ? "add x"
+                        : "add x and y"));
+    if (!r.has("radius"))
+      r.fail(
+          "has x and y but no radius; add radius = <m> (the disc's radius in m), or use polygon "
+          "or mask for other shapes");
+    s.centre = Vec2(r.number("x", "m"), r.number("y", "m"));
+    s.radius = r.number("radius", "m");
+    if (!(s.radius > 0.0))
+      r.fail_at(
+          *table.get("radius"), "radius",
+          "= " + text::format_number(s.radius) + " m must be > 0; give the disc's radius in m");
+  } else if (r.has("polygon")) {
+    s.shape = SourceShape::kPolygon;
+    s.polygon = r.vertices();
+  } else {
+    s.shape = SourceShape::kMask;
+    const fs::path mask = r.string("mask", "\"spill_area.tif\"");
+    s.mask = mask.is_relative() ? (base / mask).lexically_normal() : mask;
+  }
+
+  // The release: c0 (instantaneous) or rate (continuous).
+  if (r.has("c0") && r.has("rate"))
+    r.fail(
+        "has both c0 (instantaneous, kg/m^3) and rate (continuous, kg/s); keep one, or write two "
+        "[[source]] tables");
+  s.continuous = r.has("rate");
+  if (s.continuous) {
+    s.rate = r.number("rate", "kg/s");
+    if (s.rate < 0.0)
+      r.fail_at(
+          *table.get("rate"), "rate",
+          "= " + text::format_number(s.rate) + " kg/s must be >= 0 (sources only add pollutant)");
+  } else {
+    if (r.has("c0")) s.c0 = r.number("c0", "kg/m^3");
+    if (s.c0 < 0.0)
+      r.fail_at(
+          *table.get("c0"), "c0",
+          "= " + text::format_number(s.c0) + " kg/m^3 must be >= 0 (sources only add pollutant)");
+    if (r.has("end"))
+      r.fail_at(
+          *table.get("end"), "end",
+          "applies only to a continuous source (rate = kg/s); an instantaneous c0 is released "
+          "once, at start");
+  }
+  if (r.has("start")) s.start = r.number("start", "s");
+  if (s.start < 0.0)
+    r.fail_at(*table.get("start"), "start",
+              "= " + text::format_number(s.start) + " s must be >= 0 (the run starts at t = 0)");
+  if (r.has("end")) {
+    s.end = r.number("end", "s", true);
+    if (s.end < s.start)
+      r.fail_at(*table.get("end"), "end",
+                "= " + text::format_number(s.end) + " s is before start = " +
+                    text::format_number(s.start) + " s; swap them (end >= start)");
+  }
+  return s;
+}
+
+// Liang-Barsky: does the segment a-b meet the rectangle [x0, x1] x [y0, y1]?
+bool segment_meets_rect(const Vec2& a, const Vec2& b, const std::array<double, 4>& r) {
+  double t0 = 0.0, t1 = 1.0;
+  const Vec2 d = b - a;
+  const double p[4] = {-d.x(), d.x(), -d.y(), d.y()};
+  const double q[4] = {a.x() - r[0], r[2] - a.x(), a.y() - r[1], r[3] - a.y()};
+  for (int k = 0; k < 4; ++k) {
+    if (p[k] == 0.0) {
+      if (q[k] < 0.0) return false;
+    } else {
+      const double t = q[k] / p[k];
+      if (p[k] < 0.0)
+        t0 = std::max(t0, t);
+      else
+        t1 = std::min(t1, t);
+      if (t0 > t1) return false;
+    }
+  }
+  return true;
+}
+
+std::string map_point(const Vec2& p) {
+  return "(" + text::format_number(p.x(), 12) + ", " + text::format_number(p.y(), 12) + ")";
+}
+
+}  // namespace
+
+std::vector<SourceSpec> load_sources(const fs::path& scene_file) {
+  std::error_code ec;
+  if (!fs::exists(scene_file, ec))
+    throw InputError("scene file '" + scene_file.string() + "' does not exist");
+  const std::string file = scene_file.string();
+  toml::table root;
+  try {
+    root = toml::parse_file(file);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream message;
+    message << "scene '" << file << "' line " << e.source().begin.line << ": " << e.description();
+    throw InputError(message.str());
+  }
+  const toml::node* node = root.get("source");
+  if (!node) return {};
+  const std::string at = "scene '" + file + "' line " + std::to_string(node->source().begin.line);
+  const toml::array* array = node->as_array();
+  if (!array || !array->is_array_of_tables())
+    throw InputError(at +
+                     ": 'source' must be an array of tables: write each source as a "
+                     "[[source]] table (two brackets), see docs/scene_format.md");
+  std::vector<SourceSpec> specs;
+  for (std::size_t k = 0; k < array->size(); ++k) {
+    const toml::table& table = *(*array)[k].as_table();
+    const std::string where = "scene '" + file + "' line " +
+                              std::to_string(table.source().begin.line) + ": [[source]] #" +
+                              std::to_string(k + 1);
+    specs.push_back(
+        read_source(table, where, "source " + std::to_string(k + 1), scene_file.parent_path()));
+  }
+  return specs;
+}
+
+SourceSpec parse_source_flag(const std::string& text_value) {
+  const std::string usage =
+      "--source '" + text_value +
+      "': expected x,y,r or x,y,r,c0 (map coordinates and radius in m, c0 in kg/m^3), e.g. "
+      "--source 500100,4400050,25,2.0";
+  std::vector<std::string> items;
+  std::string item;
+  std::istringstream in(text_value);
+  while (std::getline(in, item, ',')) items.push_back(item);
+  if (!text_value.empty() && text_value.back() == ',') items.emplace_back();
+  if (items.size() < 3 || items.size() > 4)
+    throw InputError(usage + " (got " + std::to_string(items.size()) + " item" +
+                     (items.size() == 1 ? "" : "s") + ")");
+  static const char* const kWhat[] = {"x", "y", "r", "c0"};
+  double values[4] = {0.0, 0.0, 0.0, 1.0};
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    std::string s = items[k];
+    s.erase(0, s.find_first_not_of(" \t"));
+    s.erase(s.find_last_not_of(" \t") + 1);
+    const char* first = s.data();
+    const char* last = s.data() + s.size();
+    if (!s.empty() && *first == '+') ++first;
+    const auto [ptr, err] = std::from_chars(first, last, values[k]);
+    if (s.empty() || err != std::errc() || ptr != last || !std::isfinite(values[k]))
+      throw InputError(usage + " ('" + s + "' for " + kWhat[k] + " is not a finite number)");
+  }
+  if (!(values[2] > 0.0))
+    throw InputError(usage + " (r = " + text::format_number(values[2]) + " m must be > 0)");
+  if (values[3] < 0.0)
+    throw InputError(usage + " (c0 = " + text::format_number(values[3]) + " kg/m^3 must be >= 0)");
+  SourceSpec s;
+  s.name = "--source " + text_value;
+  s.origin = "--source " + text_value;
+  s.shape = SourceShape::kDisc;
+  s.centre = Vec2(values[0], values[1]);
+  s.radius = values[2];
+  s.c0 = values[3];
+  return s;
+}
+
+std::vector<transport::Source> resolve_sources(const std::vector<SourceSpec>& specs,
+                                               const terrain::GeoReference& dem,
+                                               const MaskReader& read_mask) {
+  const auto e = dem.extent();
+  const Vec2 lo = dem.to_local(Vec2(e[0], e[1]));
+  const Vec2 hi = dem.to_local(Vec2(e[2], e[3]));
+  const std::array<double, 4> rect{lo.x(), lo.y(), hi.x(), hi.y()};
+  const std::string extent_text =
+      "the DEM extent x " + text::format_number(e[0], 12) + " .. " + text::format_number(e[2], 12) +
+      ", y " + text::format_number(e[1], 12) + " .. " + text::format_number(e[3], 12) +
+      (dem.crs_name.empty() ? "" : " (" + dem.crs_name + ")");
+  std::vector<transport::Source> out;
+  for (const SourceSpec& s : specs) {
+    const std::string who = s.origin + (s.name == s.origin ? "" : " (source '" + s.name + "')");
+    const auto outside = [&](const std::string& region) {
+      throw InputError(who + ": the " + region + " lies entirely outside " + extent_text +
+                       "; check the coordinates (map x, y in the DEM's CRS; x and y swapped?)");
+    };
+    std::optional<transport::Region> region;
+    switch (s.shape) {
+      case SourceShape::kDisc: {
+        const Vec2 c = dem.to_local(s.centre);
+        const double dx = std::max({rect[0] - c.x(), 0.0, c.x() - rect[2]});
+        const double dy = std::max({rect[1] - c.y(), 0.0, c.y() - rect[3]});
+        if (dx * dx + dy * dy > s.radius * s.radius)
+          outside("disc at x = " + text::format_number(s.centre.x(), 12) +
+                  ", y = " + text::format_number(s.centre.y(), 12) + " with radius " +
+                  text::format_number(s.radius) + " m");
+        region.emplace(transport::Disc{c, s.radius});
+        break;
+      }
+      case SourceShape::kPolygon: {
+        transport::Polygon polygon;
+        for (const Vec2& p : s.polygon) polygon.vertices.push_back(dem.to_local(p));
+        region.emplace(polygon);
+        // Disjoint unless an edge meets the extent or the extent lies inside the polygon.
+        bool meets = region->contains(0.5 * (lo + hi));
+        for (std::size_t k = 0, l = polygon.vertices.size() - 1;
+             !meets && k < polygon.vertices.size(); l = k++)
+          meets = segment_meets_rect(polygon.vertices[l], polygon.vertices[k], rect);
+        if (!meets)
+          outside("polygon with vertices from " + map_point(s.polygon.front()) + " to " +
+                  map_point(s.polygon.back()));
+        break;
+      }
+      case SourceShape::kMask: {
+        if (!read_mask)
+          throw InputError(who +
+                           ": internal: a mask source needs a mask reader (io::read_source_mask)");
+        transport::MaskGrid mask;
+        try {
+          mask = read_mask(s.mask);
+        } catch (const InputError& e) {
+          throw InputError(who + ": " + e.what());
+        }
+        if (mask.inside_count() == 0)
+          throw InputError(who + ": mask '" + s.mask.string() + "' has no cell > 0 inside " +
+                           extent_text);
+        region.emplace(std::move(mask));
+        break;
+      }
+    }
+    out.push_back(
+        s.continuous
+            ? transport::Source::continuous(s.name, std::move(*region), s.rate, s.start, s.end)
+            : transport::Source::instantaneous(s.name, std::move(*region), s.c0, s.start));
+  }
+  return out;
+}
+
+std::string sources_to_toml(const std::vector<SourceSpec>& specs) {
+  std::ostringstream out;
+  for (const SourceSpec& s : specs) {
+    out << "\n[[source]]  # from " << s.origin << '\n';
+    out << "name = " << string_literal(s.name) << '\n';
+    switch (s.shape) {
+      case SourceShape::kDisc:
+        out << "x = " << number_literal(s.centre.x()) << "  # m, map\n";
+        out << "y = " << number_literal(s.centre.y()) << "  # m, map\n";
+        out << "radius = " << number_literal(s.radius) << "  # m\n";
+        break;
+      case SourceShape::kPolygon:
+        out << "polygon = [";
+        for (std::size_t k = 0; k < s.polygon.size(); ++k)
+          out << (k ? ", " : "") << '[' << number_literal(s.polygon[k].x()) << ", "
+              << number_literal(s.polygon[k].y()) << ']';
+        out << "]  # m, map\n";
+        break;
+      case SourceShape::kMask:
+        out << "mask = " << string_literal(fs::absolute(s.mask).lexically_normal().string())
+            << '\n';
+        break;
+    }
+    if (s.continuous) {
+      out << "rate = " << number_literal(s.rate) << "  # kg/s\n";
+      out << "start = " << number_literal(s.start) << "  # s\n";
+      out << "end = " << number_literal(s.end) << "  # s"
+          << (std::isinf(s.end) ? ", until the run ends" : "") << '\n';
+    } else {
+      out << "c0 = " << number_literal(s.c0) << "  # kg/m^3\n";
+      out << "start = " << number_literal(s.start) << "  # s, release time\n";
+    }
+  }
+  return out.str();
+}
+
+}  // namespace sphflood::scene
