@@ -33,6 +33,7 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
   }
   solver_.set_reference_h(h_max);
   solver_.set_virtual_walls(config_.virtual_walls, config_.walls.slip);
+  solver_.set_periodic(config_.periodic);
   // Initial state: bed, neighbours, one full density solve (start of formulation §5).
   remove_particles();
   solver_.prepare(f_, true);
@@ -133,6 +134,7 @@ void Simulation::step(double t_end) {
     if (two_d && w.y_max == w.y_max && f_.y[i] > w.y_max) f_.y[i] = 2 * w.y_max - f_.y[i], f_.v[i] = -f_.v[i], f_.v_full[i] = -f_.v_full[i];
   }
   if (config_.virtual_walls) reflect_through_virtual_walls(n);
+  boundaries::wrap(config_.periodic, f_, n, config_.swe.dim);  // re-enter through the far side
   t_ += dt;
   ++steps_;
   dt_prev_ = dt;

@@ -146,13 +146,18 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
       double pi_ij = 0.0;
       if (lf || monaghan) {
         double ju = du, jv = dv;
-        if (muscl && j < n_fluid_) {
+        // Fluid neighbours and periodic images (the same water, translated) have gradients;
+        // mirror ghosts do not (row_source -1) and enter with the plain jump.
+        const std::int32_t sj = row_source_[j];
+        if (muscl && sj >= 0) {
+          const auto js = static_cast<std::size_t>(sj);
           const double sui = Dim == 1 ? grad_u_[i] * dx : grad_u_[2 * i] * dx + grad_u_[2 * i + 1] * dy;
-          const double suj = Dim == 1 ? grad_u_[j] * dx : grad_u_[2 * j] * dx + grad_u_[2 * j + 1] * dy;
+          const double suj =
+              Dim == 1 ? grad_u_[js] * dx : grad_u_[2 * js] * dx + grad_u_[2 * js + 1] * dy;
           ju = muscl_jump(ui, uj, sui, suj);
           if (Dim == 2) {
             const double svi = grad_v_[2 * i] * dx + grad_v_[2 * i + 1] * dy;
-            const double svj = grad_v_[2 * j] * dx + grad_v_[2 * j + 1] * dy;
+            const double svj = grad_v_[2 * js] * dx + grad_v_[2 * js + 1] * dy;
             jv = muscl_jump(vi, vj, svi, svj);
           }
         }

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "sphflood/core/error.hpp"
 #include "sphflood/core/types.hpp"
@@ -65,22 +66,85 @@ SweSolver::SweSolver(SweParameters parameters, boundaries::MirrorWalls walls,
               (p_.pressure == PressureForm::kAuto && !flat_bed_);
 }
 
+void SweSolver::set_periodic(const boundaries::PeriodicBox& box) {
+  box.validate();
+  if (box.x && (walls_.x_min == walls_.x_min || walls_.x_max == walls_.x_max))
+    throw InputError("x is both periodic and bounded by a wall: a periodic axis has no walls");
+  if (box.y && (walls_.y_min == walls_.y_min || walls_.y_max == walls_.y_max))
+    throw InputError("y is both periodic and bounded by a wall: a periodic axis has no walls");
+  if (box.y && p_.dim == 1) throw InputError("periodic y in a 1-D run (only x exists there)");
+  periodic_ = box;
+}
+
 void SweSolver::strip_ghosts(particles::FluidParticles& f) {
-  if (f.size() != n_fluid_ && n_fluid_ > 0) f.resize(n_fluid_);
+  // Only rows that are ghosts are dropped: after a compaction (removals) the set is already
+  // shorter than n_fluid_ and must not grow back.
+  if (!ghost_source_.empty()) f.resize(f.size() - ghost_source_.size());
   ghost_source_.clear();
   ghost_ax_.clear();
   ghost_ay_.clear();
   ghost_sx_.clear();
   ghost_sy_.clear();
+  row_source_.resize(std::min(row_source_.size(), f.size()));
 }
 
+namespace {
+
+// One axis of a ghost transform: c' = a + s c (s = -1 mirror, s = +1 periodic translation).
+struct AxisImage {
+  double a;
+  double s;
+};
+
+// The non-identity images of coordinate c along one axis: mirrors at the walls in reach, or
+// (periodic axis, no walls) translations by +L near the lower side and -L near the upper.
+// At most two: an axis has either walls or periodicity.
+int axis_images(double c, double wall_lo, double wall_hi, bool periodic, double lo, double hi,
+                double reach, AxisImage (&out)[2]) {
+  int n = 0;
+  if (wall_lo == wall_lo && c - wall_lo < reach) out[n++] = {2.0 * wall_lo, -1.0};
+  if (wall_hi == wall_hi && wall_hi - c < reach) out[n++] = {2.0 * wall_hi, -1.0};
+  if (periodic) {
+    if (c - lo < reach) out[n++] = {hi - lo, 1.0};
+    if (hi - c < reach) out[n++] = {lo - hi, 1.0};
+  }
+  return n;
+}
+
+void check_inside(const char* axis, std::size_t i, double c, double lo, double hi) {
+  if (c >= lo && c < hi) return;
+  std::ostringstream m;
+  m << "fluid particle " << i << " at " << axis << " = " << c
+    << " m lies outside the periodic box [" << lo << ", " << hi
+    << ") m (wrap positions with boundaries::wrap before prepare)";
+  throw InputError(m.str());
+}
+
+}  // namespace
+
 void SweSolver::add_ghosts(particles::FluidParticles& f) {
-  if (!walls_.any()) return;
+  row_source_.resize(n_fluid_);
+  for (std::size_t i = 0; i < n_fluid_; ++i) row_source_[i] = static_cast<std::int32_t>(i);
+  const bool px = periodic_.x, py = periodic_.y && p_.dim == 2;
+  if (!walls_.any() && !px && !py) return;
   double h_max = 0.0;
   for (std::size_t i = 0; i < n_fluid_; ++i) h_max = std::max(h_max, f.h[i]);
   // A ghost matters to every fluid particle whose (or whose source's) support reaches it, so
-  // the reach uses the largest h: 2 margin h_max from the wall.
+  // the reach uses the largest h: 2 margin h_max from the wall or periodic side.
   const double reach = 2.0 * p_.search_margin * h_max;
+  const auto& pb = periodic_;
+  // One image per axis suffices only while the period covers the reach; beyond that a
+  // particle would also need its images at +-2L.
+  const auto check_period = [&](const char* axis, double length) {
+    if (length >= reach) return;
+    std::ostringstream m;
+    m << "periodic " << axis << ": the period " << length
+      << " m is shorter than the neighbour reach 2 " << p_.search_margin << " h_max = " << reach
+      << " m (domain too small for the resolution)";
+    throw InputError(m.str());
+  };
+  if (px) check_period("x", pb.length_x());
+  if (py) check_period("y", pb.length_y());
   const auto add = [&](std::uint32_t i, double ax, double sx, double ay, double sy) {
     ghost_source_.push_back(i);
     ghost_ax_.push_back(ax);
@@ -90,23 +154,23 @@ void SweSolver::add_ghosts(particles::FluidParticles& f) {
   };
   for (std::size_t i = 0; i < n_fluid_; ++i) {
     const auto s = static_cast<std::uint32_t>(i);
-    // Mirror across x walls (x' = 2 x_w - x), across y walls, and both near a corner.
-    double mx[2] = {0, 0};
-    int nx = 0;
-    if (walls_.x_min == walls_.x_min && f.x[i] - walls_.x_min < reach) mx[nx++] = 2.0 * walls_.x_min;
-    if (walls_.x_max == walls_.x_max && walls_.x_max - f.x[i] < reach) mx[nx++] = 2.0 * walls_.x_max;
-    double my[2] = {0, 0};
-    int ny = 0;
-    if (p_.dim == 2) {
-      if (walls_.y_min == walls_.y_min && f.y[i] - walls_.y_min < reach) my[ny++] = 2.0 * walls_.y_min;
-      if (walls_.y_max == walls_.y_max && walls_.y_max - f.y[i] < reach) my[ny++] = 2.0 * walls_.y_max;
-    }
-    for (int a = 0; a < nx; ++a) add(s, mx[a], -1.0, 0.0, 1.0);
-    for (int b = 0; b < ny; ++b) add(s, 0.0, 1.0, my[b], -1.0);
+    if (px) check_inside("x", i, f.x[i], pb.x_lo, pb.x_hi);
+    if (py) check_inside("y", i, f.y[i], pb.y_lo, pb.y_hi);
+    // Every combination of {identity, the images of x} x {identity, the images of y} except
+    // identity x identity: mirrors across walls (x' = 2 x_w - x), periodic translations
+    // (x' = x +- L), and both near a corner (mirror-mirror, periodic-mirror, periodic-periodic).
+    AxisImage ix[2], iy[2];
+    const int nx = axis_images(f.x[i], walls_.x_min, walls_.x_max, px, pb.x_lo, pb.x_hi, reach, ix);
+    const int ny = p_.dim == 2 ? axis_images(f.y[i], walls_.y_min, walls_.y_max, py, pb.y_lo,
+                                             pb.y_hi, reach, iy)
+                               : 0;
+    for (int a = 0; a < nx; ++a) add(s, ix[a].a, ix[a].s, 0.0, 1.0);
+    for (int b = 0; b < ny; ++b) add(s, 0.0, 1.0, iy[b].a, iy[b].s);
     for (int a = 0; a < nx; ++a)
-      for (int b = 0; b < ny; ++b) add(s, mx[a], -1.0, my[b], -1.0);
+      for (int b = 0; b < ny; ++b) add(s, ix[a].a, ix[a].s, iy[b].a, iy[b].s);
   }
   f.resize(n_fluid_ + ghost_source_.size());
+  row_source_.resize(f.size());
   for (std::size_t k = 0; k < ghost_source_.size(); ++k) {
     const std::size_t g = n_fluid_ + k, i = ghost_source_[k];
     f.x[g] = ghost_ax_[k] + ghost_sx_[k] * f.x[i];
@@ -114,6 +178,8 @@ void SweSolver::add_ghosts(particles::FluidParticles& f) {
     f.mass[g] = f.mass[i];
     f.h0[g] = f.h0[i];
     f.rho0[g] = f.rho0[i];
+    const bool mirrored = ghost_sx_[k] < 0 || ghost_sy_[k] < 0;
+    row_source_[g] = mirrored ? -1 : static_cast<std::int32_t>(i);
   }
   refresh_ghosts(f);
 }
@@ -133,14 +199,18 @@ void SweSolver::generate_virtual_ghosts(const particles::FluidParticles& f) {
 void SweSolver::refresh_ghosts(particles::FluidParticles& f) {
   const bool no_slip = walls_.slip == boundaries::WallSlip::kNoSlip;
   for (std::size_t k = 0; k < ghost_source_.size(); ++k) {
+    // No slip reverses the whole velocity of a mirror image; a periodic translation is the
+    // same water, so its velocity is copied unchanged (sx = sy = +1).
+    const bool mirrored = ghost_sx_[k] < 0 || ghost_sy_[k] < 0;
     const std::size_t g = n_fluid_ + k, i = ghost_source_[k];
     f.rho[g] = f.rho[i];
     f.h[g] = f.h[i];
     f.omega[g] = f.omega[i];
     f.depth[g] = f.depth[i];
     f.conc[g] = f.conc[i];
-    f.bed[g] = f.bed[i];  // the bed is taken as mirror-symmetric about the wall
-    const double sx = no_slip ? -1.0 : ghost_sx_[k], sy = no_slip ? -1.0 : ghost_sy_[k];
+    f.bed[g] = f.bed[i];  // the bed is taken as mirror-symmetric about a wall, periodic across L
+    const double sx = no_slip && mirrored ? -1.0 : ghost_sx_[k];
+    const double sy = no_slip && mirrored ? -1.0 : ghost_sy_[k];
     f.u[g] = sx * f.u[i];
     f.v[g] = sy * f.v[i];
     f.u_full[g] = sx * f.u_full[i];

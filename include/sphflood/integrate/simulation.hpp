@@ -14,6 +14,9 @@ namespace sphflood::integrate {
 struct SimulationConfig {
   swe::SweParameters swe;
   boundaries::MirrorWalls walls;
+  // Periodic axes (none by default): particles leaving through one side re-enter through the
+  // other and see their neighbours across it. An axis is either periodic or walled.
+  boundaries::PeriodicBox periodic;
   double cfl = 0.2;          // Courant number [formulation §5: 0.2-0.4 in the reference cases]
   double dt_max = 10.0;      // s
   int reorder_every = 20;    // steps between reorderings of the particles by cell

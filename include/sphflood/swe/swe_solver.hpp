@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sphflood/boundaries/mirror_walls.hpp"
+#include "sphflood/boundaries/periodic.hpp"
 #include "sphflood/boundaries/virtual_walls.hpp"
 #include "sphflood/neighbors/cell_grid.hpp"
 #include "sphflood/neighbors/neighbor_list.hpp"
@@ -80,8 +81,8 @@ struct DensityStats {
 };
 
 // Works on one FluidParticles set. The first `fluid_count()` entries are fluid; the solver
-// appends wall ghosts after them (same arrays, one index space, so the pair loops need no
-// branches) and removes them again in `strip_ghosts`.
+// appends wall and periodic ghosts after them (same arrays, one index space, so the pair loops
+// need no branches) and removes them again in `strip_ghosts`.
 class SweSolver {
  public:
   // `bed` drives 2-D runs, `line` 1-D runs; either may be null (flat bed, no bed terms).
@@ -100,6 +101,18 @@ class SweSolver {
     virtual_slip_ = slip;
   }
   std::size_t virtual_ghost_count() const { return vghosts_.size(); }
+
+  // Periodic axes (boundaries/periodic.hpp). A fluid particle within 2 margin h_max of a
+  // periodic side gets the image translated by +-L (velocity unchanged); combined with the
+  // other axis' transforms {identity, mirror at either wall, +-L} every combination except
+  // identity x identity is added, so a particle in a periodic channel's corner gets the
+  // periodic, the mirror and the periodic-mirror image. Throws InputError if an axis has both
+  // a wall and periodicity, if y is periodic in a 1-D run, or if the box is invalid. The
+  // fluid positions must lie in [lo, hi) at every prepare() (boundaries::wrap keeps them
+  // there); prepare() throws InputError otherwise and when a period is shorter than the
+  // reach 2 margin h_max (images of images would be needed).
+  void set_periodic(const boundaries::PeriodicBox& box);
+  const boundaries::PeriodicBox& periodic() const { return periodic_; }
 
   // eta^2 = (0.1 h_max)^2 of Pi_ij, from the largest initial smoothing length [§2.3].
   void set_reference_h(double h_max) { eta2_ = 0.01 * h_max * h_max; }
@@ -135,7 +148,14 @@ class SweSolver {
   std::span<const std::size_t> neighbour_offsets() const { return offsets_; }
   std::span<const neighbors::Index> neighbour_pairs() const { return pairs_; }
 
-  // Copies the fluid state (rho, h, Omega, depth, velocities, C) into the ghost rows.
+  // For every row (fluid and ghosts, size f.size() after prepare) the fluid index whose state
+  // that row carries as a real neighbour: i for fluid row i, the source for a pure periodic
+  // image (a translation of a real particle), -1 for a ghost that involves a mirror (a wall:
+  // no diffusive flux through it, no MUSCL reconstruction from it). Valid from prepare() to
+  // the next strip_ghosts()/prepare(); refresh_ghosts() does not change it.
+  std::span<const std::int32_t> row_source() const { return row_source_; }
+
+  // Copies the fluid state (rho, h, Omega, depth, velocities, C, bed) into the ghost rows.
   void refresh_ghosts(particles::FluidParticles& f);
 
  private:
@@ -149,6 +169,7 @@ class SweSolver {
 
   SweParameters p_;
   boundaries::MirrorWalls walls_;
+  boundaries::PeriodicBox periodic_;
   const terrain::BedSampler* bed_;
   const terrain::BedLine* line_;
   bool flat_bed_ = true;
@@ -156,10 +177,13 @@ class SweSolver {
   std::size_t n_fluid_ = 0;
 
   // Ghost k (row n_fluid_ + k) is the image of fluid `ghost_source_[k]`:
-  // x' = ax + sx x, y' = ay + sy y, with velocity signs sx, sy (free slip) or -1 (no slip).
+  // x' = ax + sx x, y' = ay + sy y, with velocity signs sx, sy (free slip) or -1 (no slip, for
+  // images that involve a mirror). A sign of -1 on either axis marks a mirror; a pure periodic
+  // image has sx = sy = +1 and ax or ay = +-L.
   std::vector<std::uint32_t> ghost_source_;
   std::vector<double> ghost_ax_, ghost_ay_;
   std::vector<signed char> ghost_sx_, ghost_sy_;
+  std::vector<std::int32_t> row_source_;  // see row_source()
 
   const boundaries::VirtualWalls* virtual_walls_ = nullptr;
   boundaries::WallSlip virtual_slip_ = boundaries::WallSlip::kFreeSlip;
