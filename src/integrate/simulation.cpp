@@ -18,8 +18,12 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
       bed_(bed),
       line_(line),
       solver_(config.swe, config.walls, bed, line),
-      diffusion_(config.swe.dim, config.pair_mean) {
-  if (config_.diffusivity < 0.0) throw InputError("the diffusivity must be >= 0 m^2/s");
+      diffusion_([&] {
+        auto s = config.diffusion;
+        s.dim = config.swe.dim;
+        return s;
+      }()) {
+  config_.diffusivity.validate();
   if (f_.size() == 0) throw InputError("the scene has no water: no fluid particle was created");
   if (!(config_.cfl > 0.0)) throw InputError("time.cfl must be positive");
   double h_max = 0.0;
@@ -55,6 +59,13 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
     }
   }
   solver_.compute_accelerations(f_);
+  initial_pollutant_ = pollutant_mass();
+  for (auto& source : config_.sources) sources_.add(std::move(source));
+  config_.sources.clear();
+  if (!sources_.empty()) {
+    sources_.apply_initial(f_, solver_.fluid_count(), config_.swe.dim, 0.0);
+    solver_.refresh_ghosts(f_);
+  }
   dt_initial_ = std::min(config_.dt_max, config_.cfl * solver_.cfl_time_scale(f_));
   dt_prev_ = dt_initial_;
 }
@@ -63,6 +74,22 @@ double Simulation::pollutant_mass() const {
   double m = 0.0;
   for (std::size_t i = 0; i < solver_.fluid_count(); ++i) m += f_.mass[i] / kWaterDensity * f_.conc[i];
   return m;
+}
+
+PollutantBalance Simulation::pollutant_balance() const {
+  PollutantBalance b;
+  b.initial = initial_pollutant_;
+  b.injected = sources_.ledger().injected_kg;
+  b.not_injected = sources_.ledger().not_injected_kg;
+  b.guard = transport_totals_.clamp_mass;
+  b.in_domain = pollutant_mass();
+  b.removed = removed_.pollutant;
+  return b;
+}
+
+double PollutantBalance::relative_residual() const {
+  const double scale = std::max(initial + injected, 1e-300);
+  return (in_domain + removed - initial - injected - guard) / scale;
 }
 
 double Simulation::water_mass() const {
@@ -149,13 +176,33 @@ void Simulation::step(double t_end) {
   solver_.compute_accelerations(f_);
   // Pollutant diffusion over this step on the new positions (operator splitting; advection is
   // the particle motion itself). Nothing at all is done when D = 0.
-  if (config_.diffusivity > 0.0) {
-    diffusivity_.assign(solver_.fluid_count(), config_.diffusivity);
-    diffusion_stats_ = diffusion_.advance(f_, solver_.fluid_count(), diffusivity_,
-                                          solver_.neighbour_offsets(), solver_.neighbour_pairs(), dt);
+  if (config_.diffusivity.active()) diffuse(dt);
+  if (!sources_.empty()) {
+    sources_.apply(f_, solver_.fluid_count(), config_.swe.dim, t_ - dt, t_);
     solver_.refresh_ghosts(f_);
   }
   check_state();
+}
+
+// Pollutant diffusion over one flow step with D evaluated at the state of the step's end.
+void Simulation::diffuse(double dt) {
+  const std::size_t n = solver_.fluid_count();
+  transport::evaluate_diffusivity(config_.diffusivity, f_, n, config_.swe.dim, diffusivity_);
+  diffusion_stats_ = diffusion_.advance(f_, n, diffusivity_, solver_.neighbour_offsets(),
+                                        solver_.neighbour_pairs(), solver_.row_source(), dt);
+  solver_.refresh_ghosts(f_);
+  auto& t = transport_totals_;
+  if (diffusion_stats_.substeps == 0) return;
+  ++t.calls;
+  if (diffusion_stats_.implicit) {
+    ++t.implicit_steps;
+    t.cg_iterations += diffusion_stats_.cg_iterations;
+  } else {
+    t.explicit_substeps += diffusion_stats_.substeps;
+    t.max_substeps = std::max(t.max_substeps, diffusion_stats_.substeps);
+  }
+  if (diffusion_stats_.tensor) ++t.tensor_steps;
+  t.clamp_mass += diffusion_stats_.clamp_mass;
 }
 
 // The ghosts repel particles from a wall but cannot stop every particle of a violent impact

@@ -18,6 +18,23 @@ integrate::SimulationConfig simulation_config(const Scene& scene, int dim) {
   c.walls.slip = boundaries::wall_slip_from_name(scene.string("walls.slip"));
   c.cfl = scene.number("time.cfl");
   c.dt_max = scene.number("time.dt_max_s");
+  auto& d = c.diffusivity;
+  d.model = transport::diffusivity_model_from_name(scene.string("transport.model"));
+  d.d_trans = scene.number("transport.diffusivity");
+  d.d_long = scene.number("transport.d_long") > 0.0 ? scene.number("transport.d_long") : d.d_trans;
+  d.alpha_long = scene.number("transport.alpha_long");
+  d.alpha_trans = scene.number("transport.alpha_trans");
+  d.background = scene.number("transport.background");
+  d.shear = transport::shear_velocity_from_name(scene.string("transport.shear_velocity"));
+  d.velocity_epsilon = scene.number("transport.velocity_epsilon");
+  d.validate();
+  auto& s = c.diffusion;
+  s.dim = dim;
+  s.op = transport::diffusion_operator_from_name(scene.string("transport.operator"));
+  s.mean = transport::pair_mean_from_name(scene.string("transport.pair_mean"));
+  s.stepping = transport::diffusion_stepping_from_name(scene.string("transport.stepping"));
+  s.implicit_above = static_cast<int>(scene.integer("transport.implicit_above"));
+  s.cg_tolerance = scene.number("transport.cg_tolerance");
   return c;
 }
 

@@ -71,6 +71,31 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     dy_.assign(entries, 0.0);
   }
   row_sum_.assign(n, 0.0);
+  // Lattice normalisation of the isotropic operator: on any particle arrangement the pair sum
+  // N_i = (1/d) sum_j V_j r_ij^2 F_ij approximates 1 (it is 1 for the continuous kernel with
+  // eta = 0), but with h = 1.2 dx it is 1.008 in 1-D: a resolution-independent bias of D that
+  // keeps the error from converging. Scaling each pair by the mean of 1 / N_i and 1 / N_j removes
+  // it while keeping the pair weights symmetric and non-negative. Wall ghosts count in N_i (the
+  // support is full there); at a wet/dry edge the factor is capped.
+  norm_.assign(n, 1.0);
+  if (!tensor && s_.lattice_correction) {
+#pragma omp parallel for if (n > swe::kParallelMin) schedule(dynamic, 256)
+    for (std::size_t i = 0; i < n; ++i) {
+      double sum = 0.0;
+      for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
+        const std::size_t j = pairs[o];
+        const double dx = f.x[i] - f.x[j], dy = Dim == 2 ? f.y[i] - f.y[j] : 0.0;
+        const double r2 = dx * dx + dy * dy;
+        const double r = std::sqrt(r2);
+        const double hi = f.h[i], hj = f.h[j];
+        if (r <= 0.0 || (r >= 2.0 * hi && r >= 2.0 * hj)) continue;
+        const double dw = 0.5 * (K::derivative(r, hi) + K::derivative(r, hj));
+        const double h_bar = 0.5 * (hi + hj);
+        sum += f.mass[j] / f.rho[j] * r2 * (-r * dw / (r2 + 0.01 * h_bar * h_bar));
+      }
+      norm_[i] = std::clamp(Dim / sum, 2.0 / 3.0, 1.5);
+    }
+  }
 #pragma omp parallel for if (n > swe::kParallelMin) schedule(dynamic, 256)
   for (std::size_t i = 0; i < n; ++i) {
     const double rdi = f.rho[i] * d.xx[i];
@@ -103,7 +128,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
         dy_[o] = dy;
       }
       partner_[o] = p;
-      const double a = (f.mass[i] * f.mass[p]) / (f.rho[i] * f.rho[p]) * kij * F;
+      const double a = (f.mass[i] * f.mass[p]) / (f.rho[i] * f.rho[p]) * kij * F * (0.5 * (norm_[i] + norm_[p]));
       weight_[o] = a;
       sum += a;
     }

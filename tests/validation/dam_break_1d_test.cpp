@@ -21,6 +21,10 @@ struct DamBreakResult {
   double e1_h = 0.0, e1_u = 0.0;
   double shock = 0.0;   // x where the depth first drops below (h_m + h_R) / 2, from the right
   double front = 0.0;   // last particle with d > 1 mm
+  // Pollutant C = 0.7 upstream, 0.5 downstream, D = 0: where the jump sits (midway between the
+  // last 0.7 and the first 0.5 particle), and whether C kept exactly those two values, ordered.
+  double contact = 0.0;
+  bool two_values = true, ordered = true;
   double mass_before = 0.0, mass_after = 0.0;
   std::size_t particles = 0;
   long steps = 0;
@@ -35,10 +39,10 @@ DamBreakResult run_dam_break(double h_left, double h_right, double dx_left, doub
   // Masses calibrated so that the initial lattice has exactly the requested depths.
   const double s = kernels::lattice_sum<1>(kappa);
   for (double x = 0.5 * dx_left; x < 1000.0; x += dx_left)
-    f.add(x, 0.0, kWaterDensity * h_left * dx_left / s, kWaterDensity * h_left, kappa * dx_left);
+    f.add(x, 0.0, kWaterDensity * h_left * dx_left / s, kWaterDensity * h_left, kappa * dx_left, 0.7);
   if (h_right > 0.0)
     for (double x = 1000.0 + 0.5 * dx_right; x < 2000.0; x += dx_right)
-      f.add(x, 0.0, kWaterDensity * h_right * dx_right / s, kWaterDensity * h_right, kappa * dx_right);
+      f.add(x, 0.0, kWaterDensity * h_right * dx_right / s, kWaterDensity * h_right, kappa * dx_right, 0.5);
   integrate::SimulationConfig config;
   config.swe.dim = 1;
   config.walls.x_min = 0.0;
@@ -65,11 +69,21 @@ DamBreakResult run_dam_break(double h_left, double h_right, double dx_left, doub
   std::iota(idx.begin(), idx.end(), 0);
   std::sort(idx.begin(), idx.end(), [&](auto a, auto b) { return p.x[a] < p.x[b]; });
   std::vector<double> xs, ds, us;
+  double last_upstream = -1.0, first_downstream = -1.0;
   for (auto i : idx) {
     xs.push_back(p.x[i]);
     ds.push_back(p.depth[i]);
     us.push_back(p.u_full[i]);
+    const double c = p.conc[i];
+    if (c != 0.7 && c != 0.5) r.two_values = false;
+    if (c == 0.7) {
+      if (first_downstream >= 0.0) r.ordered = false;
+      last_upstream = p.x[i];
+    } else if (first_downstream < 0.0) {
+      first_downstream = p.x[i];
+    }
   }
+  r.contact = 0.5 * (last_upstream + first_downstream);
   std::vector<double> nodes(2001), h_num(2001), u_num(2001), h_ex(2001), u_ex(2001);
   const verify::StokerDamBreak stoker({h_left, h_right > 0.0 ? h_right : 1.0, 1000.0});
   const verify::RitterDamBreak ritter{h_left, 1000.0};
@@ -107,14 +121,20 @@ TEST(Stoker, WetDamBreakConverges) {
   std::vector<double> errors;
   for (double dx : {10.0, 5.0, 2.5}) {
     const DamBreakResult r = run_dam_break(10.0, 5.0, dx, 2 * dx);
-    std::printf("stoker %g|%g m: E1(h) %.5f E1(u) %.5f bore %.2f m, %zu particles, %ld steps, %.2f s\n",
-                dx, 2 * dx, r.e1_h, r.e1_u, r.shock, r.particles, r.steps, r.wall_s);
+    std::printf("stoker %g|%g m: E1(h) %.5f E1(u) %.5f bore %.2f m, C jump %.2f m, %zu particles, %ld steps, %.2f s\n",
+                dx, 2 * dx, r.e1_h, r.e1_u, r.shock, r.contact, r.particles, r.steps, r.wall_s);
     validation::record("Stoker wet dam break (h 10|5 m, t 50 s)", 1, dx, r.particles, r.steps, r.wall_s,
                     "E1(h) " + validation::fmt("%.5f", r.e1_h) + ", E1(u) " + validation::fmt("%.4f", r.e1_u) +
-                        ", bore " + validation::fmt("%.1f", r.shock) + " m (exact 1467.7)",
+                        ", bore " + validation::fmt("%.1f", r.shock) + " m (exact 1467.7), C jump " +
+                        validation::fmt("%.1f", r.contact) + " m (exact 1146.0)",
                     dx == 10.0 ? "E1(h) <= 0.006" : (dx == 2.5 ? "E1(h) <= 0.003" : "decreasing"));
     EXPECT_EQ(r.mass_after, r.mass_before);  // particle masses are fixed and nothing left
     EXPECT_NEAR(r.shock, 1467.69, 2 * 2 * dx);
+    // D = 0: C is carried unchanged (only 0.7 and 0.5, never mixed or reordered), and the jump
+    // rides the contact x0 + u_m t within two upstream spacings.
+    EXPECT_TRUE(r.two_values);
+    EXPECT_TRUE(r.ordered);
+    EXPECT_NEAR(r.contact, 1146.0, 2 * dx);
     if (dx == 10.0) {
       EXPECT_LE(r.e1_h, 0.006);
     }

@@ -8,6 +8,7 @@
 #include "sphflood/particles/fluid_particles.hpp"
 #include "sphflood/swe/swe_solver.hpp"
 #include "sphflood/transport/diffusion.hpp"
+#include "sphflood/transport/sources.hpp"
 
 namespace sphflood::integrate {
 
@@ -33,9 +34,35 @@ struct SimulationConfig {
   // Walls along polylines (modified virtual boundary particles); null for none. Must outlive
   // the Simulation.
   const boundaries::VirtualWalls* virtual_walls = nullptr;
-  // Pollutant diffusivity D (m^2/s), constant; 0 skips all diffusion work.
-  double diffusivity = 0.0;
-  transport::PairMean pair_mean = transport::PairMean::kArithmetic;
+  // Pollutant diffusion: the coefficient model (model none, or a zero D, skips all diffusion
+  // work) and the operator and stepping (diffusion.dim is taken from swe.dim).
+  transport::DiffusivityParameters diffusivity;
+  transport::DiffusionSettings diffusion;
+  // Pollutant sources (instantaneous and continuous), in local coordinates.
+  std::vector<transport::Source> sources;
+};
+
+// The pollutant mass balance of the run (kg): initial + injected + guard = in domain + removed.
+struct PollutantBalance {
+  double initial = 0.0;    // in the particles at t = 0 before any source
+  double injected = 0.0;   // by the sources (the t = 0 releases included)
+  double not_injected = 0.0;  // continuous sources that found no water (reported, not in the sum)
+  double guard = 0.0;      // round-off guard of the implicit diffusion (TransportTotals::clamp_mass)
+  double in_domain = 0.0;  // in the fluid particles now
+  double removed = 0.0;    // carried out by particles that left the domain
+  // (in + out - initial - injected - guard) / max(initial + injected, tiny): closes to round-off.
+  double relative_residual() const;
+};
+
+// What the pollutant diffusion did over the run so far.
+struct TransportTotals {
+  long calls = 0;              // flow steps with diffusion work
+  long explicit_substeps = 0;  // explicit sub-steps, summed
+  int max_substeps = 0;        // most explicit sub-steps in one flow step
+  long implicit_steps = 0;     // flow steps solved by backward Euler
+  long cg_iterations = 0;      // conjugate-gradient iterations, summed
+  long tensor_steps = 0;       // flow steps that used the flux-corrected tensor operator
+  double clamp_mass = 0.0;     // kg, round-off guard of the implicit update (mass balance term)
 };
 
 // Water that left the domain: particle count and mass, by reason.
@@ -55,6 +82,11 @@ class Simulation {
 
   // Advances until time() == t_end exactly (the last step is shortened to land on it).
   void advance(double t_end);
+  // One step of the time loop, shortened if needed so as not to pass t_end (for observers that
+  // check every step).
+  void advance_step(double t_end) {
+    if (t_ < t_end) step(t_end);
+  }
 
   double time() const { return t_; }
   long steps() const { return steps_; }
@@ -65,11 +97,15 @@ class Simulation {
   double water_mass() const;      // kg, fluid particles in the domain
   double pollutant_mass() const;  // kg, sum_i (m_i / rho_w) C_i over the fluid particles
   const transport::DiffusionStats& last_diffusion_stats() const { return diffusion_stats_; }
+  const TransportTotals& transport_totals() const { return transport_totals_; }
+  PollutantBalance pollutant_balance() const;
+  const transport::SourceLedger& source_ledger() const { return sources_.ledger(); }
   const Removals& removals() const { return removed_; }
   const swe::DensityStats& last_density_stats() const { return density_stats_; }
 
  private:
   void step(double t_end);
+  void diffuse(double dt);
   void remove_particles();
   void reflect_through_virtual_walls(std::size_t n);
   void check_state() const;
@@ -85,7 +121,10 @@ class Simulation {
   swe::DensityStats density_stats_;
   transport::Diffusion diffusion_;
   transport::DiffusionStats diffusion_stats_;
-  std::vector<double> diffusivity_;
+  TransportTotals transport_totals_;
+  transport::SourceSet sources_;
+  double initial_pollutant_ = 0.0;
+  transport::DiffusivityField diffusivity_;
   std::vector<std::uint8_t> keep_;
 };
 

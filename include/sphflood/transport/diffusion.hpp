@@ -52,6 +52,8 @@ struct DiffusionSettings {
   double safety = 0.9;           // explicit sub-step = safety / max_i sum_j w_ij
   double cg_tolerance = 1e-12;   // relative residual of the implicit solve
   int cg_max_iterations = 2000;
+  // Isotropic operator: divide out the pair sum's lattice bias of D (see build_pairs).
+  bool lattice_correction = true;
 };
 
 struct DiffusionStats {
@@ -106,6 +108,7 @@ class Diffusion {
   std::vector<double> dx_, dy_;        // x_i - x_j                                (tensor only)
   std::vector<double> row_sum_;        // sum_o a_o / m_i (the positivity bound is its inverse)
   std::vector<double> inv_mass_;       // 1 / m_i
+  std::vector<double> norm_;           // lattice normalisation 1 / N_i of the isotropic operator
   // Work arrays.
   std::vector<double> next_, low_, gx_, gy_, qx_, qy_, anti_, p_plus_, p_minus_, r_plus_, r_minus_;
 };
