@@ -78,7 +78,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   // it while keeping the pair weights symmetric and non-negative. Wall ghosts count in N_i (the
   // support is full there); at a wet/dry edge the factor is capped.
   norm_.assign(n, 1.0);
-  if (!tensor && s_.lattice_correction) {
+  if (s_.lattice_correction) {
 #pragma omp parallel for if (n > swe::kParallelMin) schedule(dynamic, 256)
     for (std::size_t i = 0; i < n; ++i) {
       double sum = 0.0;
@@ -96,9 +96,61 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
       norm_[i] = std::clamp(Dim / sum, 2.0 / 3.0, 1.5);
     }
   }
+  // Tensor operator: the high-order flux's lattice bias. Its gradient G_i reproduces B_i grad C
+  // for a linear C, B_i = -sum_j V_j x_ij (x) grad_bar W_ij (~ I), and its symmetric divergence
+  // carries about the same factor, beta_i = tr(B_i) / d: on a regular lattice with h = 1.2 dx
+  // the measured effective tensor was 0.982 D. G_i is therefore multiplied by M_i = B_i^-1 /
+  // beta_i. Any per-particle scaling of q_i keeps the pair fluxes antisymmetric (they are
+  // symmetric in q_i, q_j). Where the support is truncated (a wet/dry edge: beta_i < 0.9) or B_i
+  // is ill-conditioned, M_i = I. Wall ghosts count in B_i (the support is full there).
+  if (tensor) {
+    corr_xx_.assign(n, 1.0);
+    corr_xy_.assign(n, 0.0);
+    corr_yy_.assign(n, 1.0);
+    if (s_.lattice_correction) {
+#pragma omp parallel for if (n > swe::kParallelMin) schedule(dynamic, 256)
+      for (std::size_t i = 0; i < n; ++i) {
+        double bxx = 0.0, bxy = 0.0, byy = 0.0;
+        for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
+          const std::size_t j = pairs[o];
+          const double dx = f.x[i] - f.x[j], dy = f.y[i] - f.y[j];
+          const double r = std::sqrt(dx * dx + dy * dy);
+          const double hi = f.h[i], hj = f.h[j];
+          if (r <= 0.0 || (r >= 2.0 * hi && r >= 2.0 * hj)) continue;
+          const double g = 0.5 * (K::derivative(r, hi) + K::derivative(r, hj)) / r;
+          const double v = -f.mass[j] / f.rho[j] * g;
+          bxx += v * dx * dx;
+          bxy += v * dx * dy;
+          byy += v * dy * dy;
+        }
+        const double beta = 0.5 * (bxx + byy), det = bxx * byy - bxy * bxy;
+        if (!(beta > 0.9) || !(det > 0.5 * beta * beta)) continue;
+        corr_xx_[i] = byy / (det * beta);
+        corr_xy_[i] = -bxy / (det * beta);
+        corr_yy_[i] = bxx / (det * beta);
+      }
+    }
+  }
+  // Tensor split D_i = lambda_i I + R_i: lambda_i the smaller eigenvalue (D_T for a flow-aligned
+  // tensor), R_i = D_i - lambda_i I positive semi-definite of rank <= 1 ((D_L - D_T) e e).
+  if (tensor) {
+    iso_.resize(n);
+    rxx_.resize(n);
+    rxy_.resize(n);
+    ryy_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double half_tr = 0.5 * (d.xx[i] + d.yy[i]), half_diff = 0.5 * (d.xx[i] - d.yy[i]);
+      const double lambda = std::max(0.0, half_tr - std::sqrt(half_diff * half_diff + d.xy[i] * d.xy[i]));
+      iso_[i] = lambda;
+      rxx_[i] = d.xx[i] - lambda;
+      rxy_[i] = d.xy[i];
+      ryy_[i] = d.yy[i] - lambda;
+    }
+    aniso_.assign(entries, 0.0);
+  }
 #pragma omp parallel for if (n > swe::kParallelMin) schedule(dynamic, 256)
   for (std::size_t i = 0; i < n; ++i) {
-    const double rdi = f.rho[i] * d.xx[i];
+    const double rdi = f.rho[i] * (tensor ? iso_[i] : d.xx[i]);
     double sum = 0.0;
     for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
       const std::size_t j = pairs[o];
@@ -112,23 +164,27 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
       const double dw = 0.5 * (K::derivative(r, hi) + K::derivative(r, hj));  // <= 0
       const double h_bar = 0.5 * (hi + hj);
       const double F = -r * dw / (r2 + 0.01 * h_bar * h_bar);
-      double kij = 0.0;
-      if (!tensor) {
-        const double rdj = f.rho[p] * d.xx[p];
-        kij = s_.mean == PairMean::kArithmetic ? rdi + rdj
-                                               : (rdi + rdj > 0.0 ? 4.0 * (rdi * rdj) / (rdi + rdj) : 0.0);
-      } else {
-        const double kxx = 0.5 * (f.rho[i] * d.xx[i] + f.rho[p] * d.xx[p]);
-        const double kxy = 0.5 * (f.rho[i] * d.xy[i] + f.rho[p] * d.xy[p]);
-        const double kyy = 0.5 * (f.rho[i] * d.yy[i] + f.rho[p] * d.yy[p]);
+      // Isotropic part: Cleary-Monaghan with the pair mean of rho D (rho lambda for a tensor).
+      const double rdj = f.rho[p] * (tensor ? iso_[p] : d.xx[p]);
+      const double kij = s_.mean == PairMean::kArithmetic || tensor
+                             ? rdi + rdj
+                             : (rdi + rdj > 0.0 ? 4.0 * (rdi * rdj) / (rdi + rdj) : 0.0);
+      const double volumes = (f.mass[i] * f.mass[p]) / (f.rho[i] * f.rho[p]);
+      double a = volumes * kij * F * (0.5 * (norm_[i] + norm_[p]));
+      if (tensor) {
+        // Rank-one part: Espanol-Revenga weight clipped at zero (the monotone low-order flux).
+        const double kxx = 0.5 * (f.rho[i] * rxx_[i] + f.rho[p] * rxx_[p]);
+        const double kxy = 0.5 * (f.rho[i] * rxy_[i] + f.rho[p] * rxy_[p]);
+        const double kyy = 0.5 * (f.rho[i] * ryy_[i] + f.rho[p] * ryy_[p]);
         const double ee = (dx * dx * kxx + 2.0 * (dx * dy) * kxy + dy * dy * kyy) / r2;
-        kij = std::max(0.0, (Dim + 2) * ee - (kxx + kyy));
+        const double b = volumes * std::max(0.0, (Dim + 2) * ee - (kxx + kyy)) * F;
+        aniso_[o] = b;
+        a += b;
         grad_[o] = dw / r;
         dx_[o] = dx;
         dy_[o] = dy;
       }
       partner_[o] = p;
-      const double a = (f.mass[i] * f.mass[p]) / (f.rho[i] * f.rho[p]) * kij * F * (0.5 * (norm_[i] + norm_[p]));
       weight_[o] = a;
       sum += a;
     }
@@ -152,15 +208,21 @@ void Diffusion::explicit_isotropic_step(std::vector<double>& c, std::size_t n,
   c.swap(next_);
 }
 
-// One flux-corrected sub-step [formulation §7.5; Zalesak 1979]:
-//   low order  C^L_i = C_i + (tau / m_i) sum_j a_ij (C_j - C_i)        (clipped weights, monotone)
-//   high order H_ij  = m_i m_j (q_i / rho_i + q_j / rho_j) . grad_bar W_ij,  q = D G,
-//              G_i   = (1 / rho_i) sum_j m_j (C_j - C_i) grad_bar W_ij       [Biriukov & Price 2019]
-//   A_ij = tau (H_ij - a_ij (C_j - C_i)) (antisymmetric), limited pair by pair so that C_i stays
+// One flux-corrected sub-step [formulation §7.5; Zalesak 1979] for D = lambda I + R:
+//   low order  C^L_i = C_i + (tau / m_i) sum_j (a_ij + b_ij) (C_j - C_i), a_ij the isotropic
+//              Cleary-Monaghan weight of lambda, b_ij the clipped Espanol-Revenga weight of R
+//              (all >= 0: monotone);
+//   high order for the R part: H_ij = m_i m_j (q_i / rho_i + q_j / rho_j) . grad_bar W_ij,
+//              q = R M G, G_i = (1 / rho_i) sum_j m_j (C_j - C_i) grad_bar W_ij [Biriukov & Price 2019];
+//   A_ij = tau (H_ij - b_ij (C_j - C_i)) (antisymmetric), limited pair by pair so that C_i stays
 //   within the extrema of C and C^L over i and its neighbours.
+// Only the rank-one part goes through the limiter: the isotropic part keeps the compact
+// Cleary-Monaghan stencil, which damps grid-scale noise that the two-first-derivatives form
+// cannot see (on the 2-D disc with D = 10 m^2/s: E1 0.006 against 0.025 for the full tensor
+// through Biriukov-Price).
 template <int Dim>
 void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::vector<double>& c,
-                                     std::size_t n, const DiffusivityField& d,
+                                     std::size_t n,
                                      std::span<const std::size_t> offsets, double tau) {
   low_.resize(n);
   gx_.resize(n);
@@ -172,6 +234,8 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
   p_minus_.resize(n);
   r_plus_.resize(n);
   r_minus_.resize(n);
+  bound_lo_.resize(n);
+  bound_hi_.resize(n);
   anti_.resize(offsets[n]);
 #pragma omp parallel for if (n > swe::kParallelMin) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
@@ -186,11 +250,13 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
       gy += s * dy_[o];
     }
     low_[i] = c[i] + tau * flux / f.mass[i];
-    gx /= f.rho[i];
-    gy /= f.rho[i];
+    // Corrected gradient M_i G_i (see build_pairs).
+    const double gxr = gx / f.rho[i], gyr = gy / f.rho[i];
+    gx = corr_xx_[i] * gxr + corr_xy_[i] * gyr;
+    gy = corr_xy_[i] * gxr + corr_yy_[i] * gyr;
     // q_i / rho_i, stored directly.
-    qx_[i] = (d.xx[i] * gx + d.xy[i] * gy) / f.rho[i];
-    qy_[i] = Dim == 2 ? (d.xy[i] * gx + d.yy[i] * gy) / f.rho[i] : 0.0;
+    qx_[i] = (rxx_[i] * gx + rxy_[i] * gy) / f.rho[i];
+    qy_[i] = Dim == 2 ? (rxy_[i] * gx + ryy_[i] * gy) / f.rho[i] : 0.0;
   }
 #pragma omp parallel for if (n > swe::kParallelMin) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
@@ -205,7 +271,7 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
       const double g = grad_[o];
       const double high = (f.mass[i] * f.mass[p]) *
                           ((qx_[i] + qx_[p]) * (g * dx_[o]) + (qy_[i] + qy_[p]) * (g * dy_[o]));
-      const double a = tau * (high - weight_[o] * (c[p] - c[i]));
+      const double a = tau * (high - aniso_[o] * (c[p] - c[i]));
       anti_[o] = a;
       if (a > 0.0) pp += a; else pm += a;
       c_max = std::max({c_max, c[p], low_[p]});
@@ -216,6 +282,8 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
     p_minus_[i] = pm;
     r_plus_[i] = pp > 0.0 ? std::min(1.0, m * (c_max - low_[i]) / pp) : 1.0;
     r_minus_[i] = pm < 0.0 ? std::min(1.0, m * (c_min - low_[i]) / pm) : 1.0;
+    bound_lo_[i] = c_min;
+    bound_hi_[i] = c_max;
   }
 #pragma omp parallel for if (n > swe::kParallelMin) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
@@ -227,7 +295,9 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
       const double lim = a > 0.0 ? std::min(r_plus_[i], r_minus_[p]) : std::min(r_minus_[i], r_plus_[p]);
       corr += lim * a;
     }
-    next_[i] = low_[i] + corr / f.mass[i];
+    // The limiter keeps C_i within its bounds up to the rounding of the products above (~1e-16
+    // of |C^L_i|, which could still leave -1e-105 where C ~ 0); the clamp removes that.
+    next_[i] = std::clamp(low_[i] + corr / f.mass[i], bound_lo_[i], bound_hi_[i]);
   }
   c.swap(next_);
 }
@@ -240,25 +310,35 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
 void Diffusion::implicit_step(const particles::FluidParticles& f, std::vector<double>& c,
                               std::size_t n, std::span<const std::size_t> offsets, double tau,
                               DiffusionStats& stats) {
-  using SparseMatrix = Eigen::SparseMatrix<double>;
-  std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(offsets[n] + n);
+  // Assembled row by row in compressed row-major form (columns sorted, duplicates merged: a
+  // row may see two images of one particle in a short periodic domain); the storage is reused.
+  auto& a = matrix_;
+  a.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  a.reserve(static_cast<Eigen::Index>(offsets[n] + n));
   Eigen::VectorXd b(static_cast<Eigen::Index>(n)), x0(static_cast<Eigen::Index>(n));
+  std::vector<std::pair<std::int32_t, double>> row;
   for (std::size_t i = 0; i < n; ++i) {
+    row.clear();
     double diag = f.mass[i];
     for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
       const std::int32_t p = partner_[o];
       if (p < 0 || weight_[o] == 0.0) continue;
       diag += tau * weight_[o];
-      triplets.emplace_back(static_cast<int>(i), p, -tau * weight_[o]);
+      row.emplace_back(p, -tau * weight_[o]);
     }
-    triplets.emplace_back(static_cast<int>(i), static_cast<int>(i), diag);
+    row.emplace_back(static_cast<std::int32_t>(i), diag);
+    std::sort(row.begin(), row.end(), [](const auto& l, const auto& r) { return l.first < r.first; });
+    a.startVec(static_cast<Eigen::Index>(i));
+    for (std::size_t k = 0; k < row.size(); ++k) {
+      double v = row[k].second;
+      while (k + 1 < row.size() && row[k + 1].first == row[k].first) v += row[++k].second;
+      a.insertBack(static_cast<Eigen::Index>(i), row[k].first) = v;
+    }
     b[static_cast<Eigen::Index>(i)] = f.mass[i] * c[i];
     x0[static_cast<Eigen::Index>(i)] = c[i];
   }
-  SparseMatrix a(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-  a.setFromTriplets(triplets.begin(), triplets.end());
-  Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>> cg;
+  a.finalize();
+  Eigen::ConjugateGradient<RowMatrix, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>> cg;
   cg.setTolerance(s_.cg_tolerance);
   cg.setMaxIterations(s_.cg_max_iterations);
   cg.compute(a);
@@ -328,7 +408,7 @@ DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
     }
     for (int k = 0; k < stats.substeps; ++k) {
       if (tensor)
-        explicit_tensor_step<2>(f, c, n, d, offsets, tau);
+        explicit_tensor_step<2>(f, c, n, offsets, tau);
       else
         explicit_isotropic_step(c, n, offsets, tau);
     }

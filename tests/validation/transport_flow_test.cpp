@@ -268,6 +268,7 @@ TEST(StiffDiffusion, SeedChannelRunsFastPositiveAndConservative) {
   config.walls.y_min = 0.0;
   config.walls.y_max = W;
   config.diffusivity = transport::DiffusivityParameters::isotropic_constant(1e4);
+  config.cfl = 0.4;  // uniform flow on a flat bed (as in the 1-D box cases)
   const auto start = std::chrono::steady_clock::now();
   integrate::Simulation sim(std::move(f), config);
   const double m0 = sim.pollutant_mass();

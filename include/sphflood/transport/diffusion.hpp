@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/SparseCore>
+
 #include "sphflood/particles/fluid_particles.hpp"
 #include "sphflood/transport/diffusivity.hpp"
 
@@ -25,10 +27,12 @@ PairMean pair_mean_from_name(const std::string& name);
 enum class DiffusionOperator {
   // "isotropic": Cleary-Monaghan pair form (§7.2); monotone; needs D_L = D_T.
   kIsotropic,
-  // "tensor": flux-corrected transport (§7.5): low order = Espanol-Revenga pair weights clipped
-  // at zero (monotone for any anisotropy, but too much transverse diffusion), high order =
-  // Biriukov-Price two-first-derivatives form (consistent for any tensor), antidiffusive pair
-  // fluxes limited by Zalesak's limiter against the neighbours' old and low-order values.
+  // "tensor": D_i = lambda_i I + R_i (lambda the smaller eigenvalue, R of rank one along the
+  // flow); the isotropic part by Cleary-Monaghan, the rank-one part by flux-corrected transport
+  // (§7.5): low order = Espanol-Revenga pair weights clipped at zero (monotone for any
+  // anisotropy, but too much transverse diffusion), high order = Biriukov-Price
+  // two-first-derivatives form (consistent for any tensor), antidiffusive pair fluxes limited by
+  // Zalesak's limiter against the neighbours' old and low-order values.
   kTensor,
   // "auto": isotropic when the model's D is isotropic, tensor otherwise.
   kAuto,
@@ -52,7 +56,8 @@ struct DiffusionSettings {
   double safety = 0.9;           // explicit sub-step = safety / max_i sum_j w_ij
   double cg_tolerance = 1e-12;   // relative residual of the implicit solve
   int cg_max_iterations = 2000;
-  // Isotropic operator: divide out the pair sum's lattice bias of D (see build_pairs).
+  // Divide out the operators' lattice bias of D (isotropic: pair-sum normalisation; tensor:
+  // corrected gradient of the high-order flux; see build_pairs).
   bool lattice_correction = true;
 };
 
@@ -96,11 +101,13 @@ class Diffusion {
                                double tau);
   template <int Dim>
   void explicit_tensor_step(const particles::FluidParticles& f, std::vector<double>& c, std::size_t n,
-                            const DiffusivityField& d, std::span<const std::size_t> offsets, double tau);
+                            std::span<const std::size_t> offsets, double tau);
   void implicit_step(const particles::FluidParticles& f, std::vector<double>& c, std::size_t n,
                      std::span<const std::size_t> offsets, double tau, DiffusionStats& stats);
 
+  using RowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor>;
   DiffusionSettings s_;
+  RowMatrix matrix_;  // backward-Euler system, storage reused across calls
   // Per CSR entry o of row i (neighbour j, fluid partner p = row_source[j]):
   std::vector<std::int32_t> partner_;  // p, or -1 (wall ghost, out of reach, or i itself)
   std::vector<double> weight_;         // a_ij >= 0, symmetric: m_i dC_i = tau sum_o a_o (C_p - C_i)
@@ -109,8 +116,12 @@ class Diffusion {
   std::vector<double> row_sum_;        // sum_o a_o / m_i (the positivity bound is its inverse)
   std::vector<double> inv_mass_;       // 1 / m_i
   std::vector<double> norm_;           // lattice normalisation 1 / N_i of the isotropic operator
+  std::vector<double> corr_xx_, corr_xy_, corr_yy_;  // tensor: gradient correction M_i
+  std::vector<double> iso_, rxx_, rxy_, ryy_;  // tensor split D_i = iso_i I + R_i
+  std::vector<double> aniso_;          // per entry: the clipped rank-one part of weight_
   // Work arrays.
-  std::vector<double> next_, low_, gx_, gy_, qx_, qy_, anti_, p_plus_, p_minus_, r_plus_, r_minus_;
+  std::vector<double> next_, low_, gx_, gy_, qx_, qy_, anti_, p_plus_, p_minus_, r_plus_, r_minus_,
+      bound_lo_, bound_hi_;
 };
 
 }  // namespace sphflood::transport

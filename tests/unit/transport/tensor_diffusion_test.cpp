@@ -118,7 +118,8 @@ TEST(TensorDiffusion, EffectiveTensorMatchesTheRequestedOne) {
   // A smooth Gaussian (sigma 3 m, h = 1.2 m) on a regular lattice, D_L = 10, D_T = 1 along 30
   // degrees, t = 2 s: measured from the moment growth. The clipped low-order weights alone give
   // D_T ~ 2.1 here (formulation §7.3); the flux correction must bring it back near 1.
-  // Measured: D_L 9.82, D_T 0.982 at both angles; the bounds are ~2.5x those errors.
+  // Measured: D_L 9.82, D_T 0.982 before the gradient correction M_i, 9.999 and 1.000 with it
+  // (both angles); the bounds are ~5x the corrected errors and exclude the uncorrected ones.
   for (double theta : {0.0, std::numbers::pi / 6.0}) {
     Lattice l(60, 0.0, gaussian);
     const auto k = uniform_tensor(l.f.size(), 10.0, 1.0, theta);
@@ -135,8 +136,8 @@ TEST(TensorDiffusion, EffectiveTensorMatchesTheRequestedOne) {
     const double d_long = c * c * dxx + 2 * c * sn * dxy + sn * sn * dyy;
     const double d_trans = sn * sn * dxx - 2 * c * sn * dxy + c * c * dyy;
     std::printf("theta %.2f: effective D_L %.3f (10), D_T %.3f (1)\n", theta, d_long, d_trans);
-    EXPECT_NEAR(d_long, 10.0, 0.45) << theta;
-    EXPECT_NEAR(d_trans, 1.0, 0.05) << theta;
+    EXPECT_NEAR(d_long, 10.0, 0.05) << theta;
+    EXPECT_NEAR(d_trans, 1.0, 0.01) << theta;
   }
 }
 
