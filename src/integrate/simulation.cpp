@@ -35,6 +35,7 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
     f_.h[i] = f_.h0[i];
     if (!bed_ && !line_) f_.manning[i] = config_.manning;
   }
+  reference_h_ = h_max;
   solver_.set_reference_h(h_max);
   solver_.set_virtual_walls(config_.virtual_walls, config_.walls.slip);
   solver_.set_periodic(config_.periodic);
@@ -68,6 +69,91 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
   }
   dt_initial_ = std::min(config_.dt_max, config_.cfl * solver_.cfl_time_scale(f_));
   dt_prev_ = dt_initial_;
+}
+
+namespace {
+template <class T>
+const T& state_entry(const std::map<std::string, T>& m, const std::string& key) {
+  const auto it = m.find(key);
+  if (it == m.end()) throw InputError("checkpoint: \"" + key + "\" is missing (not a sphflood checkpoint, or another version)");
+  return it->second;
+}
+}  // namespace
+
+void Simulation::save(StateRecord& r) const {
+  const std::size_t n = solver_.fluid_count();
+  auto& f = const_cast<particles::FluidParticles&>(f_);  // named_arrays() is read here only
+  for (auto& [name, a] : f.named_arrays())
+    r.arrays[std::string("simulation/particles/") + name].assign(a->begin(), a->begin() + static_cast<std::ptrdiff_t>(n));
+  r.scalars["simulation/t"] = t_;
+  r.scalars["simulation/dt_prev"] = dt_prev_;
+  r.scalars["simulation/dt_initial"] = dt_initial_;
+  r.scalars["simulation/reference_h"] = reference_h_;
+  r.scalars["simulation/initial_pollutant"] = initial_pollutant_;
+  r.integers["simulation/steps"] = {steps_};
+  r.integers["simulation/removed"] = {static_cast<std::int64_t>(removed_.outside_domain),
+                                      static_cast<std::int64_t>(removed_.outside_bed),
+                                      static_cast<std::int64_t>(removed_.h_too_large)};
+  r.scalars["simulation/removed_mass"] = removed_.mass;
+  r.scalars["simulation/removed_pollutant"] = removed_.pollutant;
+  const auto& t = transport_totals_;
+  r.integers["simulation/transport"] = {t.calls, t.explicit_substeps, t.max_substeps, t.implicit_steps,
+                                        t.cg_iterations, t.tensor_steps};
+  r.scalars["simulation/clamp_mass"] = t.clamp_mass;
+  sources_.save(r, "sources/");
+}
+
+Simulation Simulation::restore(const StateRecord& state, SimulationConfig config,
+                               const terrain::BedSampler* bed, const terrain::BedLine* line) {
+  return Simulation(RestoreTag{}, state, std::move(config), bed, line);
+}
+
+Simulation::Simulation(RestoreTag, const StateRecord& r, SimulationConfig config,
+                       const terrain::BedSampler* bed, const terrain::BedLine* line)
+    : config_(config),
+      bed_(bed),
+      line_(line),
+      solver_(config.swe, config.walls, bed, line),
+      diffusion_([&] {
+        auto s = config.diffusion;
+        s.dim = config.swe.dim;
+        return s;
+      }()) {
+  config_.diffusivity.validate();
+  const auto& x = state_entry(r.arrays, "simulation/particles/x");
+  f_.resize(x.size());
+  for (auto& [name, a] : f_.named_arrays()) {
+    const auto& v = state_entry(r.arrays, std::string("simulation/particles/") + name);
+    if (v.size() != x.size()) throw InputError(std::string("checkpoint: particle array ") + name + " has the wrong length");
+    *a = v;
+  }
+  t_ = state_entry(r.scalars, "simulation/t");
+  dt_prev_ = state_entry(r.scalars, "simulation/dt_prev");
+  dt_initial_ = state_entry(r.scalars, "simulation/dt_initial");
+  reference_h_ = state_entry(r.scalars, "simulation/reference_h");
+  initial_pollutant_ = state_entry(r.scalars, "simulation/initial_pollutant");
+  steps_ = state_entry(r.integers, "simulation/steps").at(0);
+  const auto& rem = state_entry(r.integers, "simulation/removed");
+  removed_.outside_domain = static_cast<std::size_t>(rem.at(0));
+  removed_.outside_bed = static_cast<std::size_t>(rem.at(1));
+  removed_.h_too_large = static_cast<std::size_t>(rem.at(2));
+  removed_.mass = state_entry(r.scalars, "simulation/removed_mass");
+  removed_.pollutant = state_entry(r.scalars, "simulation/removed_pollutant");
+  const auto& tt = state_entry(r.integers, "simulation/transport");
+  auto& t = transport_totals_;
+  t.calls = tt.at(0), t.explicit_substeps = tt.at(1), t.max_substeps = static_cast<int>(tt.at(2));
+  t.implicit_steps = tt.at(3), t.cg_iterations = tt.at(4), t.tensor_steps = tt.at(5);
+  t.clamp_mass = state_entry(r.scalars, "simulation/clamp_mass");
+  for (auto& source : config_.sources) sources_.add(std::move(source));
+  config_.sources.clear();
+  sources_.restore(r, "sources/");
+  solver_.set_periodic(config_.periodic);
+  solver_.set_reference_h(reference_h_);
+  solver_.set_virtual_walls(config_.virtual_walls, config_.walls.slip);
+  // The next step reads only the fluid rows (a^n, v^{n-1/2}, rho, h, psi, bed); ghosts and
+  // neighbour lists are rebuilt from them after the drift, as in the original run.
+  solver_.prepare(f_, false);
+  solver_.refresh_ghosts(f_);
 }
 
 double Simulation::pollutant_mass() const {

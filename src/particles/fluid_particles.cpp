@@ -5,10 +5,7 @@ namespace sphflood::particles {
 
 template <class F>
 void FluidParticles::for_each_array(F&& f) {
-  for (std::vector<double>* a : {&x, &y, &u, &v, &u_full, &v_full, &ax, &ay, &mass, &rho, &h, &h0,
-                                 &rho0, &omega, &depth, &psi, &bed, &manning, &bed_dx, &bed_dy,
-                                 &bed_kxx, &bed_kxy, &bed_kyy, &conc})
-    f(*a);
+  for (auto& [name, a] : named_arrays()) f(*a);
 }
 
 void FluidParticles::resize(std::size_t n) {
@@ -43,6 +40,15 @@ void FluidParticles::compact(std::span<const std::uint8_t> keep) {
       if (keep[k]) a[out++] = a[k];
     a.resize(out);
   });
+}
+
+std::vector<std::pair<const char*, std::vector<double>*>> FluidParticles::named_arrays() {
+  return {{"x", &x},         {"y", &y},           {"u", &u},           {"v", &v},
+          {"u_full", &u_full}, {"v_full", &v_full}, {"ax", &ax},         {"ay", &ay},
+          {"mass", &mass},   {"rho", &rho},       {"h", &h},           {"h0", &h0},
+          {"rho0", &rho0},   {"omega", &omega},   {"depth", &depth},   {"psi", &psi},
+          {"bed", &bed},     {"manning", &manning}, {"bed_dx", &bed_dx}, {"bed_dy", &bed_dy},
+          {"bed_kxx", &bed_kxx}, {"bed_kxy", &bed_kxy}, {"bed_kyy", &bed_kyy}, {"conc", &conc}};
 }
 
 }  // namespace sphflood::particles

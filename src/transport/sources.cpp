@@ -272,4 +272,38 @@ SourceStep SourceSet::apply(particles::FluidParticles& f, std::size_t n_fluid, i
   return step;
 }
 
+void SourceSet::save(StateRecord& r, const std::string& prefix) const {
+  std::vector<double> values;
+  std::vector<std::int64_t> flags;
+  for (std::size_t k = 0; k < sources_.size(); ++k) {
+    const auto& rec = ledger_.per_source[k];
+    values.insert(values.end(), {rec.injected_kg, rec.not_injected_kg, rec.dry_time_s});
+    flags.insert(flags.end(), {rec.released ? 1 : 0, rec.dry_release ? 1 : 0, warned_dry_[k]});
+  }
+  r.arrays[prefix + "records"] = values;
+  r.integers[prefix + "flags"] = flags;
+  r.scalars[prefix + "injected_kg"] = ledger_.injected_kg;
+  r.scalars[prefix + "not_injected_kg"] = ledger_.not_injected_kg;
+}
+
+void SourceSet::restore(const StateRecord& r, const std::string& prefix) {
+  const auto values = r.arrays.find(prefix + "records");
+  const auto flags = r.integers.find(prefix + "flags");
+  if (values == r.arrays.end() || flags == r.integers.end() ||
+      values->second.size() != 3 * sources_.size() || flags->second.size() != 3 * sources_.size())
+    throw InputError("checkpoint: the pollutant sources differ from the run's (" +
+                     std::to_string(sources_.size()) + " sources now); resume with the same sources");
+  for (std::size_t k = 0; k < sources_.size(); ++k) {
+    auto& rec = ledger_.per_source[k];
+    rec.injected_kg = values->second[3 * k];
+    rec.not_injected_kg = values->second[3 * k + 1];
+    rec.dry_time_s = values->second[3 * k + 2];
+    rec.released = flags->second[3 * k] != 0;
+    rec.dry_release = flags->second[3 * k + 1] != 0;
+    warned_dry_[k] = static_cast<std::uint8_t>(flags->second[3 * k + 2]);
+  }
+  ledger_.injected_kg = r.scalars.at(prefix + "injected_kg");
+  ledger_.not_injected_kg = r.scalars.at(prefix + "not_injected_kg");
+}
+
 }  // namespace sphflood::transport

@@ -5,6 +5,7 @@
 #include <limits>
 #include <string>
 
+#include "sphflood/core/state_record.hpp"
 #include "sphflood/particles/fluid_particles.hpp"
 #include "sphflood/swe/swe_solver.hpp"
 #include "sphflood/transport/diffusion.hpp"
@@ -80,6 +81,15 @@ class Simulation {
   Simulation(particles::FluidParticles particles, SimulationConfig config,
              const terrain::BedSampler* bed = nullptr, const terrain::BedLine* line = nullptr);
 
+  // Continues a run from a checkpoint written by save(): `config`, `bed` and `line` must be the
+  // ones of the original run. The restored run continues bit for bit as the original would have
+  // (same steps, same particle order, same results).
+  static Simulation restore(const StateRecord& state, SimulationConfig config,
+                            const terrain::BedSampler* bed = nullptr,
+                            const terrain::BedLine* line = nullptr);
+  // The complete state at the current step boundary, under "simulation/" and "sources/".
+  void save(StateRecord& state) const;
+
   // Advances until time() == t_end exactly (the last step is shortened to land on it).
   void advance(double t_end);
   // One step of the time loop, shortened if needed so as not to pass t_end (for observers that
@@ -104,6 +114,9 @@ class Simulation {
   const swe::DensityStats& last_density_stats() const { return density_stats_; }
 
  private:
+  struct RestoreTag {};
+  Simulation(RestoreTag, const StateRecord& state, SimulationConfig config,
+             const terrain::BedSampler* bed, const terrain::BedLine* line);
   void step(double t_end);
   void diffuse(double dt);
   void remove_particles();
@@ -116,6 +129,7 @@ class Simulation {
   const terrain::BedLine* line_;
   swe::SweSolver solver_;
   double t_ = 0.0, dt_prev_ = 0.0, dt_initial_ = 0.0;
+  double reference_h_ = 0.0;  // largest initial h (eta of Pi_ij)
   long steps_ = 0;
   Removals removed_;
   swe::DensityStats density_stats_;

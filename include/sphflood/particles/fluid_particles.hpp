@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace sphflood::particles {
@@ -38,6 +39,8 @@ struct FluidParticles {
   void reorder(std::span<const std::uint32_t> order, std::vector<double>& scratch);
   // Removes the particles with keep[i] == 0, preserving the order of the others.
   void compact(std::span<const std::uint8_t> keep);
+  // Every per-particle array with its name, in declaration order (checkpoints).
+  std::vector<std::pair<const char*, std::vector<double>*>> named_arrays();
 
  private:
   template <class F>

@@ -9,6 +9,7 @@
 #include <variant>
 #include <vector>
 
+#include "sphflood/core/state_record.hpp"
 #include "sphflood/core/types.hpp"
 #include "sphflood/particles/fluid_particles.hpp"
 
@@ -142,6 +143,11 @@ class SourceSet {
 
   // Cumulative over every call so far.
   const SourceLedger& ledger() const { return ledger_; }
+
+  // Checkpoint: the ledger and the release flags under `prefix`; restore() needs the same
+  // sources in the same order (checked by count).
+  void save(StateRecord& r, const std::string& prefix) const;
+  void restore(const StateRecord& r, const std::string& prefix);
 
  private:
   // Adds dC to every particle in inside_; returns the mass actually added (kg).

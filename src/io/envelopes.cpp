@@ -1,0 +1,99 @@
+// Envelopes: per-pixel maxima and first-arrival times, tracked every step.
+#include "sphflood/io/envelopes.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "sphflood/core/error.hpp"
+
+namespace sphflood::io {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+RasterGrid to_grid(const terrain::GeoReference& geo, const std::vector<double>& v) {
+  RasterGrid g;
+  g.geo = geo;
+  g.values.resize(v.size());
+  for (std::size_t k = 0; k < v.size(); ++k) g.values[k] = std::isnan(v[k]) ? kNodata : static_cast<float>(v[k]);
+  return g;
+}
+
+void write_one(const std::filesystem::path& dir, const std::string& name, const terrain::GeoReference& geo,
+               const std::vector<double>& v, const RasterMeta& meta, ColourRamp ramp) {
+  const RasterGrid g = to_grid(geo, v);
+  const auto path = dir / (name + ".tif");
+  write_geotiff(path, g, meta);
+  const auto [lo, hi] = value_range(g);
+  write_qml(path, ramp, lo, hi > lo ? hi : lo + 1.0);
+}
+}  // namespace
+
+Envelopes::Envelopes(std::size_t cells, std::vector<double> bed, EnvelopeThresholds thresholds)
+    : bed_(std::move(bed)),
+      th_(thresholds),
+      max_conc_(cells, kNaN),
+      time_max_conc_(cells, kNaN),
+      arrival_(cells, kNaN),
+      max_depth_(cells, kNaN),
+      flood_arrival_(cells, kNaN),
+      max_level_(cells, kNaN) {
+  if (bed_.size() != cells) throw Error(ExitCode::kNumerical, "internal: envelope bed size mismatch");
+}
+
+void Envelopes::update(const GridSampler& s, double t) {
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    if (!s.wet(k)) continue;
+    const double d = s.depth(k), c = s.conc(k);
+    // NaN compares false, so the first wet visit always sets the maxima.
+    if (!(d <= max_depth_[k])) max_depth_[k] = d;
+    if (!std::isnan(bed_[k]) && !(bed_[k] + d <= max_level_[k])) max_level_[k] = bed_[k] + d;
+    if (!(c <= max_conc_[k])) {
+      max_conc_[k] = c;
+      time_max_conc_[k] = t;
+    }
+    if (std::isnan(arrival_[k]) && c >= th_.arrival_conc) arrival_[k] = t;
+    if (std::isnan(flood_arrival_[k]) && d >= th_.flood_depth) flood_arrival_[k] = t;
+  }
+}
+
+void Envelopes::write(const std::filesystem::path& dir, const terrain::GeoReference& grid) const {
+  write_one(dir, "max_concentration", grid, max_conc_, {"maximum pollutant concentration", "kg m-3"},
+            ColourRamp::kConcentration);
+  write_one(dir, "time_of_max_concentration", grid, time_max_conc_,
+            {"time of the maximum concentration", "s"}, ColourRamp::kTime);
+  write_one(dir, "arrival_time", grid, arrival_,
+            {"pollutant arrival time (C >= " + std::to_string(th_.arrival_conc) + " kg m-3)", "s"},
+            ColourRamp::kTime);
+  write_one(dir, "max_depth", grid, max_depth_, {"maximum water depth", "m"}, ColourRamp::kDepth);
+  write_one(dir, "flood_arrival_time", grid, flood_arrival_,
+            {"flood arrival time (depth >= " + std::to_string(th_.flood_depth) + " m)", "s"}, ColourRamp::kTime);
+  write_one(dir, "max_level", grid, max_level_, {"maximum water level (bed + depth)", "m"},
+            ColourRamp::kElevation);
+}
+
+void Envelopes::save(StateRecord& r) const {
+  r.arrays["envelopes/max_conc"] = max_conc_;
+  r.arrays["envelopes/time_max_conc"] = time_max_conc_;
+  r.arrays["envelopes/arrival"] = arrival_;
+  r.arrays["envelopes/max_depth"] = max_depth_;
+  r.arrays["envelopes/flood_arrival"] = flood_arrival_;
+  r.arrays["envelopes/max_level"] = max_level_;
+}
+
+void Envelopes::restore(const StateRecord& r) {
+  const auto get = [&](const char* key, std::vector<double>& v) {
+    const auto it = r.arrays.find(key);
+    if (it == r.arrays.end() || it->second.size() != v.size())
+      throw InputError(std::string("checkpoint: ") + key + " is missing or has the wrong size");
+    v = it->second;
+  };
+  get("envelopes/max_conc", max_conc_);
+  get("envelopes/time_max_conc", time_max_conc_);
+  get("envelopes/arrival", arrival_);
+  get("envelopes/max_depth", max_depth_);
+  get("envelopes/flood_arrival", flood_arrival_);
+  get("envelopes/max_level", max_level_);
+}
+
+}  // namespace sphflood::io

@@ -1,0 +1,82 @@
+// Checkpoint and restore: a run interrupted and resumed equals the uninterrupted run bit for bit.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sphflood/core/error.hpp"
+#include "sphflood/integrate/simulation.hpp"
+#include "sphflood/kernels/cubic_spline.hpp"
+#include "sphflood/terrain/bed.hpp"
+#include "sphflood/terrain/dem.hpp"
+
+namespace {
+
+using namespace sphflood;
+
+struct Case {
+  terrain::Dem dem = terrain::Dem::from_function(30, 20, 1.0, [](double x, double y) { return 0.02 * x + 0.01 * std::sin(y); });
+  terrain::BedParticles bed{dem, terrain::Roughness{0.03, {}, "constant"}};
+  terrain::BedSampler sampler{bed};
+
+  integrate::SimulationConfig config() const {
+    integrate::SimulationConfig c;
+    c.walls.x_min = c.walls.y_min = 0.0;
+    c.walls.x_max = 30.0;
+    c.walls.y_max = 20.0;
+    c.reorder_every = 7;  // reorderings before and after the checkpoint
+    c.diffusivity = transport::DiffusivityParameters::flow_aligned(0.5, 0.05);
+    c.sources.push_back(transport::Source::continuous("inflow", transport::Disc{Vec2(5, 10), 3.0}, 0.2, 0.0, 100.0));
+    c.sources.push_back(transport::Source::instantaneous("late", transport::Disc{Vec2(20, 10), 3.0}, 1.0, 2.5));
+    return c;
+  }
+  particles::FluidParticles water() const {
+    // A dam break on the slope: 1 m of water left of x = 12 m, 0.5 m right of it.
+    particles::FluidParticles f;
+    const double dx = 0.5, s = kernels::lattice_sum<2>(1.2);
+    for (double x = 0.25; x < 30.0; x += dx)
+      for (double y = 0.25; y < 20.0; y += dx) {
+        const double d = x < 12.0 ? 1.0 : 0.5;
+        f.add(x, y, kWaterDensity * d * dx * dx / s, kWaterDensity * d, 1.2 * dx);
+      }
+    return f;
+  }
+};
+
+TEST(Restart, ResumedRunEqualsUninterruptedRunBitForBit) {
+  const Case c;
+  integrate::Simulation whole(c.water(), c.config(), &c.sampler);
+  whole.advance(3.0);
+
+  integrate::Simulation first(c.water(), c.config(), &c.sampler);
+  // Interrupted after the step that crosses 1.7 s (as on SIGINT: the step is finished, none
+  // is shortened, so both runs take the same steps).
+  while (first.time() < 1.7) first.advance_step(3.0);
+  StateRecord state;
+  first.save(state);
+  integrate::Simulation resumed = integrate::Simulation::restore(state, c.config(), &c.sampler);
+  EXPECT_EQ(resumed.time(), first.time());
+  resumed.advance(3.0);
+
+  ASSERT_EQ(resumed.steps(), whole.steps());
+  ASSERT_EQ(resumed.fluid_count(), whole.fluid_count());
+  const auto& a = whole.particles();
+  const auto& b = resumed.particles();
+  for (std::size_t i = 0; i < whole.fluid_count(); ++i) {
+    ASSERT_EQ(a.x[i], b.x[i]) << i;
+    ASSERT_EQ(a.y[i], b.y[i]) << i;
+    ASSERT_EQ(a.u_full[i], b.u_full[i]) << i;
+    ASSERT_EQ(a.depth[i], b.depth[i]) << i;
+    ASSERT_EQ(a.conc[i], b.conc[i]) << i;
+  }
+  EXPECT_EQ(resumed.pollutant_balance().injected, whole.pollutant_balance().injected);
+  EXPECT_EQ(resumed.source_ledger().per_source[1].released, true);
+  EXPECT_GT(whole.transport_totals().calls, 0);
+}
+
+TEST(Restart, RefusesARecordWithoutParticles) {
+  const Case c;
+  StateRecord empty;
+  EXPECT_THROW(integrate::Simulation::restore(empty, c.config(), &c.sampler), InputError);
+}
+
+}  // namespace
