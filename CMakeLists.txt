@@ -51,7 +51,8 @@ file(GLOB IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
 add_library(sphflood_io STATIC ${IO_SOURCES})
 target_link_libraries(sphflood_io PUBLIC sphflood_core GDAL::GDAL
   PRIVATE nlohmann_json::nlohmann_json)
-target_include_directories(sphflood_io PRIVATE ${HDF5_INCLUDE_DIRS})
+# PUBLIC so that the io tests can read snapshots back through the HDF5 API.
+target_include_directories(sphflood_io PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(sphflood_io PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_C_LIBRARIES})
 
 # The command-line tool.
