@@ -4,6 +4,7 @@
 #include <hdf5.h>
 
 #include <cctype>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <set>
@@ -76,10 +77,10 @@ void check(const ParticleSnapshot& s, const fs::path& h5) {
   if (s.y.size() != n) bad("y has " + std::to_string(s.y.size()) + " values for " + std::to_string(n) + " particles");
   if (!s.bed.empty() && s.bed.size() != n) bad("bed has " + std::to_string(s.bed.size()) + " values for " + std::to_string(n) + " particles");
   if (!s.depth.empty() && s.depth.size() != n) bad("depth has " + std::to_string(s.depth.size()) + " values for " + std::to_string(n) + " particles");
-  std::set<std::string> names{"x", "y", "z"};
+  std::set<std::string> names{"x", "y", "z", "connectivity"};
   for (const SnapshotField& f : s.fields) {
     if (!valid_name(f.name)) bad("field name '" + f.name + "' is not letters, digits, '_', '-', '.'");
-    if (!names.insert(f.name).second) bad("field name '" + f.name + "' is repeated or is x, y or z");
+    if (!names.insert(f.name).second) bad("field name '" + f.name + "' is repeated or is x, y, z or connectivity");
     if (f.values.size() != n)
       bad("field " + f.name + " has " + std::to_string(f.values.size()) + " values for " + std::to_string(n) + " particles");
   }
@@ -128,6 +129,20 @@ class H5Writer {
     text_attribute(ds.get(), "units", unit);
   }
 
+  // 0, 1, ..., n-1 as int64: the Polyvertex connectivity (one vertex cell per particle).
+  void connectivity(std::size_t n) {
+    std::vector<std::int64_t> ids(n);
+    for (std::size_t i = 0; i < n; ++i) ids[i] = static_cast<std::int64_t>(i);
+    const hsize_t dims[2] = {n, 1};
+    const Handle space(H5Screate_simple(2, dims, nullptr), H5Sclose);
+    const Handle ds(H5Dcreate2(file_.get(), "connectivity", H5T_STD_I64LE, space.get(), H5P_DEFAULT,
+                               H5P_DEFAULT, H5P_DEFAULT),
+                    H5Dclose);
+    if (!ds.valid()) fail("cannot create dataset connectivity");
+    if (n > 0 && H5Dwrite(ds.get(), H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, ids.data()) < 0)
+      fail("cannot write dataset connectivity");
+  }
+
   hid_t file() const { return file_.get(); }
   void close() {
     if (!file_.close()) fail("HDF5 could not close (flush) the file");
@@ -171,15 +186,25 @@ std::string xdmf_text(const ParticleSnapshot& s, const std::string& h5_name) {
     << "  <Domain>\n"
     << "    <Grid Name=\"particles\" GridType=\"Uniform\">\n"
     << "      <Time Value=\"" << exact(s.time) << "\"/>\n"
-    // One vertex cell per particle (no connectivity needed): ParaView shows points and can
-    // glyph them, and cell counts match particle counts in its statistics.
+    // One vertex cell per particle, with explicit connectivity: ParaView's Xdmf3 reader counts
+    // cells as connectivity size / nodes per element, so without it the particles would be
+    // points with no cells (nothing drawn); the Xdmf2 reader accepts this form too.
     << "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
-    << "\" NodesPerElement=\"1\"/>\n"
-    << "      <Geometry GeometryType=\"X_Y_Z\">\n"
-    << "        " << item("x") << "\n"
-    << "        " << item("y") << "\n"
-    << "        " << item("z") << "\n"
-    << "      </Geometry>\n";
+    << "\" NodesPerElement=\"1\">\n"
+    << "        <DataItem Dimensions=\"" << n << " 1\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">"
+    << xml_escaped(h5_name) << ":/connectivity</DataItem>\n"
+    << "      </Topology>\n";
+  std::string geometry = "      <Geometry GeometryType=\"X_Y_Z\">\n        " + item("x") + "\n        " +
+                         item("y") + "\n        " + item("z") + "\n      </Geometry>\n";
+  if (s.x.empty()) {
+    // No particles left: the Xdmf3 library (ParaView's reader) throws bad_alloc when it
+    // interlaces three empty X_Y_Z arrays, so describe the empty geometry as one 0 x 3 array.
+    geometry = "      <Geometry GeometryType=\"XYZ\">\n"
+               "        <DataItem Dimensions=\"0 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" +
+               xml_escaped(h5_name) + ":/x</DataItem>\n"
+               "      </Geometry>\n";
+  }
+  x << geometry;
   for (const SnapshotField& f : s.fields) {
     x << "      <Attribute Name=\"" << f.name << "\" AttributeType=\"Scalar\" Center=\"Node\">\n"
       << "        <Information Name=\"units\" Value=\"" << xml_escaped(f.unit) << "\"/>\n"
@@ -228,6 +253,7 @@ void write_particle_snapshot(const fs::path& h5, const ParticleSnapshot& s) {
       out.column("x", x_map, "m");
       out.column("y", y_map, "m");
       out.column("z", z, "m");
+      out.connectivity(n);
       for (const SnapshotField& f : s.fields) out.column(f.name, f.values, f.unit);
       out.close();
     }

@@ -11,7 +11,7 @@
 namespace sphflood::io {
 
 // One per-particle quantity, as the writer sees it: a name (a dataset and XDMF attribute name:
-// letters, digits, '_', '-', '.'; not x, y or z), its unit (SI, e.g. "m", "m s-1", "kg m-3") and
+// letters, digits, '_', '-', '.'; not x, y, z or connectivity), its unit (SI, e.g. "m", "m s-1", "kg m-3") and
 // one value per particle. The span does not own the values: they must outlive the write.
 struct SnapshotField {
   std::string name;
@@ -39,12 +39,14 @@ struct ParticleSnapshot {
 // the same stem ("particles_t000600.xdmf") that ParaView's XDMF readers open.
 //
 // HDF5 layout (root group): float64 1-D datasets x, y, z (map coordinates, m) and one per field,
-// each with a string attribute "units"; root attributes time (s), particle_count, software and,
-// when given, crs_wkt. bed and depth are not stored unless they are also in `fields`.
+// each with a string attribute "units"; int64 N x 1 dataset connectivity = 0 .. N-1; root
+// attributes time (s), particle_count, software and, when given, crs_wkt. bed and depth are not
+// stored unless they are also in `fields`.
 // XDMF (version 3.0, readable by the Xdmf2 reader too): one Uniform grid with a Time value, a
-// Polyvertex topology of N elements of one node each, X_Y_Z geometry from the three datasets and
-// each field as a scalar node attribute, all referring to the .h5 by its file name (so the pair
-// can be moved together).
+// Polyvertex topology of N elements of one node each with that explicit connectivity (ParaView's
+// Xdmf3 reader makes no cells without it), X_Y_Z geometry from the three datasets and each field
+// as a scalar node attribute with its unit as Information, all referring to the .h5 by its file
+// name (so the pair can be moved together).
 //
 // Both files are written under hidden temporary names in the destination folder and renamed when
 // complete, HDF5 first, so the .xdmf never names a missing or half-written .h5. Throws Error

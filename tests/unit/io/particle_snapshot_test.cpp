@@ -144,6 +144,9 @@ TEST(ParticleSnapshot, XdmfDescribesPolyvertexGridAndReferencesEveryDataset) {
   EXPECT_NE(xml.find("TopologyType=\"Polyvertex\" NumberOfElements=\"37\" NodesPerElement=\"1\""),
             std::string::npos);
   EXPECT_NE(xml.find("GeometryType=\"X_Y_Z\""), std::string::npos);
+  EXPECT_NE(xml.find("<DataItem Dimensions=\"37 1\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">"
+                     "particles_t000600.h5:/connectivity</DataItem>"),
+            std::string::npos);
   // Every DataItem: 37 float64 values from a dataset of the .h5, referred to by file name only.
   const std::regex item(
       R"re(<DataItem Dimensions="(\d+)" NumberType="Float" Precision="8" Format="HDF">([^<]*)</DataItem>)re");
@@ -159,6 +162,21 @@ TEST(ParticleSnapshot, XdmfDescribesPolyvertexGridAndReferencesEveryDataset) {
   for (const std::string& ref : references) {  // each reference resolves to 37 values
     const std::string dataset = ref.substr(ref.find(":/") + 2);
     EXPECT_EQ(read_dataset(h5, dataset).size(), 37u) << dataset;
+  }
+  {  // connectivity: one vertex per particle, in order
+    const hid_t file = H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t ds = H5Dopen2(file, "connectivity", H5P_DEFAULT);
+    const hid_t space = H5Dget_space(ds);
+    hsize_t dims[2] = {0, 0};
+    EXPECT_EQ(H5Sget_simple_extent_dims(space, dims, nullptr), 2);
+    EXPECT_EQ(dims[0], 37u);
+    EXPECT_EQ(dims[1], 1u);
+    std::vector<std::int64_t> ids(37, -1);
+    EXPECT_GE(H5Dread(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, ids.data()), 0);
+    for (std::size_t i = 0; i < ids.size(); ++i) EXPECT_EQ(ids[i], static_cast<std::int64_t>(i));
+    H5Sclose(space);
+    H5Dclose(ds);
+    H5Fclose(file);
   }
   for (const char* name : {"depth", "u", "concentration"})
     EXPECT_NE(xml.find(std::string("<Attribute Name=\"") + name +
@@ -182,9 +200,16 @@ TEST(ParticleSnapshot, EmptySnapshotAndOverwrite) {
   const auto h5 = dir / "p.h5";
   const Particles p(10);
   io::write_particle_snapshot(h5, snapshot_of(p, 1.0));
-  io::write_particle_snapshot(h5, io::ParticleSnapshot{});  // every particle has left the domain
+  io::ParticleSnapshot none;  // every particle has left the domain
+  none.fields = {{"depth", "m", {}}};
+  io::write_particle_snapshot(h5, none);
   EXPECT_TRUE(read_dataset(h5, "x").empty());
-  EXPECT_NE(read_text(dir / "p.xdmf").find("NumberOfElements=\"0\""), std::string::npos);
+  EXPECT_TRUE(read_dataset(h5, "depth").empty());
+  const std::string xml = read_text(dir / "p.xdmf");
+  EXPECT_NE(xml.find("NumberOfElements=\"0\""), std::string::npos);
+  // Not X_Y_Z: the Xdmf3 library fails on three empty arrays (see particle_snapshot.cpp).
+  EXPECT_NE(xml.find("<Geometry GeometryType=\"XYZ\">"), std::string::npos);
+  EXPECT_NE(xml.find("Dimensions=\"0 3\""), std::string::npos);
 }
 
 TEST(ParticleSnapshot, InconsistentInputIsRefusedBeforeWriting) {
@@ -202,6 +227,9 @@ TEST(ParticleSnapshot, InconsistentInputIsRefusedBeforeWriting) {
   EXPECT_THROW(io::write_particle_snapshot(dir / "a.h5", s), Error);
   s = snapshot_of(p, 0.0);
   s.fields.push_back({"z", "m", p.u});
+  EXPECT_THROW(io::write_particle_snapshot(dir / "a.h5", s), Error);
+  s = snapshot_of(p, 0.0);
+  s.fields.push_back({"connectivity", "1", p.u});
   EXPECT_THROW(io::write_particle_snapshot(dir / "a.h5", s), Error);
   EXPECT_TRUE(fs::is_empty(dir));
 }
