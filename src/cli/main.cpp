@@ -1,5 +1,8 @@
 // sphflood command line: argument parsing and exit codes; the work is in the subcommands.
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <string>
+#include <vector>
 #include <exception>
 #include <iostream>
 
@@ -44,8 +47,53 @@ int main(int argc, char** argv) {
 
   CLI::App* schema_cmd = app.add_subcommand("schema", "Print every scene key as a Markdown table");
 
+  cli::RunOptions run;
+  CLI::App* run_cmd = app.add_subcommand(
+      "run", "Forecast a flood and its pollutant (the default subcommand): sphflood --dem DEM "
+             "--water-level Z --source X,Y,R");
+  run_cmd->add_option("--dem", run.dem, "DEM raster (GeoTIFF or any single-band GDAL raster)");
+  run_cmd->add_option("--source", run.sources,
+                      "X,Y,R[,C0]: instantaneous pollutant disc in DEM map units, C0 kg/m3 (default 1); repeatable");
+  run_cmd->add_option("--water-level", run.water_level,
+                      "Z (m): fill the cells connected to the seed whose bed is below Z");
+  run_cmd->add_option("--water-seed", run.water_seed, "X,Y: where the fill starts (default: the first source)");
+  run_cmd->add_option("--dam", run.dam, "X0,Y0,X1,Y1: a dam the fill does not cross; it breaks at t = 0");
+  run_cmd->add_option("--initial-depth", run.initial_depth, "Raster of initial depth (m), instead of a level fill");
+  run_cmd->add_option("--roughness", run.roughness, "Manning n: a number or a raster (default 0.03)");
+  run_cmd->add_option("--spacing", run.spacing, "Fluid particle spacing DX (m; default the DEM resolution)");
+  run_cmd->add_option("--duration", run.duration, "Simulated time T (s; default 600)");
+  run_cmd->add_option("--output-every", run.output_every, "Output interval (s; default duration / 10)");
+  run_cmd->add_option("--diffusion", run.diffusion, "none | constant:D | elder (default elder)");
+  run_cmd->add_option("--gauge", run.gauges, "NAME,X,Y: a gauge in DEM map units; repeatable");
+  run_cmd->add_option("--gauges", run.gauges_file, "CSV of gauges: name,x,y");
+  run_cmd->add_option("--arrival-threshold", run.arrival_threshold,
+                      "C (kg/m3) of the arrival time (default 1 % of the largest C0)");
+  run_cmd->add_option("--depth-threshold", run.depth_threshold, "Depth (m) of the flood arrival time (default 0.05)");
+  run_cmd->add_option("--out", run.out, "Output folder (default ./sphflood_out)");
+  run_cmd->add_option("--threads", run.threads, "OpenMP threads (default all cores)");
+  run_cmd->add_option("--scene", run.scene, "TOML scene file (flags and --set override it)");
+  run_cmd->add_option("--set", run.assignments, "Override any scene key: --set key=value");
+  run_cmd->add_option("--resume", run.resume, "Continue the interrupted run in this folder");
+  run_cmd->add_flag("--overwrite", run.overwrite, "Replace a run already in the output folder");
+  run_cmd->add_flag("--quiet,-q", quiet, "Only print errors");
+  run_cmd->footer(kExitCodes);
+
+  // `run` is the default subcommand: `sphflood --dem ...` means `sphflood run --dem ...`.
+  std::vector<std::string> args(argv + 1, argv + argc);
+  {
+    std::size_t i = 0;  // past the global flags
+    while (i < args.size() && (args[i] == "--quiet" || args[i] == "-q")) ++i;
+    if (i < args.size() && args[i].size() > 1 && args[i][0] == '-' && args[i] != "--help" && args[i] != "-h" &&
+        args[i] != "--version")
+      args.insert(args.begin() + static_cast<std::ptrdiff_t>(i), "run");
+  }
+  if (args.empty()) {
+    std::cout << app.help();
+    return static_cast<int>(ExitCode::kBadInput);
+  }
+  std::reverse(args.begin(), args.end());  // CLI11 takes the arguments in reverse order
   try {
-    app.parse(argc, argv);
+    app.parse(args);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
     std::cerr << "sphflood: error: " << e.what() << "\nRun 'sphflood --help' for usage.\n";
@@ -56,6 +104,10 @@ int main(int argc, char** argv) {
   try {
     if (info_cmd->parsed()) return cli::run_info(info);
     if (schema_cmd->parsed()) return cli::run_schema();
+    if (run_cmd->parsed()) {
+      run.quiet = quiet;
+      return cli::run_run(run);
+    }
   } catch (const Error& e) {
     std::cerr << "sphflood: error: " << e.what() << '\n';
     return static_cast<int>(e.code());

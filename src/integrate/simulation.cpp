@@ -199,8 +199,12 @@ void Simulation::step(double t_end) {
   double dt = std::min(config_.dt_max, config_.cfl * solver_.cfl_time_scale(f_));
   if (!(dt >= 1e-4 * dt_initial_)) {
     std::ostringstream m;
-    m << "time step collapsed to " << dt << " s at t = " << t_ << " s (initial " << dt_initial_
-      << " s): the flow is unstable or a particle is isolated at a front";
+    const std::size_t i = solver_.cfl_limiting_particle(f_);
+    m << "time step collapsed to " << dt << " s at t = " << t_ << " s, step " << steps_ << " (initial "
+      << dt_initial_ << " s): the flow is unstable or a particle is isolated at a front; the step is "
+      << "set by particle " << i << " at local (" << f_.x[i] << ", " << f_.y[i] << ") m with speed "
+      << std::hypot(f_.u_full[i], f_.v_full[i]) << " m/s, depth " << f_.depth[i] << " m, h " << f_.h[i]
+      << " m (h0 " << f_.h0[i] << " m)";
     throw NumericalError(m.str());
   }
   // Land exactly on t_end; avoid a sliver of a step just before it.

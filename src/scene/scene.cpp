@@ -91,6 +91,9 @@ void Scene::assign(const KeySpec& spec, Value value, const std::string& origin,
                      " (see docs/scene_format.md)");
   };
   const auto check_range = [&](double x) {
+    // A key whose default is nan means "unset" by nan (e.g. water.level); nothing else may be.
+    const auto* d = std::get_if<double>(&spec.default_value);
+    if (std::isnan(x) && d && std::isnan(*d)) return;
     if (!std::isfinite(x)) need("a finite number");
     const bool low = spec.min_exclusive ? x <= spec.min : x < spec.min;
     if (low || x > spec.max) {
@@ -129,6 +132,9 @@ void Scene::assign(const KeySpec& spec, Value value, const std::string& origin,
     }
     case KeyType::kPath:
       if (!std::holds_alternative<std::string>(value)) need("a path in quotes");
+      break;
+    case KeyType::kText:
+      if (!std::holds_alternative<std::string>(value)) need("text in quotes");
       break;
     case KeyType::kNumberOrPath:
       if (const auto* i = std::get_if<std::int64_t>(&value)) value = static_cast<double>(*i);
@@ -211,7 +217,7 @@ void Scene::set(const std::string& key, const std::string& text_value, const std
   if (!spec) throw InputError(unknown_key_message(key, origin + ": "));
   Value value;
   bool parsed = false;
-  if (spec->type != KeyType::kPath) {
+  if (spec->type != KeyType::kPath && spec->type != KeyType::kText) {
     try {
       const toml::table t = toml::parse("v = " + text_value);
       if (const toml::node* node = t.get("v")) parsed = to_value(*node, value);

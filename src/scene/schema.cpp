@@ -1,4 +1,5 @@
 // The scene schema: every key, its unit, default and meaning (source of docs/scene_format.md).
+#include <limits>
 #include <sstream>
 
 #include "sphflood/core/text.hpp"
@@ -69,7 +70,7 @@ const std::vector<KeySpec>& schema() {
        "Courant number of the time step dt = CFL min(h, h_b) / (|v| + c) [formulation §5].",
        {}, 0.0, 10.0, true},
       {"time.dt_max_s", KeyType::kNumber, "s", 10.0, "Largest time step.", {}, 0.0, 1e6, true},
-      {"transport.model", KeyType::kWord, "", std::string{"constant"},
+      {"transport.model", KeyType::kWord, "", std::string{"elder"},
        "Pollutant diffusion coefficient: `constant` (transport.diffusivity, d_long), `elder` "
        "(D_L = alpha_L u* d, D_T = alpha_T u* d, per particle) or `none` [formulation §8]. "
        "A zero D does no diffusion work at all.",
@@ -110,6 +111,46 @@ const std::vector<KeySpec>& schema() {
        1.0, 1e9},
       {"transport.cg_tolerance", KeyType::kNumber, "-", 1e-12,
        "Implicit diffusion: relative residual of the conjugate-gradient solve.", {}, 0.0, 1e-3, true},
+      {"fluid.spacing_m", KeyType::kNumber, "m", 0.0,
+       "Fluid particle spacing of the initial lattice; 0 uses the DEM resolution.", {}, 0.0},
+      {"fluid.kappa", KeyType::kNumber, "-", 1.2,
+       "Fluid smoothing-length factor: h0 = kappa * spacing [formulation §1].", {}, 0.5, 4.0},
+      {"water.level", KeyType::kNumber, "m", std::numeric_limits<double>::quiet_NaN(),
+       "Initial water surface elevation: the cells connected to water.seed whose bed is below it "
+       "are filled (not across water.dam). Unset (nan): use water.depth_file.",
+       {}},
+      {"water.seed", KeyType::kText, "", std::string{},
+       "\"X,Y\" in DEM map units: where the level fill starts; empty: the first source's centre."},
+      {"water.dam", KeyType::kText, "", std::string{},
+       "\"X0,Y0,X1,Y1\" in DEM map units: a dam segment the fill does not cross; it vanishes at "
+       "t = 0 (instantaneous full break). Empty: no dam."},
+      {"water.depth_file", KeyType::kPath, "", std::string{},
+       "Initial depth raster (m), resampled onto the DEM grid; used when water.level is unset."},
+      {"water.min_depth_m", KeyType::kNumber, "m", 0.001,
+       "Lattice points with less initial depth get no particle.", {}, 0.0},
+      {"run.duration_s", KeyType::kNumber, "s", 600.0, "Simulated time.", {}, 0.0, 1e9, true},
+      {"run.output_every_s", KeyType::kNumber, "s", 0.0,
+       "Interval of the rasters, gauges and snapshots; 0: a tenth of run.duration_s.", {}, 0.0},
+      {"run.interrupt_after_s", KeyType::kNumber, "s", 0.0,
+       "Testing aid: behave as if interrupted (SIGINT) after the first step past this time; 0: "
+       "never.",
+       {}, 0.0},
+      {"run.threads", KeyType::kInteger, "-", std::int64_t{0},
+       "OpenMP threads; 0: all cores (or OMP_NUM_THREADS).", {}, 0.0, 4096.0},
+      {"output.arrival_threshold", KeyType::kNumber, "kg/m^3", 0.0,
+       "Pollutant arrival: the first time C >= this; 0: 1 % of the largest source C0.", {}, 0.0},
+      {"output.depth_threshold_m", KeyType::kNumber, "m", 0.05,
+       "Flood arrival: the first time the depth reaches this.", {}, 0.0, 1e4, true},
+      {"output.dry_depth_m", KeyType::kNumber, "m", 0.001,
+       "Output pixels with less SPH depth are dry (nodata).", {}, 0.0, 1e3, true},
+      {"output.gauges", KeyType::kText, "", std::string{},
+       "Gauges as \"NAME,X,Y;NAME,X,Y\" in DEM map units (the --gauge flags)."},
+      {"output.gauges_file", KeyType::kPath, "", std::string{},
+       "CSV of gauges with columns name,x,y (header line optional)."},
+      {"output.particles", KeyType::kBoolean, "", true,
+       "Write particles_tNNNNNN.h5 with an .xdmf (ParaView) at every output time."},
+      {"output.quicklooks", KeyType::kBoolean, "", true,
+       "Write a quick-look PNG (concentration over a hillshade) per output time and envelope."},
       {"output.dir", KeyType::kPath, "", std::string{"sphflood_out"},
        "Folder for every output; created if missing."},
       {"output.resolution_m", KeyType::kNumber, "m", 0.0,
@@ -136,6 +177,7 @@ std::string type_name(KeyType type) {
     case KeyType::kWord: return "word";
     case KeyType::kPath: return "path";
     case KeyType::kNumberOrPath: return "number or path";
+    case KeyType::kText: return "text";
   }
   return "";
 }

@@ -32,8 +32,16 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
     reduction(|| : outgrown)
   for (std::size_t i = 0; i < n_fluid_; ++i) {
     double rho = f.rho[i];
-    double h = h_of_rho<Dim>(f.h0[i], f.rho0[i], rho);
     bool fixed_point = false;
+    if (!(rho > 0.0) || !std::isfinite(rho)) {
+      // No usable start (a predictor gone wrong): the fixed point from the reference density.
+      rho = f.rho0[i];
+      fixed_point = true;
+    }
+    double h = h_of_rho<Dim>(f.h0[i], f.rho0[i], rho);
+    const double h_floor = p_.h_floor * f.h0[i];
+    bool floored = h < h_floor;
+    if (floored) h = h_floor;
     int it = 0;
     for (; it <= p_.nr_max_iterations; ++it) {
       double S = f.mass[i] * K::value(0.0, h), alpha = 0.0;
@@ -55,7 +63,7 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
       }
       const double R = rho - S;
       if (std::abs(R) <= p_.nr_tolerance * rho) break;
-      double next = fixed_point ? S : rho * (1.0 - Dim * R / (Dim * R + alpha));
+      double next = fixed_point || floored ? S : rho * (1.0 - Dim * R / (Dim * R + alpha));
       if (!fixed_point && !(next > 0.0)) {
         fixed_point = true;
         next = S;
@@ -63,6 +71,12 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
       rho = next;
       h = h_of_rho<Dim>(f.h0[i], f.rho0[i], rho);
       if (fixed_point) h = std::max(h, f.h0[i]);
+      if (h < h_floor) {
+        // The smoothing-length floor (see SweParameters::h_floor): h is held and rho is the
+        // plain summation at that h (a fixed point that converges in one more pass).
+        h = h_floor;
+        floored = true;
+      }
     }
     f.rho[i] = rho;
     f.h[i] = h;

@@ -173,7 +173,20 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
         }
       }
       const double pi_j = balanced ? 0.0 : half_g / f.omega[j];
-      const double coef = f.mass[j] * ((pi_i + 0.5 * pi_ij) * dwi + (pi_j + 0.5 * pi_ij) * dwj);
+      double coef = f.mass[j] * ((pi_i + 0.5 * pi_ij) * dwi + (pi_j + 0.5 * pi_ij) * dwj);
+      // Clumping guard: a pair closer than r_c = 0.4 h_bar (half the spacing of an undisturbed
+      // lattice, h = 1.2 dx) repels with g d_bar (1 - r / r_c)^2 / r_c, mass-weighted so that
+      // momentum is conserved. The balanced form's difference gradient exerts no force on a
+      // pair at equal surface level however close, and at dam-break fronts on real terrain
+      // particles then collapse onto each other until h -> 0 (measured on the sample
+      // reservoir: a 3000 m "depth" and a time step of 1e-5 s after 68 s). Undisturbed lattices
+      // never come this close, so lakes at rest and the regular validation cases are unchanged.
+      const double rc = p_.clumping_guard * 0.5 * (hi + hj);
+      if (r < rc) {
+        const double q = 1.0 - r / rc;
+        const double d_bar = 0.5 * (f.depth[i] + f.depth[j]);
+        coef -= 2.0 * f.mass[j] / (f.mass[i] + f.mass[j]) * kGravity * d_bar * q * q / (rc * r);
+      }
       tx += coef * dx;
       ty += coef * dy;
       psi += f.mass[j] / f.rho[j] * dwi * (du * dx + dv * dy);
@@ -198,7 +211,15 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
           pi_ik = -alpha_m * c_bar * hi * w / ((r * r + eta2) * rho_bar);
         }
       }
-      const double coef = vghosts_.mass[k] * (2.0 * pi_i + pi_ik) * dwi;
+      double coef = vghosts_.mass[k] * (2.0 * pi_i + pi_ik) * dwi;
+      // The clumping guard against the wall too: in the balanced form the ghosts carry the
+      // particle's own surface and exert no pressure, so without it nothing stops a particle
+      // pressed into a corner (measured on the sample reservoir: h -> 0.1 m at the DEM edge).
+      const double rc = p_.clumping_guard * hi;
+      if (r < rc) {
+        const double q = 1.0 - r / rc;
+        coef -= 2.0 * vghosts_.mass[k] / (f.mass[i] + vghosts_.mass[k]) * kGravity * f.depth[i] * q * q / (rc * r);
+      }
       tx += coef * dx;
       ty += coef * dy;
       psi += vghosts_.mass[k] / f.rho[i] * dwi * (du * dx + dv * dy);

@@ -247,8 +247,13 @@ void SweSolver::predict_density(particles::FluidParticles& f, double dt) {
   const double d = p_.dim;
 #pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(static)
   for (std::size_t i = 0; i < n_fluid_; ++i) {
-    f.rho[i] *= 1.0 + dt * f.psi[i];
-    f.h[i] *= 1.0 - dt * f.psi[i] / d;
+    // The linear predictor is only good for small dt psi; a particle being crushed or torn at a
+    // front (dt psi ~ -1) would get rho <= 0 and a NaN h. Beyond +-50 % per step the factors
+    // are capped; the Newton-Raphson solve that follows finds the actual density.
+    const double grow = std::clamp(1.0 + dt * f.psi[i], 0.5, 1.5);
+    const double shrink = std::clamp(1.0 - dt * f.psi[i] / d, 0.5, 1.5);
+    f.rho[i] *= grow;
+    f.h[i] *= shrink;
   }
 }
 
@@ -281,6 +286,19 @@ std::size_t SweSolver::sample_bed(particles::FluidParticles& f) {
     f.bed_kyy[i] = s.curvature(1, 1);
   }
   return outside;
+}
+
+std::size_t SweSolver::cfl_limiting_particle(const particles::FluidParticles& f) const {
+  const double hb = bed_    ? bed_->particles().smoothing_length()
+                    : line_ ? line_->smoothing_length()
+                            : std::numeric_limits<double>::infinity();
+  std::size_t best = 0;
+  double t = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n_fluid_; ++i) {
+    const double speed = std::hypot(f.u_full[i], f.v_full[i]) + std::sqrt(kGravity * f.depth[i]);
+    if (speed > 0.0 && std::min(f.h[i], hb) / speed < t) t = std::min(f.h[i], hb) / speed, best = i;
+  }
+  return best;
 }
 
 double SweSolver::cfl_time_scale(const particles::FluidParticles& f) const {

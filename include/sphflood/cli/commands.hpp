@@ -16,6 +16,18 @@ struct InfoOptions {
   bool json = false;      // print the summary as JSON instead of text
 };
 
+struct RunOptions {
+  std::string dem, scene, out, roughness, initial_depth, gauges_file, resume;
+  std::vector<std::string> sources, gauges, assignments;
+  std::string water_level, water_seed, dam, spacing, duration, output_every, diffusion;
+  std::string arrival_threshold, depth_threshold, threads;
+  bool overwrite = false;
+  bool quiet = false;
+};
+
+// `sphflood run` (the default): the forecast. Returns the exit code.
+int run_run(const RunOptions& options);
+
 // `sphflood info`: describes a DEM (and roughness) as the solver will see it. Returns 0.
 int run_info(const InfoOptions& options);
 

@@ -18,6 +18,7 @@ enum class KeyType {
   kWord,          // one of `choices`
   kPath,          // a file or folder; relative paths in a scene file are relative to that file
   kNumberOrPath,  // a constant or a raster (e.g. Manning n)
+  kText,          // free text with its own syntax (e.g. "x,y" coordinates), checked by its user
 };
 
 using Value = std::variant<double, std::int64_t, bool, std::string>;

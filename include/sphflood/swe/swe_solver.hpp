@@ -72,6 +72,13 @@ struct SweParameters {
   double friction_depth_min = 0.001;  // m, depth floor in Manning friction [§2.2]
   double h_removal_factor = 100.0;    // remove particles with h > factor h0 [§2.6]
   double search_margin = 1.3;         // neighbour candidates within 2 margin h (NR reuses them)
+  // h_i >= h_floor h0_i. With h = h0 (rho0/rho)^(1/d) a particle seeded in 1 mm of water at a
+  // shore (tiny rho0) that is swept into 1 m of water would get h = 0.03 h0, see almost no
+  // neighbours and blow up (measured on the sample reservoir's dam break: speeds of 400 m/s
+  // at the front). Where the floor holds, rho is the plain summation at h = h_floor h0.
+  double h_floor = 0.5;
+  // Pairs closer than clumping_guard * (h_i + h_j) / 2 repel (forces_impl); 0 turns it off.
+  double clumping_guard = 0.4;
 };
 
 struct DensityStats {
@@ -142,6 +149,8 @@ class SweSolver {
 
   // Largest smoothing length and wave-speed time-step bound: min_i min(h_i, h_b) / (|v|+c).
   double cfl_time_scale(const particles::FluidParticles& f) const;
+  // The fluid particle that sets cfl_time_scale (for diagnoses).
+  std::size_t cfl_limiting_particle(const particles::FluidParticles& f) const;
 
   // The current neighbour candidates (CSR over all rows, fluid first), for other operators
   // that work on the same pairs (pollutant diffusion).

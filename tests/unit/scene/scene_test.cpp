@@ -88,7 +88,7 @@ TEST(Scene, ResolvedSceneReloadsToTheSameValues) {
   Scene back;
   back.load_file(out);
   for (const auto& spec : sphflood::scene::schema()) {
-    if (spec.type == sphflood::scene::KeyType::kPath) {
+    if (spec.type == sphflood::scene::KeyType::kPath && !s.string(spec.key).empty()) {
       EXPECT_EQ(back.string(spec.key), fs::absolute(s.string(spec.key)).lexically_normal().string())
           << spec.key;
     } else {

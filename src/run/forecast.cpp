@@ -1,0 +1,562 @@
+// The forecasting run: everything `sphflood run` does between parsing the flags and exiting.
+#include "sphflood/run/forecast.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+
+#include "sphflood/boundaries/dem_walls.hpp"
+#include "sphflood/boundaries/virtual_walls.hpp"
+#include "sphflood/core/error.hpp"
+#include "sphflood/core/log.hpp"
+#include "sphflood/core/text.hpp"
+#include "sphflood/core/version.hpp"
+#include "sphflood/integrate/simulation.hpp"
+#include "sphflood/io/depth_reader.hpp"
+#include "sphflood/io/dem_reader.hpp"
+#include "sphflood/io/envelopes.hpp"
+#include "sphflood/io/field_sampler.hpp"
+#include "sphflood/io/particle_snapshot.hpp"
+#include "sphflood/io/quicklook.hpp"
+#include "sphflood/io/raster_writer.hpp"
+#include "sphflood/io/source_mask.hpp"
+#include "sphflood/io/state_file.hpp"
+#include "sphflood/run/gauges.hpp"
+#include "sphflood/run/progress.hpp"
+#include "sphflood/scene/solver_settings.hpp"
+#include "sphflood/setup/initial_water.hpp"
+#include "sphflood/setup/seeding.hpp"
+
+namespace sphflood::run {
+namespace fs = std::filesystem;
+using text::format_number;
+
+namespace {
+
+std::atomic<bool> g_interrupt{false};
+
+// ---------------------------------------------------------------------------------------------
+// Parsing helpers for the text keys.
+
+std::vector<double> numbers_in(const std::string& text, std::size_t count, const std::string& key,
+                               const std::string& form) {
+  std::vector<double> v;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    char* end = nullptr;
+    const double x = std::strtod(item.c_str(), &end);
+    while (end && *end == ' ') ++end;
+    if (item.empty() || !end || *end != '\0' || !std::isfinite(x))
+      throw InputError(key + " = \"" + text + "\" is not " + form + " (numbers in the DEM's map units)");
+    v.push_back(x);
+  }
+  if (v.size() != count) throw InputError(key + " = \"" + text + "\" is not " + form);
+  return v;
+}
+
+std::string time_tag(double t) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "t%06lld", static_cast<long long>(std::llround(t)));
+  return buffer;
+}
+
+bool inside_valid_cell(const terrain::Dem& dem, Vec2 local) {
+  const Vec2 pix = dem.geo.pixel_of_local(local);
+  const int c = static_cast<int>(std::floor(pix.x())), r = static_cast<int>(std::floor(pix.y()));
+  return c >= 0 && r >= 0 && c < dem.width() && r < dem.height() && dem.valid[dem.index(c, r)];
+}
+
+// ---------------------------------------------------------------------------------------------
+// Everything the run needs, read and checked before any output is written.
+struct Inputs {
+  terrain::Dem dem;
+  terrain::Roughness roughness;
+  std::optional<terrain::BedParticles> bed;
+  std::optional<terrain::BedSampler> sampler;
+  std::optional<boundaries::VirtualWalls> walls;
+  particles::FluidParticles water;
+  setup::SeedReport seed;
+  std::string water_source;
+  std::vector<scene::SourceSpec> source_specs;
+  std::vector<transport::Source> sources;
+  std::vector<Gauge> gauges;
+  integrate::SimulationConfig config;
+  double spacing = 0.0, duration = 0.0, every = 0.0;
+  double arrival_threshold = 0.0, depth_threshold = 0.0, dry_depth = 0.0;
+  terrain::GeoReference grid;
+};
+
+Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file,
+                   const std::vector<scene::SourceSpec>& flag_sources) {
+  Inputs in;
+  if (sc.string("dem.file").empty()) throw InputError("no DEM given: use --dem FILE or dem.file in the scene");
+  io::DemReadOptions read;
+  read.geographic = io::geographic_policy_from_name(sc.string("dem.geographic"));
+  read.bed_spacing_m = sc.number("bed.spacing_m");
+  in.dem = io::read_dem(sc.string("dem.file"), read);
+  const auto& geo = in.dem.geo;
+  in.roughness = sc.is_number("roughness") ? io::constant_roughness(sc.number("roughness"))
+                                           : io::read_roughness(sc.string("roughness"), in.dem);
+
+  // Sources: the scene's [[source]] tables, then the --source flags.
+  if (!scene_file.empty()) in.source_specs = scene::load_sources(scene_file);
+  in.source_specs.insert(in.source_specs.end(), flag_sources.begin(), flag_sources.end());
+  in.sources = io::resolve_sources(in.source_specs, geo);
+  double c0_max = 0.0;
+  for (std::size_t k = 0; k < in.source_specs.size(); ++k) {
+    const auto& s = in.source_specs[k];
+    if (s.shape == scene::SourceShape::kDisc && !inside_valid_cell(in.dem, geo.to_local(s.centre)))
+      throw InputError((s.name == s.origin ? s.name : "source '" + s.name + "' (" + s.origin + ")") +
+                       ": its centre (" + format_number(s.centre.x(), 12) +
+                       ", " + format_number(s.centre.y(), 12) +
+                       ") lies outside the DEM's valid cells (outside the raster or on nodata)");
+    if (!s.continuous) c0_max = std::max(c0_max, s.c0);
+  }
+
+  // Initial water: a level fill from a seed (default: the first source's centre) or a raster.
+  const double level = sc.number("water.level");
+  setup::WaterGrid water;
+  if (std::isfinite(level)) {
+    Vec2 seed_map;
+    if (!sc.string("water.seed").empty()) {
+      const auto v = numbers_in(sc.string("water.seed"), 2, "water.seed (--water-seed)", "\"X,Y\"");
+      seed_map = Vec2(v[0], v[1]);
+    } else if (!in.source_specs.empty() && in.source_specs[0].shape == scene::SourceShape::kDisc) {
+      seed_map = in.source_specs[0].centre;
+    } else {
+      throw InputError("water.level is set but there is no seed: give --water-seed X,Y (or a disc source)");
+    }
+    std::optional<setup::Segment> dam;
+    if (!sc.string("water.dam").empty()) {
+      const auto v = numbers_in(sc.string("water.dam"), 4, "water.dam (--dam)", "\"X0,Y0,X1,Y1\"");
+      dam = setup::Segment{geo.to_local(Vec2(v[0], v[1])), geo.to_local(Vec2(v[2], v[3]))};
+    }
+    water = setup::fill_from_seed(in.dem, level, geo.to_local(seed_map), dam);
+  } else if (!sc.string("water.depth_file").empty()) {
+    water = io::read_initial_depth(sc.string("water.depth_file"), geo);
+    setup::clear_nodata_cells(water, in.dem);
+  } else {
+    throw InputError("no initial water: give --water-level Z (with --water-seed X,Y) or --initial-depth FILE");
+  }
+  in.water_source = water.source;
+  in.spacing = sc.number("fluid.spacing_m") > 0.0 ? sc.number("fluid.spacing_m") : geo.pixel_width();
+  in.water = setup::seed_particles(water, in.dem, in.spacing, sc.number("fluid.kappa"),
+                                   sc.number("water.min_depth_m"), setup::DepthSampling::kAuto, &in.seed);
+
+  // Times and thresholds.
+  in.duration = sc.number("run.duration_s");
+  in.every = sc.number("run.output_every_s") > 0.0 ? sc.number("run.output_every_s") : in.duration / 10.0;
+  in.arrival_threshold = sc.number("output.arrival_threshold") > 0.0 ? sc.number("output.arrival_threshold")
+                                                                     : 0.01 * (c0_max > 0.0 ? c0_max : 1.0);
+  in.depth_threshold = sc.number("output.depth_threshold_m");
+  in.dry_depth = sc.number("output.dry_depth_m");
+  in.gauges = parse_gauges(sc.string("output.gauges"), sc.string("output.gauges_file"), in.dem);
+  in.grid = io::make_grid(geo, sc.number("output.resolution_m")).geo;
+
+  // Solver: the bed, the DEM's edge and nodata cells as walls, the models of the scene.
+  in.bed.emplace(in.dem, in.roughness, sc.number("bed.kappa"));
+  in.sampler.emplace(*in.bed, terrain::bed_operator_from_name(sc.string("bed.operator")));
+  in.walls.emplace(boundaries::dem_wall_polylines(in.dem), 0.5 * in.spacing);
+  in.config = scene::simulation_config(sc, 2);
+  in.config.virtual_walls = &*in.walls;
+  in.config.sources = in.sources;
+  return in;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The output folder: refuses one that holds a run unless --overwrite, and checks it is writable.
+void prepare_output_dir(const fs::path& dir, bool overwrite) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw InputError("output folder '" + dir.string() + "' exists and is not a folder");
+  if (fs::exists(dir / "summary.json") || fs::exists(dir / "checkpoint.h5")) {
+    if (!overwrite)
+      throw InputError("output folder '" + dir.string() +
+                       "' already holds a run (summary.json): choose another --out, pass --overwrite, or "
+                       "--resume it if it was interrupted");
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const auto name = e.path().filename().string();
+      const auto ext = e.path().extension().string();
+      if (e.is_regular_file() && (ext == ".tif" || ext == ".qml" || ext == ".h5" || ext == ".xdmf" ||
+                                  ext == ".png" || ext == ".json" || ext == ".csv" || name == "resolved_scene.toml"))
+        fs::remove(e.path());
+    }
+  }
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError("cannot create output folder '" + dir.string() + "': " + ec.message());
+  const fs::path probe = dir / ".sphflood_write_test";
+  {
+    std::ofstream out(probe);
+    if (!out || !(out << "ok")) throw InputError("output folder '" + dir.string() + "' is not writable");
+  }
+  fs::remove(probe, ec);
+}
+
+void write_text_atomic(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".partial");
+  {
+    std::ofstream out(tmp);
+    if (!out) throw Error(ExitCode::kBadInput, "cannot write " + tmp.string());
+    out << text;
+  }
+  fs::rename(tmp, path);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The run itself.
+class Forecast {
+ public:
+  Forecast(const ForecastRequest& rq, scene::Scene sc, fs::path out, fs::path scene_file)
+      : rq_(rq), sc_(std::move(sc)), out_(std::move(out)), in_(load_inputs(sc_, scene_file, rq.flag_sources)) {}
+
+  int run(bool resume);
+
+ private:
+  io::ParticleFields fields() const;
+  void observe(double t);
+  void write_outputs(double t);
+  void write_envelopes();
+  void quicklook(const fs::path& png, const io::RasterGrid& field, const std::string& title,
+                 const std::string& name, double c_top) const;
+  void write_summary(const std::string& status, const std::string& reason);
+  void checkpoint();
+  void restore();
+  nlohmann::json record() const;
+
+  const ForecastRequest& rq_;
+  scene::Scene sc_;
+  fs::path out_;
+  Inputs in_;
+  std::optional<integrate::Simulation> sim_;
+  std::optional<io::GridSampler> grid_;
+  std::optional<io::Envelopes> envelopes_;
+  std::optional<GaugeRecorder> gauges_;
+  std::vector<double> outputs_written_;
+  long next_output_ = 0;  // index k of the next output time k * every
+  double wall_before_ = 0.0;  // s spent in earlier sessions of a resumed run
+  double dt_min_ = std::numeric_limits<double>::infinity(), dt_max_ = 0.0;
+  double c_min_ = std::numeric_limits<double>::infinity(), c_max_ = 0.0;
+  std::size_t initial_particles_ = 0;
+  double initial_water_ = 0.0;
+  std::chrono::steady_clock::time_point start_;
+};
+
+io::ParticleFields Forecast::fields() const {
+  const auto& p = sim_->particles();
+  const std::size_t n = sim_->fluid_count();
+  const auto s = [n](const std::vector<double>& v) { return std::span<const double>(v.data(), n); };
+  return {s(p.x), s(p.y), s(p.mass), s(p.rho), s(p.h), s(p.u_full), s(p.v_full), s(p.conc)};
+}
+
+// Every step: envelopes on the output grid, gauge maxima, extremes of C and dt.
+void Forecast::observe(double t) {
+  const auto f = fields();
+  grid_->sample(f);
+  envelopes_->update(*grid_, t);
+  gauges_->track(f, t);
+  for (double c : f.conc) c_min_ = std::min(c_min_, c), c_max_ = std::max(c_max_, c);
+}
+
+void Forecast::write_outputs(double t) {
+  const std::string tag = time_tag(t);
+  const auto& g = *grid_;
+  io::RasterGrid depth, speed, conc;
+  depth.geo = speed.geo = conc.geo = in_.grid;
+  depth.values.assign(g.size(), io::kNodata);
+  speed.values = conc.values = depth.values;
+  for (std::size_t k = 0; k < g.size(); ++k)
+    if (g.wet(k)) {
+      depth.values[k] = static_cast<float>(g.depth(k));
+      speed.values[k] = static_cast<float>(g.speed(k));
+      conc.values[k] = static_cast<float>(g.conc(k));
+    }
+  const auto write = [&](const std::string& name, const io::RasterGrid& r, const io::RasterMeta& meta,
+                         io::ColourRamp ramp, double lo, double hi) {
+    const fs::path path = out_ / (name + "_" + tag + ".tif");
+    io::write_geotiff(path, r, meta);
+    io::write_qml(path, ramp, lo, hi > lo ? hi : lo + 1.0);
+  };
+  const double c_top = std::max(c_max_, 1e-12);
+  write("concentration", conc, {"pollutant concentration", "kg m-3"}, io::ColourRamp::kConcentration, 0.0, c_top);
+  const auto [d0, d1] = io::value_range(depth);
+  write("depth", depth, {"water depth", "m"}, io::ColourRamp::kDepth, 0.0, d1);
+  const auto [s0, s1] = io::value_range(speed);
+  write("speed", speed, {"flow speed", "m s-1"}, io::ColourRamp::kDepth, 0.0, s1);
+  (void)d0;
+  (void)s0;
+  if (sc_.boolean("output.particles")) {
+    const auto& p = sim_->particles();
+    const std::size_t n = sim_->fluid_count();
+    const auto s = [n](const std::vector<double>& v) { return std::span<const double>(v.data(), n); };
+    io::ParticleSnapshot snap;
+    snap.time = t;
+    snap.origin = in_.dem.geo.origin;
+    snap.x = s(p.x);
+    snap.y = s(p.y);
+    snap.bed = s(p.bed);
+    snap.depth = s(p.depth);
+    snap.crs_wkt = in_.dem.geo.crs_wkt;
+    snap.fields = {{"depth", "m", s(p.depth)},   {"concentration", "kg m-3", s(p.conc)},
+                   {"u", "m s-1", s(p.u_full)},  {"v", "m s-1", s(p.v_full)},
+                   {"bed", "m", s(p.bed)},       {"mass", "kg", s(p.mass)},
+                   {"h", "m", s(p.h)}};
+    io::write_particle_snapshot(out_ / ("particles_" + tag + ".h5"), snap);
+  }
+  if (sc_.boolean("output.quicklooks"))
+    quicklook(out_ / ("concentration_" + tag + ".png"), conc, "concentration t = " + format_number(t, 8) + " s",
+              "concentration", c_top);
+  gauges_->record(fields(), t);
+  outputs_written_.push_back(t);
+}
+
+// Concentration over a hillshade, plume only (C below 0.1 % of the colour range is not drawn).
+void Forecast::quicklook(const fs::path& png, const io::RasterGrid& field, const std::string& title,
+                         const std::string& name, double c_top) const {
+  io::QuicklookSpec q;
+  q.dem = &in_.dem;
+  q.field = &field;
+  q.title = title;
+  q.field_name = name;
+  q.unit = "kg m-3";
+  q.ramp = io::ColourRamp::kConcentration;
+  q.min = 0.0;
+  q.max = c_top;
+  q.hide_below = 1e-3 * c_top;
+  io::write_quicklook_png(png, q);
+}
+
+void Forecast::write_envelopes() {
+  envelopes_->write(out_, in_.grid);
+  if (sc_.boolean("output.quicklooks")) {
+    io::RasterGrid r;
+    r.geo = in_.grid;
+    r.values.resize(envelopes_->max_conc().size());
+    for (std::size_t k = 0; k < r.values.size(); ++k) {
+      const double v = envelopes_->max_conc()[k];
+      r.values[k] = std::isnan(v) ? io::kNodata : static_cast<float>(v);
+    }
+    quicklook(out_ / "max_concentration.png", r,
+              "maximum concentration over " + format_number(in_.duration, 8) + " s", "maximum concentration",
+              std::max(c_max_, 1e-12));
+  }
+  if (!gauges_->empty()) gauges_->write_csv(out_ / "gauges.csv");
+}
+
+nlohmann::json Forecast::record() const {
+  nlohmann::json j;
+  j["sphflood_version"] = kVersion;
+  j["dem"] = in_.dem.source;
+  j["crs"] = in_.dem.geo.crs_name;
+  j["epsg"] = in_.dem.geo.epsg ? nlohmann::json(*in_.dem.geo.epsg) : nlohmann::json(nullptr);
+  j["initial_water"] = {{"source", in_.water_source},
+                        {"particles", in_.seed.count},
+                        {"spacing_m", in_.spacing},
+                        {"grid_volume_m3", in_.seed.grid_volume_m3},
+                        {"particle_volume_m3", in_.seed.particle_volume_m3}};
+  nlohmann::json sources = nlohmann::json::array();
+  for (const auto& s : in_.source_specs) {
+    nlohmann::json e{{"name", s.name}, {"origin", s.origin}, {"continuous", s.continuous}};
+    if (s.shape == scene::SourceShape::kDisc) e["disc"] = {s.centre.x(), s.centre.y(), s.radius};
+    if (s.continuous) e["rate_kg_s"] = s.rate; else e["c0_kg_m3"] = s.c0;
+    sources.push_back(e);
+  }
+  j["sources"] = sources;
+  j["duration_s"] = in_.duration;
+  j["output_every_s"] = in_.every;
+  j["thresholds"] = {{"arrival_concentration_kg_m3", in_.arrival_threshold},
+                     {"flood_depth_m", in_.depth_threshold},
+                     {"dry_depth_m", in_.dry_depth}};
+  const auto& cfg = in_.config;
+  j["numerics"] = {{"cfl", cfg.cfl},
+                   {"diffusivity_model", sc_.string("transport.model")},
+                   {"diffusion_operator", sc_.string("transport.operator")},
+                   {"diffusion_stepping", sc_.string("transport.stepping")},
+                   {"bed_operator", sc_.string("bed.operator")},
+                   {"stabilisation", sc_.string("swe.stabilisation")},
+                   {"threads", omp_get_max_threads()}};
+  return j;
+}
+
+void Forecast::write_summary(const std::string& status, const std::string& reason) {
+  nlohmann::json j = record();
+  j["status"] = status;
+  if (!reason.empty()) j["reason"] = reason;
+  const double wall = wall_before_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  j["wall_time_s"] = wall;
+  if (sim_) {
+    const auto& s = *sim_;
+    const auto b = s.pollutant_balance();
+    const auto& tt = s.transport_totals();
+    j["simulated_time_s"] = s.time();
+    j["steps"] = s.steps();
+    j["particles"] = {{"initial", initial_particles_}, {"final", s.fluid_count()}, {"removed", s.removals().count()}};
+    j["time_step_s"] = {{"min", std::isfinite(dt_min_) ? dt_min_ : 0.0},
+                        {"max", dt_max_},
+                        {"mean", s.steps() > 0 ? s.time() / static_cast<double>(s.steps()) : 0.0}};
+    j["water_mass_kg"] = {{"initial", initial_water_}, {"final", s.water_mass()}, {"removed", s.removals().mass},
+                          {"relative_residual", (s.water_mass() + s.removals().mass - initial_water_) /
+                                                    std::max(initial_water_, 1e-300)}};
+    j["pollutant_mass_kg"] = {{"initial", b.initial},     {"injected", b.injected},
+                              {"not_injected", b.not_injected}, {"in_domain", b.in_domain},
+                              {"removed", b.removed},     {"implicit_guard", b.guard},
+                              {"relative_residual", b.relative_residual()}};
+    j["concentration_kg_m3"] = {{"min", std::isfinite(c_min_) ? c_min_ : 0.0}, {"max", c_max_}};
+    j["diffusion"] = {{"flow_steps_with_diffusion", tt.calls},   {"explicit_substeps", tt.explicit_substeps},
+                      {"max_substeps_per_step", tt.max_substeps}, {"implicit_steps", tt.implicit_steps},
+                      {"cg_iterations", tt.cg_iterations},        {"tensor_steps", tt.tensor_steps}};
+    j["outputs_s"] = outputs_written_;
+  }
+  write_text_atomic(out_ / "summary.json", j.dump(2) + "\n");
+}
+
+void Forecast::checkpoint() {
+  StateRecord r;
+  sim_->save(r);
+  envelopes_->save(r);
+  gauges_->save(r);
+  r.integers["run/next_output"] = {next_output_};
+  r.arrays["run/outputs_written"] = outputs_written_;
+  r.scalars["run/wall_s"] =
+      wall_before_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  r.scalars["run/dt_min"] = dt_min_;
+  r.scalars["run/dt_max"] = dt_max_;
+  r.scalars["run/c_min"] = c_min_;
+  r.scalars["run/c_max"] = c_max_;
+  r.scalars["run/initial_water"] = initial_water_;
+  r.integers["run/initial_particles"] = {static_cast<std::int64_t>(initial_particles_)};
+  r.texts["run/version"] = kVersion;
+  io::write_state(out_ / "checkpoint.h5", r);
+}
+
+void Forecast::restore() {
+  const StateRecord r = io::read_state(out_ / "checkpoint.h5");
+  sim_.emplace(integrate::Simulation::restore(r, in_.config, &*in_.sampler));
+  envelopes_->restore(r);
+  gauges_->restore(r);
+  next_output_ = r.integers.at("run/next_output").at(0);
+  outputs_written_ = r.arrays.at("run/outputs_written");
+  wall_before_ = r.scalars.at("run/wall_s");
+  dt_min_ = r.scalars.at("run/dt_min");
+  dt_max_ = r.scalars.at("run/dt_max");
+  c_min_ = r.scalars.at("run/c_min");
+  c_max_ = r.scalars.at("run/c_max");
+  initial_water_ = r.scalars.at("run/initial_water");
+  initial_particles_ = static_cast<std::size_t>(r.integers.at("run/initial_particles").at(0));
+}
+
+int Forecast::run(bool resume) {
+  start_ = std::chrono::steady_clock::now();
+  const int threads = static_cast<int>(sc_.integer("run.threads"));
+  if (threads > 0) omp_set_num_threads(threads);
+  grid_.emplace(in_.grid, in_.dry_depth);
+  std::vector<double> bed_at_pixels(grid_->size(), std::numeric_limits<double>::quiet_NaN());
+  for (int row = 0; row < in_.grid.height; ++row)
+    for (int col = 0; col < in_.grid.width; ++col) {
+      const Vec2 p = in_.grid.cell_centre_local(col, row);
+      if (!inside_valid_cell(in_.dem, p)) continue;
+      const auto b = in_.sampler->sample(p);
+      if (b.inside()) bed_at_pixels[static_cast<std::size_t>(row) * in_.grid.width + col] = b.elevation;
+    }
+  envelopes_.emplace(grid_->size(), std::move(bed_at_pixels),
+                     io::EnvelopeThresholds{in_.arrival_threshold, in_.depth_threshold});
+  gauges_.emplace(in_.gauges, *in_.sampler, in_.dry_depth, in_.arrival_threshold, in_.depth_threshold);
+
+  if (resume) {
+    restore();
+    log::info("resuming at t = " + format_number(sim_->time(), 8) + " s (step " + std::to_string(sim_->steps()) + ")");
+  } else {
+    sc_.write_resolved(out_ / "resolved_scene.toml",
+                       std::string("resolved scene written by sphflood ") + kVersion + " (run)");
+    // The sources ride along as [[source]] tables so that the record reproduces the run.
+    {
+      std::ofstream app(out_ / "resolved_scene.toml", std::ios::app);
+      app << scene::sources_to_toml(in_.source_specs);
+    }
+    sim_.emplace(std::move(in_.water), in_.config, &*in_.sampler);
+    initial_particles_ = sim_->fluid_count();
+    initial_water_ = sim_->water_mass();
+    log::info("initial water: " + in_.water_source + "; " + std::to_string(initial_particles_) +
+              " particles at " + format_number(in_.spacing) + " m");
+    observe(0.0);
+    write_outputs(0.0);
+    next_output_ = 1;
+  }
+  write_summary("running", "");
+
+  Progress progress(in_.duration, rq_.progress);
+  const double interrupt_after = sc_.number("run.interrupt_after_s");
+  try {
+    while (sim_->time() < in_.duration) {
+      const double t_out = std::min(in_.duration, next_output_ * in_.every);
+      while (sim_->time() < t_out) {
+        sim_->advance_step(t_out);
+        dt_min_ = std::min(dt_min_, sim_->last_dt());
+        dt_max_ = std::max(dt_max_, sim_->last_dt());
+        observe(sim_->time());
+        progress.update(sim_->time(), sim_->steps());
+        const bool stop = g_interrupt.load() || (interrupt_after > 0.0 && sim_->time() >= interrupt_after && !resume);
+        if (stop && sim_->time() < in_.duration) {
+          if (sim_->time() >= t_out) {
+            write_outputs(t_out);
+            ++next_output_;
+          }
+          checkpoint();
+          write_summary("interrupted", "stopped by a signal after the step to t = " + format_number(sim_->time(), 10) +
+                                           " s; continue with --resume " + out_.string());
+          progress.finish();
+          log::warning("interrupted at t = " + format_number(sim_->time(), 8) + " s; checkpoint written to " +
+                       (out_ / "checkpoint.h5").string() + "; continue with: sphflood run --resume " + out_.string());
+          return kExitInterrupted;
+        }
+      }
+      write_outputs(t_out);
+      ++next_output_;
+    }
+  } catch (const Error& e) {
+    progress.finish();
+    write_summary("failed", e.what());
+    throw;
+  }
+  progress.finish();
+  write_envelopes();
+  write_summary("completed", "");
+  std::error_code ec;
+  fs::remove(out_ / "checkpoint.h5", ec);
+  log::info("completed " + format_number(in_.duration, 8) + " s in " + std::to_string(sim_->steps()) +
+            " steps; outputs in " + out_.string());
+  return 0;
+}
+
+}  // namespace
+
+void request_interrupt() { g_interrupt.store(true); }
+
+int run_forecast(const ForecastRequest& rq) {
+  if (!rq.resume.empty()) {
+    const fs::path dir = rq.resume;
+    if (!fs::exists(dir / "checkpoint.h5"))
+      throw InputError("--resume " + dir.string() + ": no checkpoint.h5 there (only an interrupted run can be resumed)");
+    scene::Scene sc;
+    sc.load_file(dir / "resolved_scene.toml");
+    Forecast f(rq, std::move(sc), dir, dir / "resolved_scene.toml");
+    return f.run(true);
+  }
+  const fs::path out = rq.scene.string("output.dir");
+  // Every input is read and checked before the output folder is touched.
+  Forecast f(rq, rq.scene, out, rq.scene_file);
+  prepare_output_dir(out, rq.overwrite);
+  return f.run(false);
+}
+
+}  // namespace sphflood::run

@@ -1,0 +1,218 @@
+// `sphflood run` end to end as a user runs it: georeferenced outputs, bounds, mass balance,
+// interrupt + resume identity, and every bad input refused before anything is written.
+#include <gdal_priv.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "../io/test_rasters.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using sphflood::testing::fresh_dir;
+using sphflood::testing::RasterSpec;
+using sphflood::testing::write_raster;
+
+struct Result {
+  int code = -1;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  Result r;
+  const fs::path err = fs::temp_directory_path() /
+                       (std::string("sphflood_run_stderr_") +
+                        ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt");
+  const std::string cmd = std::string(SPHFLOOD_EXE) + " " + args + " >" + err.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(err);
+  std::string line;
+  while (std::getline(in, line)) r.output += line + "\n";
+  return r;
+}
+
+struct Raster {
+  int width = 0, height = 0;
+  std::array<double, 6> gt{};
+  std::string epsg;
+  double nodata = 0.0;
+  std::vector<float> values;
+};
+
+Raster read(const fs::path& path) {
+  GDALAllRegister();
+  Raster r;
+  GDALDataset* ds = static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly));
+  if (!ds) return r;
+  r.width = ds->GetRasterXSize();
+  r.height = ds->GetRasterYSize();
+  ds->GetGeoTransform(r.gt.data());
+  if (const OGRSpatialReference* srs = ds->GetSpatialRef())
+    if (const char* code = srs->GetAuthorityCode(nullptr)) r.epsg = code;
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  r.nodata = band->GetNoDataValue();
+  r.values.resize(static_cast<std::size_t>(r.width) * r.height);
+  if (band->RasterIO(GF_Read, 0, 0, r.width, r.height, r.values.data(), r.width, r.height, GDT_Float32, 0, 0) !=
+      CE_None)
+    r.values.clear();
+  GDALClose(ds);
+  return r;
+}
+
+nlohmann::json summary(const fs::path& out) {
+  std::ifstream in(out / "summary.json");
+  return nlohmann::json::parse(in);
+}
+
+// A valley of 5 m cells falling to the east (x) with parabolic sides, a nodata block on the
+// floodplain; a reservoir filled to 100.5 m behind a dam across the valley at x = 500150 m.
+class Run : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fresh_dir(std::string("run_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    out_ = dir_ / "out";
+    spec_.width = 80;
+    spec_.height = 40;
+    spec_.gt = {500000.0, 5.0, 0.0, 4400200.0, 0.0, -5.0};
+    spec_.has_nodata = true;
+    write_raster(dir_ / "dem.tif", spec_, [](int c, int r) {
+      const double x = (c + 0.5) * 5.0, y = 200.0 - (r + 0.5) * 5.0;
+      if (x > 300.0 && x < 320.0 && y > 90.0 && y < 110.0) return -9999.0;  // a building
+      return 100.0 - 0.01 * x + 0.002 * (y - 100.0) * (y - 100.0);
+    });
+  }
+  std::string base(const std::string& duration = "40", const std::string& every = "20") const {
+    return "--dem " + (dir_ / "dem.tif").string() +
+           " --water-level 100.5 --water-seed 500100,4400100 --dam 500150,4400000,500150,4400200"
+           " --source 500120,4400100,20,2 --duration " + duration + " --output-every " + every +
+           " --gauge G1,500250,4400100 --quiet";
+  }
+  fs::path dir_, out_;
+  RasterSpec spec_;
+};
+
+TEST_F(Run, WritesGeoreferencedBoundedOutputsWithClosedBalances) {
+  const Result r = run(base() + " --out " + out_.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* name : {"concentration_t000000.tif", "concentration_t000040.tif", "depth_t000020.tif",
+                           "speed_t000040.tif", "max_concentration.tif", "max_depth.tif", "arrival_time.tif",
+                           "time_of_max_concentration.tif", "flood_arrival_time.tif", "max_level.tif",
+                           "concentration_t000040.qml", "summary.json", "resolved_scene.toml", "gauges.csv",
+                           "particles_t000040.h5", "particles_t000040.xdmf", "concentration_t000040.png",
+                           "max_concentration.png"})
+    EXPECT_TRUE(fs::exists(out_ / name)) << name;
+  EXPECT_FALSE(fs::exists(out_ / "checkpoint.h5"));  // removed once the run completed
+  const Raster dem = read(dir_ / "dem.tif");
+  for (const char* name : {"concentration_t000040.tif", "depth_t000040.tif", "max_concentration.tif"}) {
+    const Raster c = read(out_ / name);
+    EXPECT_EQ(c.epsg, "32613") << name;
+    EXPECT_EQ(c.gt, dem.gt) << name;
+    EXPECT_EQ(c.width, dem.width);
+    EXPECT_EQ(c.nodata, -9999.0);
+  }
+  // 0 <= C <= C0 = 2, and nodata exactly where the depth raster is dry (same wet mask).
+  for (const char* t : {"t000000", "t000020", "t000040"}) {
+    const Raster c = read(out_ / (std::string("concentration_") + t + ".tif"));
+    const Raster d = read(out_ / (std::string("depth_") + t + ".tif"));
+    std::size_t wet = 0;
+    for (std::size_t k = 0; k < c.values.size(); ++k) {
+      ASSERT_EQ(c.values[k] == -9999.0f, d.values[k] == -9999.0f) << t << " cell " << k;
+      if (c.values[k] == -9999.0f) continue;
+      ++wet;
+      ASSERT_GE(c.values[k], 0.0f);
+      ASSERT_LE(c.values[k], 2.0f);
+      ASSERT_GE(d.values[k], 0.001f);  // output.dry_depth_m
+    }
+    EXPECT_GT(wet, 100u) << t;
+  }
+  // Nothing wet on the building's nodata cells.
+  const Raster dmax = read(out_ / "max_depth.tif");
+  for (std::size_t k = 0; k < dem.values.size(); ++k) {
+    if (dem.values[k] == -9999.0f) {
+      EXPECT_EQ(dmax.values[k], -9999.0f) << k;
+    }
+  }
+  const auto j = summary(out_);
+  EXPECT_EQ(j["status"], "completed");
+  EXPECT_LT(std::abs(j["pollutant_mass_kg"]["relative_residual"].get<double>()), 1e-10);
+  EXPECT_LT(std::abs(j["water_mass_kg"]["relative_residual"].get<double>()), 1e-12);
+  EXPECT_GT(j["pollutant_mass_kg"]["injected"].get<double>(), 0.0);
+  EXPECT_LE(j["concentration_kg_m3"]["max"].get<double>(), 2.0);
+  EXPECT_GE(j["concentration_kg_m3"]["min"].get<double>(), 0.0);
+  // The flood crossed the dam line: water downstream of x = 500150 m at the end.
+  const Raster d = read(out_ / "depth_t000040.tif");
+  std::size_t downstream = 0;
+  for (int row = 0; row < d.height; ++row)
+    for (int col = 32; col < d.width; ++col) downstream += d.values[row * d.width + col] != -9999.0f;
+  EXPECT_GT(downstream, 20u);
+}
+
+TEST_F(Run, InterruptedAndResumedRunEqualsTheUninterruptedOne) {
+  const fs::path a = dir_ / "a", b = dir_ / "b";
+  ASSERT_EQ(run(base() + " --out " + a.string()).code, 0);
+  const Result stopped = run(base() + " --out " + b.string() + " --set run.interrupt_after_s=25");
+  ASSERT_EQ(stopped.code, 130) << stopped.output;
+  EXPECT_EQ(summary(b)["status"], "interrupted");
+  EXPECT_TRUE(fs::exists(b / "checkpoint.h5"));
+  EXPECT_FALSE(fs::exists(b / "concentration_t000040.tif"));
+  const Result resumed = run("--resume " + b.string() + " --quiet");
+  ASSERT_EQ(resumed.code, 0) << resumed.output;
+  EXPECT_EQ(summary(b)["status"], "completed");
+  EXPECT_EQ(summary(a)["steps"], summary(b)["steps"]);
+  for (const auto& e : fs::directory_iterator(a)) {
+    if (e.path().extension() != ".tif") continue;
+    const Raster ra = read(e.path()), rb = read(b / e.path().filename());
+    ASSERT_EQ(ra.values.size(), rb.values.size()) << e.path().filename();
+    for (std::size_t k = 0; k < ra.values.size(); ++k)
+      ASSERT_EQ(ra.values[k], rb.values[k]) << e.path().filename() << " cell " << k;
+  }
+}
+
+TEST_F(Run, BadInputsStopBeforeAnythingIsWritten) {
+  const std::string dem = " --dem " + (dir_ / "dem.tif").string();
+  const std::string water = " --water-level 100.5 --water-seed 500100,4400100";
+  struct Case {
+    std::string args, expect;
+  };
+  const std::vector<Case> cases{
+      {dem + water + " --source 400000,4400100,20", "outside"},
+      {dem + water + " --source 500310,4400100,5", "nodata"},
+      {dem + " --water-level 90 --water-seed 500100,4400100 --source 500120,4400100,20", "level"},
+      {dem + water + " --dam 500150,4300000,500150,4400200 --source 500120,4400100,20", "dam"},
+      {dem + water + " --source 500120,4400100,0", "radius"},
+      {dem + water + " --source 500120,4400100,-5", "radius"},
+      {dem + water + " --source '500120;4400100'", "--source"},
+      {dem + water + " --source 500120,4400100,20 --gauge G1,500250", "gauge"},
+      {dem + water + " --source 500120,4400100,20 --diffusion sometimes", "--diffusion"},
+      {water + " --source 500120,4400100,20", "DEM"},
+  };
+  for (const auto& c : cases) {
+    const Result r = run(c.args + " --out " + out_.string());
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(out_)) << c.args;
+  }
+  // An output folder under a file cannot be created.
+  std::ofstream(dir_ / "a_file") << "x";
+  const Result r = run(base() + " --out " + (dir_ / "a_file" / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+}
+
+TEST_F(Run, RefusesToOverwriteARunUnlessAsked) {
+  ASSERT_EQ(run(base("4", "2") + " --out " + out_.string()).code, 0);
+  const auto before = fs::last_write_time(out_ / "summary.json");
+  const Result again = run(base("4", "2") + " --out " + out_.string());
+  EXPECT_EQ(again.code, 2);
+  EXPECT_NE(again.output.find("--overwrite"), std::string::npos) << again.output;
+  EXPECT_EQ(fs::last_write_time(out_ / "summary.json"), before);
+  EXPECT_EQ(run(base("4", "2") + " --overwrite --out " + out_.string()).code, 0);
+}
+
+}  // namespace
