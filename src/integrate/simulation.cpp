@@ -309,12 +309,17 @@ void Simulation::reflect_through_virtual_walls(std::size_t n) {
       // either side along the wall) lies over the particle, closest to it along the normal.
       double best = -std::numeric_limits<double>::infinity();
       const boundaries::VirtualParticle* face = nullptr;
-      walls.for_each_within(p, std::max(2.0 * f_.h[i], 1e-12), [&](std::size_t v) {
+      // A particle moves at most CFL min(h, h_b) per step, so it can only be a little behind a
+      // face it crossed: faces more than h0 away are not its business. (Searching 2 h instead
+      // let an isolated particle with a grown h find itself "behind" a building 400 m away and
+      // be flung across the valley.)
+      const double reach = std::max(std::min(2.0 * f_.h[i], 2.0 * f_.h0[i]), 1e-12);
+      walls.for_each_within(p, reach, [&](std::size_t v) {
         const auto& vp = walls[v];
         if (vp.corner_extension) return;
         const Vec2 r = p - vp.x;
         const double behind = r.dot(vp.n);
-        if (behind >= 0.0) return;
+        if (behind >= 0.0 || behind < -f_.h0[i]) return;
         const double lateral = (r - behind * vp.n).norm();
         if (lateral <= 0.75 * vp.dx && behind > best) best = behind, face = &vp;
       });

@@ -256,7 +256,7 @@ io::ParticleFields Forecast::fields() const {
   const auto& p = sim_->particles();
   const std::size_t n = sim_->fluid_count();
   const auto s = [n](const std::vector<double>& v) { return std::span<const double>(v.data(), n); };
-  return {s(p.x), s(p.y), s(p.mass), s(p.rho), s(p.h), s(p.u_full), s(p.v_full), s(p.conc)};
+  return {s(p.x), s(p.y), s(p.mass), s(p.rho), s(p.h), s(p.h0), s(p.u_full), s(p.v_full), s(p.conc), s(p.bed)};
 }
 
 // Every step: envelopes on the output grid, gauge maxima, extremes of C and dt.
@@ -459,8 +459,8 @@ int Forecast::run(bool resume) {
   start_ = std::chrono::steady_clock::now();
   const int threads = static_cast<int>(sc_.integer("run.threads"));
   if (threads > 0) omp_set_num_threads(threads);
-  grid_.emplace(in_.grid, in_.dry_depth);
-  std::vector<double> bed_at_pixels(grid_->size(), std::numeric_limits<double>::quiet_NaN());
+  std::vector<double> bed_at_pixels(static_cast<std::size_t>(in_.grid.width) * in_.grid.height,
+                                    std::numeric_limits<double>::quiet_NaN());
   for (int row = 0; row < in_.grid.height; ++row)
     for (int col = 0; col < in_.grid.width; ++col) {
       const Vec2 p = in_.grid.cell_centre_local(col, row);
@@ -468,6 +468,7 @@ int Forecast::run(bool resume) {
       const auto b = in_.sampler->sample(p);
       if (b.inside()) bed_at_pixels[static_cast<std::size_t>(row) * in_.grid.width + col] = b.elevation;
     }
+  grid_.emplace(in_.grid, bed_at_pixels, in_.dry_depth);
   envelopes_.emplace(grid_->size(), std::move(bed_at_pixels),
                      io::EnvelopeThresholds{in_.arrival_threshold, in_.depth_threshold});
   gauges_.emplace(in_.gauges, *in_.sampler, in_.dry_depth, in_.arrival_threshold, in_.depth_threshold);

@@ -97,7 +97,7 @@ GaugeRecorder::GaugeRecorder(std::vector<Gauge> gauges, const terrain::BedSample
 
 void GaugeRecorder::track(const io::ParticleFields& p, double t) {
   for (std::size_t k = 0; k < gauges_.size(); ++k) {
-    const io::PointSample s = io::sample_point(p, gauges_[k].local, dry_depth_);
+    const io::PointSample s = io::sample_point(p, gauges_[k].local, bed_[k], dry_depth_);
     if (!s.wet) continue;
     if (!(bed_[k] + s.depth <= max_level_[k])) max_level_[k] = bed_[k] + s.depth;
     if (!(s.conc <= max_conc_[k])) max_conc_[k] = s.conc;
@@ -108,7 +108,7 @@ void GaugeRecorder::track(const io::ParticleFields& p, double t) {
 
 void GaugeRecorder::record(const io::ParticleFields& p, double t) {
   for (std::size_t k = 0; k < gauges_.size(); ++k) {
-    const io::PointSample s = io::sample_point(p, gauges_[k].local, dry_depth_);
+    const io::PointSample s = io::sample_point(p, gauges_[k].local, bed_[k], dry_depth_);
     rows_[k].push_back({t, s.wet ? s.depth : 0.0, s.speed, s.conc, s.wet});
   }
 }
