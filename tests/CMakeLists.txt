@@ -48,3 +48,7 @@ target_link_libraries(sphflood_bench PRIVATE sphflood_core)
 add_test(NAME QgisOpensOutputs
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gis/qgis_opens_outputs.sh $<TARGET_FILE:sphflood> ${CMAKE_SOURCE_DIR})
 set_tests_properties(QgisOpensOutputs PROPERTIES LABELS gis TIMEOUT 120)
+# The forecast's maps in QGIS: concentration and depth rasters with their styles (label `qgis`).
+add_test(NAME QgisOpensForecast
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gis/qgis_opens_forecast.sh $<TARGET_FILE:sphflood> ${CMAKE_SOURCE_DIR})
+set_tests_properties(QgisOpensForecast PROPERTIES LABELS qgis TIMEOUT 300)

@@ -48,7 +48,7 @@ double run_box(double D, double dx, double t_end, double* mass_error, double* mi
               sim.last_diffusion_stats().substeps, wall);
   validation::record("1-D box in still water, D " + validation::fmt("%g", D) + " m2/s, t 1300 s", 1, dx,
                      sim.fluid_count(), sim.steps(), wall,
-                     "E1(C) " + validation::fmt("%.5f", e1) + ", mass error " +
+                     "E1(C) " + validation::fmt("%.2e", e1) + ", mass error " +
                          validation::fmt("%.1e", *mass_error) + ", min C " + validation::fmt("%.1e", *min_c),
                      "E1(C) <= 0.01, mass 1e-10, C >= 0");
   return e1;

@@ -135,7 +135,7 @@ double box_with_diffusion(double D) {
     validation::record("1-D box in uniform flow u 2 m/s, D " + validation::fmt("%g", D) + " m2/s, t " +
                            validation::fmt("%g", t) + " s",
                        1, dx, sim.fluid_count(), sim.steps(), seconds_since(start),
-                       "E1(C) " + validation::fmt("%.5f", e1) + ", mass error " + validation::fmt("%.1e", mass_error),
+                       "E1(C) " + validation::fmt("%.2e", e1) + ", mass error " + validation::fmt("%.1e", mass_error),
                        "E1(C) <= 0.01, mass 1e-12, 0 <= C <= 1 every step");
     EXPECT_LE(e1, 0.01) << "t = " << t;  // the target for D = 5 and 50
   }
@@ -155,7 +155,7 @@ TEST(BoxInUniformFlow, DiffusionFiveMatchesErfAndConverges) {
     errors.push_back(box_e1(sim, 5.0));
     std::printf("box D 5 convergence, dx %g: E1(C) %.5f, %.1f s\n", dx, errors.back(), seconds_since(start));
     validation::record("1-D box in uniform flow, D 5 m2/s, t 1300 s (convergence)", 1, dx, sim.fluid_count(),
-                       sim.steps(), seconds_since(start), "E1(C) " + validation::fmt("%.5f", errors.back()),
+                       sim.steps(), seconds_since(start), "E1(C) " + validation::fmt("%.2e", errors.back()),
                        "decreasing with dx");
   }
   errors.push_back(box_with_diffusion(5.0));
