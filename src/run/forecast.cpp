@@ -349,6 +349,26 @@ void Forecast::write_envelopes() {
     quicklook(out_ / "max_concentration.png", r,
               "maximum concentration over " + format_number(in_.duration, 8) + " s", "maximum concentration",
               std::max(c_max_, 1e-12));
+    const auto envelope_png = [&](const char* name, const std::vector<double>& v, const std::string& title,
+                                  const std::string& legend, const std::string& unit, io::ColourRamp ramp) {
+      io::RasterGrid g;
+      g.geo = in_.grid;
+      g.values.resize(v.size());
+      for (std::size_t k = 0; k < v.size(); ++k) g.values[k] = std::isnan(v[k]) ? io::kNodata : static_cast<float>(v[k]);
+      io::QuicklookSpec q;
+      q.dem = &in_.dem;
+      q.field = &g;
+      q.title = title;
+      q.field_name = legend;
+      q.unit = unit;
+      q.ramp = ramp;
+      io::write_quicklook_png(out_ / (std::string(name) + ".png"), q);
+    };
+    envelope_png("arrival_time", envelopes_->arrival(),
+                 "pollutant arrival (C >= " + format_number(in_.arrival_threshold, 4) + " kg m-3)", "arrival time",
+                 "s", io::ColourRamp::kTime);
+    envelope_png("max_depth", envelopes_->max_depth(), "maximum water depth over " + format_number(in_.duration, 8) + " s",
+                 "maximum depth", "m", io::ColourRamp::kDepth);
   }
   if (!gauges_->empty()) gauges_->write_csv(out_ / "gauges.csv");
 }
@@ -372,6 +392,9 @@ nlohmann::json Forecast::record() const {
     sources.push_back(e);
   }
   j["sources"] = sources;
+  nlohmann::json keys;
+  for (const auto& spec : scene::schema()) keys[spec.key] = {{"value", sc_.string(spec.key)}, {"from", sc_.origin(spec.key)}};
+  j["scene"] = keys;
   j["duration_s"] = in_.duration;
   j["output_every_s"] = in_.every;
   j["thresholds"] = {{"arrival_concentration_kg_m3", in_.arrival_threshold},

@@ -106,7 +106,7 @@ TEST_F(Run, WritesGeoreferencedBoundedOutputsWithClosedBalances) {
                            "time_of_max_concentration.tif", "flood_arrival_time.tif", "max_level.tif",
                            "concentration_t000040.qml", "summary.json", "resolved_scene.toml", "gauges.csv",
                            "particles_t000040.h5", "particles_t000040.xdmf", "concentration_t000040.png",
-                           "max_concentration.png"})
+                           "max_concentration.png", "arrival_time.png", "max_depth.png"})
     EXPECT_TRUE(fs::exists(out_ / name)) << name;
   EXPECT_FALSE(fs::exists(out_ / "checkpoint.h5"));  // removed once the run completed
   const Raster dem = read(dir_ / "dem.tif");
