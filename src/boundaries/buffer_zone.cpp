@@ -1,0 +1,221 @@
+// Buffer zone of one open boundary: lattice, Shepard interior states, Riemann-invariant buffer states, motion and exchange [formulation §4.2].
+#include "sphflood/boundaries/buffer_zone.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "sphflood/core/error.hpp"
+#include "sphflood/kernels/cubic_spline.hpp"
+
+namespace sphflood::boundaries {
+
+BufferZone::BufferZone(OpenBoundary boundary, double spacing, double kappa, int dim, double t0,
+                       double initial_depth)
+    : b_(std::move(boundary)), dx_(spacing), kappa_(kappa), dim_(dim), t_(t0) {
+  if (dim_ != 1 && dim_ != 2) throw InputError("open boundary: dimension must be 1 or 2");
+  if (!(dx_ > 0.0)) throw InputError("open boundary \"" + b_.name + "\": the particle spacing must be positive");
+  columns_ = dim_ == 1 ? 1 : std::max(1, static_cast<int>(std::lround(b_.length() / dx_)));
+  dy_ = b_.length() / columns_;
+  lattice_sum_ = dim_ == 1 ? kernels::lattice_sum<1>(kappa_) : kernels::lattice_sum<2>(kappa_);
+  // The first state: boundary data against an interior already in that state (imposed depth,
+  // or `initial_depth`, and the imposed flow); the first update_states replaces it.
+  const ImposedState bc = b_.imposed(t0);
+  const double d0 = bc.depth == bc.depth ? bc.depth : initial_depth;
+  const double u0 = bc.velocity == bc.velocity ? bc.velocity
+                    : bc.unit_discharge == bc.unit_discharge ? bc.unit_discharge / d0 : 0.0;
+  const BufferState s = buffer_state(bc, InteriorState{d0, u0, 0.0});
+  const double c = b_.kind == OpenBoundaryKind::kInflow ? b_.inflow_concentration(t0) : 0.0;
+  for (int m = 0; m < columns_; ++m)
+    for (int k = 1; k <= b_.layers; ++k)
+      add_buffer(-(k - 0.5) * dx_, dim_ == 1 ? 0.5 * b_.length() : (m + 0.5) * dy_, s.depth, s.u_n, s.u_t, c,
+                 lattice_mass(s.depth));
+  line_flux_ = s.depth * s.u_n * b_.length();
+}
+
+double BufferZone::lattice_mass(double depth) const {
+  return kWaterDensity * depth * (dim_ == 1 ? dx_ : dx_ * dy_) / lattice_sum_;
+}
+
+void BufferZone::add_buffer(double xn, double yt, double depth, double u_n, double u_t, double conc, double mass) {
+  const Vec2 g = b_.global(xn, yt);
+  p_.x.push_back(g.x());
+  p_.y.push_back(dim_ == 1 ? 0.0 : g.y());
+  p_.mass.push_back(mass);
+  p_.depth.push_back(depth);
+  p_.u_n.push_back(u_n);
+  p_.u_t.push_back(u_t);
+  p_.conc.push_back(conc);
+  interior_d_.push_back(depth);
+  interior_un_.push_back(u_n);
+  interior_ut_.push_back(u_t);
+  interior_c_.push_back(conc);
+}
+
+namespace {
+
+// Shepard interpolation of (d, u_n, u_t, C) at `x` from the fluid candidates with h_o.
+template <int Dim>
+bool shepard(const particles::FluidParticles& f, const std::vector<std::size_t>& near, const Vec2& x,
+             double h_o, const Vec2& n, const Vec2& t, double (&out)[4]) {
+  using K = kernels::CubicSpline<Dim>;
+  double w_sum = 0.0, d = 0.0, un = 0.0, ut = 0.0, c = 0.0;
+  for (const std::size_t j : near) {
+    const double dx = x.x() - f.x[j], dy = Dim == 2 ? x.y() - f.y[j] : 0.0;
+    const double r = std::sqrt(dx * dx + dy * dy);
+    if (r >= 2.0 * h_o) continue;
+    const double w = f.mass[j] / f.rho[j] * K::value(r, h_o);
+    const Vec2 v(f.u_full[j], Dim == 2 ? f.v_full[j] : 0.0);
+    w_sum += w;
+    d += w * f.depth[j];
+    un += w * v.dot(n);
+    ut += w * v.dot(t);
+    c += w * f.conc[j];
+  }
+  if (!(w_sum > 0.0)) return false;
+  out[0] = d / w_sum, out[1] = un / w_sum, out[2] = ut / w_sum, out[3] = c / w_sum;
+  return true;
+}
+
+}  // namespace
+
+void BufferZone::update_states(const particles::FluidParticles& f, std::size_t n_fluid, double t,
+                               SubcriticalInvariant invariant) {
+  t_ = t;
+  const double h_o = 2.0 * kappa_ * dx_;  // the interpolation length of §4.2, twice the fluid h
+  const Vec2 n = b_.normal(), tg = b_.tangent();
+  // Candidates: fluid within 2 h_o of the strip (a brute-force pass over the fluid; the strip
+  // is thin, so the Shepard sums below stay cheap).
+  std::vector<std::size_t> near;
+  const double reach = 2.0 * h_o;
+  for (std::size_t j = 0; j < n_fluid; ++j) {
+    const Vec2 p = b_.local(Vec2(f.x[j], dim_ == 2 ? f.y[j] : 0.0));
+    if (p.x() > reach || p.x() < -width() - reach) continue;
+    if (dim_ == 2 && (p.y() < -reach || p.y() > b_.length() + reach)) continue;
+    near.push_back(j);
+  }
+  const ImposedState bc = b_.imposed(t);
+  const bool inflow = b_.kind == OpenBoundaryKind::kInflow;
+  const double c_in = inflow ? b_.inflow_concentration(t) : 0.0;
+  double flux = 0.0, froude = 0.0;
+  long super = 0;
+  for (std::size_t o = 0; o < p_.size(); ++o) {
+    double s[4];
+    const Vec2 x(p_.x[o], p_.y[o]);
+    const bool found = dim_ == 1 ? shepard<1>(f, near, x, h_o, n, tg, s) : shepard<2>(f, near, x, h_o, n, tg, s);
+    if (found) interior_d_[o] = s[0], interior_un_[o] = s[1], interior_ut_[o] = s[2], interior_c_[o] = s[3];
+    const BufferState b = buffer_state(bc, InteriorState{interior_d_[o], interior_un_[o], interior_ut_[o]}, invariant);
+    p_.depth[o] = b.depth;
+    p_.u_n[o] = b.u_n;
+    p_.u_t[o] = b.u_t;
+    p_.conc[o] = inflow ? c_in : interior_c_[o];
+    flux += b.depth * b.u_n;
+    froude += b.froude;
+    if (b.regime == FlowRegime::kSupercritical) ++super;
+  }
+  const double count = static_cast<double>(std::max<std::size_t>(p_.size(), 1));
+  line_flux_ = flux / count * b_.length();
+  ledger_.froude = froude / count;
+  // The boundary's regime is the majority of its particles' (they agree away from transients).
+  ledger_.regime = 2 * super > static_cast<long>(p_.size()) ? FlowRegime::kSupercritical : FlowRegime::kSubcritical;
+  if (ledger_.regime == FlowRegime::kSupercritical)
+    ++ledger_.supercritical_updates;
+  else
+    ++ledger_.subcritical_updates;
+}
+
+void BufferZone::move(double dt) {
+  const Vec2 n = b_.normal();
+  for (std::size_t o = 0; o < p_.size(); ++o) {
+    p_.x[o] += dt * p_.u_n[o] * n.x();
+    if (dim_ == 2) p_.y[o] += dt * p_.u_n[o] * n.y();
+  }
+  ledger_.line_volume += dt * line_flux_;
+}
+
+std::size_t BufferZone::exchange(particles::FluidParticles& f, std::size_t n_fluid, std::vector<std::uint8_t>& keep) {
+  const Vec2 n = b_.normal(), tg = b_.tangent();
+  const double w = width();
+  const auto column_of = [&](double yt) {
+    return dim_ == 1 ? 0 : std::clamp(static_cast<int>(std::floor(yt / dy_)), 0, columns_ - 1);
+  };
+  // 1. Fluid particles in the strip leave the fluid; they join the buffer where there is room.
+  for (std::size_t i = 0; i < n_fluid; ++i) {
+    if (!keep[i]) continue;
+    const Vec2 xi(f.x[i], dim_ == 2 ? f.y[i] : 0.0);
+    if (!b_.in_buffer(xi, w, dim_)) continue;
+    keep[i] = 0;
+    ledger_.volume_out += f.mass[i] / kWaterDensity;
+    ledger_.pollutant_out += f.mass[i] / kWaterDensity * f.conc[i];
+    ++ledger_.particles_out;
+    double closest = std::numeric_limits<double>::infinity();
+    for (std::size_t o = 0; o < p_.size(); ++o)
+      closest = std::min(closest, std::hypot(p_.x[o] - xi.x(), dim_ == 2 ? p_.y[o] - xi.y() : 0.0));
+    if (closest < 0.5 * dx_) continue;
+    const Vec2 local = b_.local(xi);
+    const Vec2 v(f.u_full[i], dim_ == 2 ? f.v_full[i] : 0.0);
+    add_buffer(local.x(), dim_ == 1 ? 0.5 * b_.length() : local.y(), f.depth[i], v.dot(n), v.dot(tg), f.conc[i],
+               f.mass[i]);
+  }
+  // 2. Buffer particles that crossed the line become fluid; those beyond the strip go.
+  std::size_t appended = 0;
+  keep.resize(n_fluid);
+  std::vector<double> rear(static_cast<std::size_t>(columns_), std::numeric_limits<double>::infinity());
+  std::vector<double> rear_depth(static_cast<std::size_t>(columns_), 0.0);
+  std::vector<double> rear_un(static_cast<std::size_t>(columns_), 0.0);
+  std::size_t kept = 0;
+  for (std::size_t o = 0; o < p_.size(); ++o) {
+    const Vec2 local = b_.local(Vec2(p_.x[o], p_.y[o]));
+    if (local.x() >= 0.0) {
+      const Vec2 v = p_.u_n[o] * n + p_.u_t[o] * tg;
+      const double rho = kWaterDensity * p_.depth[o];
+      f.add(p_.x[o], dim_ == 2 ? p_.y[o] : 0.0, p_.mass[o], rho, kappa_ * dx_, p_.conc[o]);
+      const std::size_t i = f.size() - 1;
+      f.u[i] = f.u_full[i] = v.x();
+      f.v[i] = f.v_full[i] = dim_ == 2 ? v.y() : 0.0;
+      f.rho[i] = rho;
+      f.depth[i] = p_.depth[o];
+      f.h[i] = kappa_ * dx_;
+      f.omega[i] = 1.0;
+      ledger_.volume_in += p_.mass[o] / kWaterDensity;
+      ledger_.pollutant_in += p_.mass[o] / kWaterDensity * p_.conc[o];
+      ++ledger_.particles_in;
+      ++appended;
+      continue;
+    }
+    if (local.x() < -w) continue;
+    const auto m = static_cast<std::size_t>(column_of(local.y()));
+    if (local.x() < rear[m]) rear[m] = local.x(), rear_depth[m] = p_.depth[o], rear_un[m] = p_.u_n[o];
+    p_.x[kept] = p_.x[o], p_.y[kept] = p_.y[o], p_.mass[kept] = p_.mass[o], p_.depth[kept] = p_.depth[o];
+    p_.u_n[kept] = p_.u_n[o], p_.u_t[kept] = p_.u_t[o], p_.conc[kept] = p_.conc[o];
+    interior_d_[kept] = interior_d_[o], interior_un_[kept] = interior_un_[o];
+    interior_ut_[kept] = interior_ut_[o], interior_c_[kept] = interior_c_[o];
+    ++kept;
+  }
+  for (auto* a : {&p_.x, &p_.y, &p_.mass, &p_.depth, &p_.u_n, &p_.u_t, &p_.conc, &interior_d_, &interior_un_,
+                  &interior_ut_, &interior_c_})
+    a->resize(kept);
+  // 3. Refill: a column whose last particle is more than one spacing inside the strip's rear gets
+  // new particles behind it, one spacing apart, with the state of its current last one (an empty
+  // column starts at the line). The next update_states sets their states properly.
+  const ImposedState bc = b_.imposed(t_);
+  const double c_in = b_.kind == OpenBoundaryKind::kInflow ? b_.inflow_concentration(t_) : 0.0;
+  for (int m = 0; m < columns_; ++m) {
+    const auto mm = static_cast<std::size_t>(m);
+    double x_last = rear[mm];
+    double depth = rear_depth[mm], un = rear_un[mm];
+    if (!std::isfinite(x_last)) {
+      x_last = 0.5 * dx_;  // the next one lands at -dx/2
+      depth = bc.depth == bc.depth ? bc.depth : (interior_d_.empty() ? 1.0 : interior_d_.front());
+    }
+    const double yt = dim_ == 1 ? 0.5 * b_.length() : (m + 0.5) * dy_;
+    while (x_last - dx_ >= -w) {
+      x_last -= dx_;
+      add_buffer(x_last, yt, depth, un, 0.0, b_.kind == OpenBoundaryKind::kInflow ? c_in : 0.0, lattice_mass(depth));
+    }
+  }
+  keep.resize(f.size(), 1);  // the new fluid rows stay
+  return appended;
+}
+
+}  // namespace sphflood::boundaries
