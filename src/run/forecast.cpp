@@ -23,6 +23,7 @@
 #include "sphflood/core/version.hpp"
 #include "sphflood/integrate/simulation.hpp"
 #include "sphflood/io/depth_reader.hpp"
+#include "sphflood/kernels/cubic_spline.hpp"
 #include "sphflood/io/dem_reader.hpp"
 #include "sphflood/io/envelopes.hpp"
 #include "sphflood/io/field_sampler.hpp"
@@ -153,6 +154,37 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file,
   in.spacing = sc.number("fluid.spacing_m") > 0.0 ? sc.number("fluid.spacing_m") : geo.pixel_width();
   in.water = setup::seed_particles(water, in.dem, in.spacing, sc.number("fluid.kappa"),
                                    sc.number("water.min_depth_m"), setup::DepthSampling::kAuto, &in.seed);
+  in.bed.emplace(in.dem, in.roughness, sc.number("bed.kappa"));
+  in.sampler.emplace(*in.bed, terrain::bed_operator_from_name(sc.string("bed.operator")));
+  if (water.level) {
+    // A level fill is a lake at rest: its surface must be flat for the bed the solver sees (the
+    // smoothed bed sampler, not the raw or bilinear DEM), or it starts to slosh at t = 0. Each
+    // particle's depth is therefore level - b(x) with the solver's b; particles left with less
+    // than the minimum depth are dropped (the time loop then calibrates the masses).
+    const double s_lattice = kernels::lattice_sum<2>(sc.number("fluid.kappa"));
+    const double min_depth = std::max(sc.number("water.min_depth_m"), 1e-9);
+    auto& f = in.water;
+    std::vector<std::uint8_t> keep(f.size(), 1);
+    double volume = 0.0;
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      const auto b = in.sampler->sample(Vec2(f.x[i], f.y[i]));
+      const double d = b.inside() ? *water.level - b.elevation : 0.0;
+      if (!(d >= min_depth)) {
+        keep[i] = 0;
+        continue;
+      }
+      f.rho[i] = f.rho0[i] = kWaterDensity * d;
+      f.mass[i] = kWaterDensity * d * in.spacing * in.spacing / s_lattice;
+      volume += f.mass[i] / kWaterDensity;
+    }
+    f.compact(keep);
+    if (f.size() == 0) throw InputError("the level fill leaves no water above the smoothed bed: raise water.level");
+    log::info("depths taken from the solver's bed for a flat initial surface: " + std::to_string(f.size()) +
+              " particles, volume " + format_number(volume, 6) + " m^3 (filled grid " +
+              format_number(water.volume(), 6) + " m^3)");
+    in.seed.count = f.size();
+    in.seed.particle_volume_m3 = volume;
+  }
 
   // Times and thresholds.
   in.duration = sc.number("run.duration_s");
@@ -165,8 +197,6 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file,
   in.grid = io::make_grid(geo, sc.number("output.resolution_m")).geo;
 
   // Solver: the bed, the DEM's edge and nodata cells as walls, the models of the scene.
-  in.bed.emplace(in.dem, in.roughness, sc.number("bed.kappa"));
-  in.sampler.emplace(*in.bed, terrain::bed_operator_from_name(sc.string("bed.operator")));
   in.walls.emplace(boundaries::dem_wall_polylines(in.dem), 0.5 * in.spacing);
   in.config = scene::simulation_config(sc, 2);
   in.config.virtual_walls = &*in.walls;

@@ -8,7 +8,9 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "../io/test_rasters.hpp"
 
@@ -213,6 +215,46 @@ TEST_F(Run, RefusesToOverwriteARunUnlessAsked) {
   EXPECT_NE(again.output.find("--overwrite"), std::string::npos) << again.output;
   EXPECT_EQ(fs::last_write_time(out_ / "summary.json"), before);
   EXPECT_EQ(run(base("4", "2") + " --overwrite --out " + out_.string()).code, 0);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(RunAtRest, ReservoirWithoutDamBreakStaysStill) {
+  // The sample reservoir's basin filled to 106 m (a closed lake): the depths are taken from the
+  // solver's smoothed bed so the surface starts flat, and the balanced pressure form keeps it
+  // flat. Measured: |v| <= 4e-4 m/s and |d - d0| <= 2e-4 m at both gauges over 120 s (the
+  // variational form gives 2-7 cm/s here); the bounds are ~5x the balanced values.
+  const fs::path out = fresh_dir("run_at_rest") / "out";
+  const Result r = run("--dem " + (fs::path(SPHFLOOD_SOURCE_DIR) / "data_samples/reservoir/reservoir_dem.tif").string() +
+                       " --water-level 106 --water-seed 460450,4440750 --source 460450,4440750,30 --duration 120"
+                       " --output-every 30 --gauge c,460450,4440750 --gauge e,460600,4440750 --quiet --out " +
+                       out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(out / "gauges.csv");
+  std::string line;
+  std::map<std::string, double> d0;
+  int rows = 0;
+  while (std::getline(in, line)) {
+    if (line.empty()) break;  // the summary block follows
+    if (line[0] == '#' || line.rfind("time_s", 0) == 0) continue;
+    std::stringstream s(line);
+    std::string t, name, x, y, depth, speed, conc;
+    std::getline(s, t, ',');
+    std::getline(s, name, ',');
+    std::getline(s, x, ',');
+    std::getline(s, y, ',');
+    std::getline(s, depth, ',');
+    std::getline(s, speed, ',');
+    const double d = std::stod(depth), v = speed.empty() ? 0.0 : std::stod(speed);
+    if (!d0.count(name)) d0[name] = d;
+    EXPECT_LT(v, 2e-3) << name << " t = " << t;
+    EXPECT_NEAR(d, d0[name], 1e-3) << name << " t = " << t;
+    EXPECT_GT(d, 1.0) << name;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 10);
 }
 
 }  // namespace
