@@ -52,3 +52,17 @@ set_tests_properties(QgisOpensOutputs PROPERTIES LABELS gis TIMEOUT 120)
 add_test(NAME QgisOpensForecast
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gis/qgis_opens_forecast.sh $<TARGET_FILE:sphflood> ${CMAKE_SOURCE_DIR})
 set_tests_properties(QgisOpensForecast PROPERTIES LABELS qgis TIMEOUT 300)
+
+# Stability suite of stiff and extreme scenes (issue 8): ctest label `stress`. Every step of
+# every scene is checked (finite fields, depth > 0, C bounds, mass, no time-step collapse);
+# the CLI scenes (NaN/inf DEM, CFL 5 built to fail) run `sphflood run` end to end.
+file(GLOB stress_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stress/*.cpp)
+if(stress_sources)
+  add_executable(test_stress ${stress_sources})
+  target_link_libraries(test_stress PRIVATE sphflood_io GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_stress PRIVATE
+    SPHFLOOD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    SPHFLOOD_EXE="$<TARGET_FILE:sphflood>")
+  add_dependencies(test_stress sphflood)
+  gtest_discover_tests(test_stress PROPERTIES LABELS stress DISCOVERY_TIMEOUT 60)
+endif()
