@@ -288,4 +288,45 @@ TEST(Stress, ParticlesIntoNodataHolesAndTheDemEdge) {
   stress::print("dam break into nodata holes and the DEM edge (0.5 m, 10 s)", e);
 }
 
+// ---------------------------------------------------------------------------------------------
+// DISABLED: finds a containment gap of the wall reflection guard at convex DEM corners (every
+// other invariant holds). The 1000:1 dam break on a DEM: 50 m x 4 m of 1 m cells falling 1:100
+// to the east, n = 0.03, DEM-edge walls (MVBP, dx_v = 0.25 m), 5 m | 5 mm with the dam at
+// x = 15 m, C = 1 upstream with D = 1 m^2/s, spacing 0.5 m. Measured (to 6 s): water error
+// 9.5e-15, pollutant residual 6.4e-15, C in [0, 1], min depth 1.7e-3 m, min dt / dt0 0.10 —
+// but from t = 4.616 s particles stand off the DEM beside the downstream corners: particle at
+// (49.964, 4.0005) first, the worst 6.0e-2 m outside at (49.9395, -0.0601) at t = 5.96 s, up to
+// 18 particles at once, in 427 of 2159 steps; none is removed (the MLS bed still reaches them).
+// The same happened with a 1 mm sheet on a 1:5 wavy rough slope (worst 6.1e-2 m at
+// (40.061, 9.938), t = 256 s). Reading: Simulation::reflect_through_virtual_walls takes a face
+// only if the particle's lateral offset is <= 0.75 dx of it; the last division point before a
+// corner is dx_v = 0.25 m from it, and the corner vertex carries the bisector normal, so a
+// particle outside one wall within 0.25 dx_v of the corner and on the fluid side of the
+// bisector (|offset along the wall| > |depth outside|) is behind no face. The gap is a
+// triangle of legs dx_v / 4 = 0.0625 m; both worst positions lie on its edge.
+TEST(Stress, DISABLED_ThousandToOneDamBreakOnADemStaysOnTheDem) {
+  const terrain::Dem dem = terrain::Dem::from_function(50, 4, 1.0, [](double x, double) { return -0.01 * x; });
+  const terrain::BedParticles bed(dem, terrain::Roughness{0.03, {}, "constant"});
+  const terrain::BedSampler sampler(bed);
+  const double dx = 0.5;
+  const boundaries::VirtualWalls walls(boundaries::dem_wall_polylines(dem), 0.5 * dx);
+  particles::FluidParticles f;
+  const double s = kernels::lattice_sum<2>(1.2);
+  for (double x = 0.5 * dx; x < 50.0; x += dx)
+    for (double y = 0.5 * dx; y < 4.0; y += dx) {
+      const double d = x < 15.0 ? 5.0 : 0.005;
+      f.add(x, y, kWaterDensity * d * dx * dx / s, kWaterDensity * d, 1.2 * dx, x < 15.0 ? 1.0 : 0.0);
+    }
+  integrate::SimulationConfig config;
+  config.virtual_walls = &walls;
+  config.calibrate_masses = false;
+  config.diffusivity = transport::DiffusivityParameters::isotropic_constant(1.0);
+  integrate::Simulation sim(std::move(f), config, &sampler);
+  Extremes e;
+  WatchOptions o;
+  o.extra = inside_valid_cells(dem);
+  ASSERT_NO_FATAL_FAILURE(advance_watched(sim, 6.0, e, o));
+  stress::print("1000:1 dam break on a DEM (0.5 m, 6 s)", e);
+}
+
 }  // namespace
