@@ -29,7 +29,7 @@ BufferZone::BufferZone(OpenBoundary boundary, double spacing, double kappa, int 
   for (int m = 0; m < columns_; ++m)
     for (int k = 1; k <= b_.layers; ++k)
       add_buffer(-(k - 0.5) * dx_, dim_ == 1 ? 0.5 * b_.length() : (m + 0.5) * dy_, s.depth, s.u_n, s.u_t, c,
-                 lattice_mass(s.depth));
+                 lattice_mass(s.depth), 1.0);
   line_flux_ = s.depth * s.u_n * b_.length();
 }
 
@@ -37,7 +37,8 @@ double BufferZone::lattice_mass(double depth) const {
   return kWaterDensity * depth * (dim_ == 1 ? dx_ : dx_ * dy_) / lattice_sum_;
 }
 
-void BufferZone::add_buffer(double xn, double yt, double depth, double u_n, double u_t, double conc, double mass) {
+void BufferZone::add_buffer(double xn, double yt, double depth, double u_n, double u_t, double conc, double mass,
+                            double omega) {
   const Vec2 g = b_.global(xn, yt);
   p_.x.push_back(g.x());
   p_.y.push_back(dim_ == 1 ? 0.0 : g.y());
@@ -46,6 +47,8 @@ void BufferZone::add_buffer(double xn, double yt, double depth, double u_n, doub
   p_.u_n.push_back(u_n);
   p_.u_t.push_back(u_t);
   p_.conc.push_back(conc);
+  p_.omega.push_back(omega);
+  interior_omega_.push_back(omega);
   interior_d_.push_back(depth);
   interior_un_.push_back(u_n);
   interior_ut_.push_back(u_t);
@@ -57,9 +60,9 @@ namespace {
 // Shepard interpolation of (d, u_n, u_t, C) at `x` from the fluid candidates with h_o.
 template <int Dim>
 bool shepard(const particles::FluidParticles& f, const std::vector<std::size_t>& near, const Vec2& x,
-             double h_o, const Vec2& n, const Vec2& t, double (&out)[4]) {
+             double h_o, const Vec2& n, const Vec2& t, double (&out)[5]) {
   using K = kernels::CubicSpline<Dim>;
-  double w_sum = 0.0, d = 0.0, un = 0.0, ut = 0.0, c = 0.0;
+  double w_sum = 0.0, d = 0.0, un = 0.0, ut = 0.0, c = 0.0, om = 0.0;
   for (const std::size_t j : near) {
     const double dx = x.x() - f.x[j], dy = Dim == 2 ? x.y() - f.y[j] : 0.0;
     const double r = std::sqrt(dx * dx + dy * dy);
@@ -71,9 +74,10 @@ bool shepard(const particles::FluidParticles& f, const std::vector<std::size_t>&
     un += w * v.dot(n);
     ut += w * v.dot(t);
     c += w * f.conc[j];
+    om += w * f.omega[j];
   }
   if (!(w_sum > 0.0)) return false;
-  out[0] = d / w_sum, out[1] = un / w_sum, out[2] = ut / w_sum, out[3] = c / w_sum;
+  out[0] = d / w_sum, out[1] = un / w_sum, out[2] = ut / w_sum, out[3] = c / w_sum, out[4] = om / w_sum;
   return true;
 }
 
@@ -100,15 +104,16 @@ void BufferZone::update_states(const particles::FluidParticles& f, std::size_t n
   double flux = 0.0, froude = 0.0;
   long super = 0;
   for (std::size_t o = 0; o < p_.size(); ++o) {
-    double s[4];
+    double s[5];
     const Vec2 x(p_.x[o], p_.y[o]);
     const bool found = dim_ == 1 ? shepard<1>(f, near, x, h_o, n, tg, s) : shepard<2>(f, near, x, h_o, n, tg, s);
-    if (found) interior_d_[o] = s[0], interior_un_[o] = s[1], interior_ut_[o] = s[2], interior_c_[o] = s[3];
+    if (found) interior_d_[o] = s[0], interior_un_[o] = s[1], interior_ut_[o] = s[2], interior_c_[o] = s[3], interior_omega_[o] = s[4];
     const BufferState b = buffer_state(bc, InteriorState{interior_d_[o], interior_un_[o], interior_ut_[o]}, invariant);
     p_.depth[o] = b.depth;
     p_.u_n[o] = b.u_n;
     p_.u_t[o] = b.u_t;
     p_.conc[o] = inflow ? c_in : interior_c_[o];
+    p_.omega[o] = interior_omega_[o];
     flux += b.depth * b.u_n;
     froude += b.froude;
     if (b.regime == FlowRegime::kSupercritical) ++super;
@@ -155,7 +160,7 @@ std::size_t BufferZone::exchange(particles::FluidParticles& f, std::size_t n_flu
     const Vec2 local = b_.local(xi);
     const Vec2 v(f.u_full[i], dim_ == 2 ? f.v_full[i] : 0.0);
     add_buffer(local.x(), dim_ == 1 ? 0.5 * b_.length() : local.y(), f.depth[i], v.dot(n), v.dot(tg), f.conc[i],
-               f.mass[i]);
+               f.mass[i], f.omega[i]);
   }
   // 2. Buffer particles that crossed the line become fluid; those beyond the strip go.
   std::size_t appended = 0;
@@ -163,6 +168,7 @@ std::size_t BufferZone::exchange(particles::FluidParticles& f, std::size_t n_flu
   std::vector<double> rear(static_cast<std::size_t>(columns_), std::numeric_limits<double>::infinity());
   std::vector<double> rear_depth(static_cast<std::size_t>(columns_), 0.0);
   std::vector<double> rear_un(static_cast<std::size_t>(columns_), 0.0);
+  std::vector<double> rear_omega(static_cast<std::size_t>(columns_), 1.0);
   std::size_t kept = 0;
   for (std::size_t o = 0; o < p_.size(); ++o) {
     const Vec2 local = b_.local(Vec2(p_.x[o], p_.y[o]));
@@ -176,7 +182,7 @@ std::size_t BufferZone::exchange(particles::FluidParticles& f, std::size_t n_flu
       f.rho[i] = rho;
       f.depth[i] = p_.depth[o];
       f.h[i] = kappa_ * dx_;
-      f.omega[i] = 1.0;
+      f.omega[i] = p_.omega[o];
       ledger_.volume_in += p_.mass[o] / kWaterDensity;
       ledger_.pollutant_in += p_.mass[o] / kWaterDensity * p_.conc[o];
       ++ledger_.particles_in;
@@ -185,15 +191,16 @@ std::size_t BufferZone::exchange(particles::FluidParticles& f, std::size_t n_flu
     }
     if (local.x() < -w) continue;
     const auto m = static_cast<std::size_t>(column_of(local.y()));
-    if (local.x() < rear[m]) rear[m] = local.x(), rear_depth[m] = p_.depth[o], rear_un[m] = p_.u_n[o];
+    if (local.x() < rear[m]) rear[m] = local.x(), rear_depth[m] = p_.depth[o], rear_un[m] = p_.u_n[o], rear_omega[m] = p_.omega[o];
     p_.x[kept] = p_.x[o], p_.y[kept] = p_.y[o], p_.mass[kept] = p_.mass[o], p_.depth[kept] = p_.depth[o];
-    p_.u_n[kept] = p_.u_n[o], p_.u_t[kept] = p_.u_t[o], p_.conc[kept] = p_.conc[o];
+    p_.u_n[kept] = p_.u_n[o], p_.u_t[kept] = p_.u_t[o], p_.conc[kept] = p_.conc[o], p_.omega[kept] = p_.omega[o];
+    interior_omega_[kept] = interior_omega_[o];
     interior_d_[kept] = interior_d_[o], interior_un_[kept] = interior_un_[o];
     interior_ut_[kept] = interior_ut_[o], interior_c_[kept] = interior_c_[o];
     ++kept;
   }
-  for (auto* a : {&p_.x, &p_.y, &p_.mass, &p_.depth, &p_.u_n, &p_.u_t, &p_.conc, &interior_d_, &interior_un_,
-                  &interior_ut_, &interior_c_})
+  for (auto* a : {&p_.x, &p_.y, &p_.mass, &p_.depth, &p_.u_n, &p_.u_t, &p_.conc, &p_.omega, &interior_d_,
+                  &interior_un_, &interior_ut_, &interior_c_, &interior_omega_})
     a->resize(kept);
   // 3. Refill: a column whose last particle is more than one spacing inside the strip's rear gets
   // new particles behind it, one spacing apart, with the state of its current last one (an empty
@@ -203,7 +210,7 @@ std::size_t BufferZone::exchange(particles::FluidParticles& f, std::size_t n_flu
   for (int m = 0; m < columns_; ++m) {
     const auto mm = static_cast<std::size_t>(m);
     double x_last = rear[mm];
-    double depth = rear_depth[mm], un = rear_un[mm];
+    double depth = rear_depth[mm], un = rear_un[mm], om = rear_omega[mm];
     if (!std::isfinite(x_last)) {
       x_last = 0.5 * dx_;  // the next one lands at -dx/2
       depth = bc.depth == bc.depth ? bc.depth : (interior_d_.empty() ? 1.0 : interior_d_.front());
@@ -211,7 +218,7 @@ std::size_t BufferZone::exchange(particles::FluidParticles& f, std::size_t n_flu
     const double yt = dim_ == 1 ? 0.5 * b_.length() : (m + 0.5) * dy_;
     while (x_last - dx_ >= -w) {
       x_last -= dx_;
-      add_buffer(x_last, yt, depth, un, 0.0, b_.kind == OpenBoundaryKind::kInflow ? c_in : 0.0, lattice_mass(depth));
+      add_buffer(x_last, yt, depth, un, 0.0, b_.kind == OpenBoundaryKind::kInflow ? c_in : 0.0, lattice_mass(depth), om);
     }
   }
   keep.resize(f.size(), 1);  // the new fluid rows stay

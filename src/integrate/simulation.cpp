@@ -36,6 +36,20 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
     if (!bed_ && !line_) f_.manning[i] = config_.manning;
   }
   reference_h_ = h_max;
+  if (!config_.open_boundaries.empty()) {
+    // Buffer spacing: given, or the fluid's (median h0 / kappa with kappa = 1.2).
+    std::vector<double> h0(f_.h0.begin(), f_.h0.end());
+    std::nth_element(h0.begin(), h0.begin() + static_cast<std::ptrdiff_t>(h0.size() / 2), h0.end());
+    const double kappa = 1.2;
+    const double dx = config_.open_boundary_spacing > 0.0 ? config_.open_boundary_spacing : h0[h0.size() / 2] / kappa;
+    double depth = 0.0;
+    for (std::size_t i = 0; i < f_.size(); ++i) depth += f_.rho0[i] / kWaterDensity / static_cast<double>(f_.size());
+    for (const auto& b : config_.open_boundaries) {
+      b.validate(0.0, 0.0);
+      zones_.emplace_back(b, dx, kappa, config_.swe.dim, 0.0, depth);
+    }
+    solver_.set_buffer_zones(&zones_);
+  }
   solver_.set_reference_h(h_max);
   solver_.set_virtual_walls(config_.virtual_walls, config_.walls.slip);
   solver_.set_periodic(config_.periodic);
@@ -59,6 +73,10 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
       if (worst < 1e-12) break;
     }
   }
+  if (!zones_.empty()) {
+    for (auto& z : zones_) z.update_states(f_, solver_.fluid_count(), 0.0, config_.open_boundary_invariant);
+    solver_.refresh_ghosts(f_);
+  }
   solver_.compute_accelerations(f_);
   initial_pollutant_ = pollutant_mass();
   for (auto& source : config_.sources) sources_.add(std::move(source));
@@ -81,6 +99,7 @@ const T& state_entry(const std::map<std::string, T>& m, const std::string& key) 
 }  // namespace
 
 void Simulation::save(StateRecord& r) const {
+  if (!zones_.empty()) throw InputError("checkpoints of runs with open boundaries are not supported yet");
   const std::size_t n = solver_.fluid_count();
   auto& f = const_cast<particles::FluidParticles&>(f_);  // named_arrays() is read here only
   for (auto& [name, a] : f.named_arrays())
@@ -120,6 +139,8 @@ Simulation::Simulation(RestoreTag, const StateRecord& r, SimulationConfig config
         return s;
       }()) {
   config_.diffusivity.validate();
+  if (!config_.open_boundaries.empty())
+    throw InputError("checkpoints of runs with open boundaries are not supported yet");
   const auto& x = state_entry(r.arrays, "simulation/particles/x");
   f_.resize(x.size());
   for (auto& [name, a] : f_.named_arrays()) {
@@ -170,12 +191,16 @@ PollutantBalance Simulation::pollutant_balance() const {
   b.guard = transport_totals_.clamp_mass;
   b.in_domain = pollutant_mass();
   b.removed = removed_.pollutant;
+  for (const auto& z : zones_) {
+    b.boundary_in += z.ledger().pollutant_in;
+    b.boundary_out += z.ledger().pollutant_out;
+  }
   return b;
 }
 
 double PollutantBalance::relative_residual() const {
-  const double scale = std::max(initial + injected, 1e-300);
-  return (in_domain + removed - initial - injected - guard) / scale;
+  const double scale = std::max(initial + injected + boundary_in, 1e-300);
+  return (in_domain + removed + boundary_out - initial - injected - boundary_in - guard) / scale;
 }
 
 double Simulation::water_mass() const {
@@ -188,6 +213,18 @@ void Simulation::advance(double t_end) {
   while (t_ < t_end) step(t_end);
 }
 
+// Buffer/fluid exchange after the drift [formulation §4.2]: buffer particles that crossed into
+// the domain join the fluid, fluid particles in a buffer strip leave it (ledgers per boundary).
+void Simulation::exchange_open_boundaries() {
+  solver_.strip_ghosts(f_);
+  const std::size_t n = f_.size();
+  keep_.assign(n, 1);
+  for (auto& z : zones_) z.exchange(f_, keep_.size(), keep_);
+  if (!bed_ && !line_)
+    for (std::size_t i = n; i < f_.size(); ++i) f_.manning[i] = config_.manning;
+  f_.compact(keep_);
+}
+
 // One leapfrog step from state n [formulation §5]:
 //   v^{n+1/2} = v^{n-1/2} + a^n (dt^n + dt^{n-1}) / 2,   v^{n+1} ~ v^{n+1/2} + a^n dt^n / 2,
 //   x^{n+1} = x^n + dt^n v^{n+1/2},
@@ -195,6 +232,11 @@ void Simulation::advance(double t_end) {
 // stays stable, never reverses the flow and gives Manning's velocity at 1 mm depths.
 void Simulation::step(double t_end) {
   const std::size_t n = solver_.fluid_count();
+  if (!zones_.empty() && t_end > covered_until_) {
+    // A hydrograph that ends before the run does is refused before the run goes past it.
+    for (const auto& z : zones_) z.boundary().validate(t_, t_end);
+    covered_until_ = t_end;
+  }
   // The accelerations a^n of the current state were computed at the end of the last step.
   double dt = std::min(config_.dt_max, config_.cfl * solver_.cfl_time_scale(f_));
   if (!(dt >= 1e-4 * dt_initial_)) {
@@ -252,10 +294,13 @@ void Simulation::step(double t_end) {
   }
   if (config_.virtual_walls) reflect_through_virtual_walls(n);
   boundaries::wrap(config_.periodic, f_, n, config_.swe.dim);  // re-enter through the far side
+  // Buffer particles move along the normal with their velocity [§4.2, §5 step 5].
+  for (auto& z : zones_) z.move(dt);
   t_ += dt;
   ++steps_;
   dt_prev_ = dt;
 
+  if (!zones_.empty()) exchange_open_boundaries();
   remove_particles();
   solver_.prepare(f_, steps_ % config_.reorder_every == 0);
   solver_.predict_density(f_, dt);
@@ -263,6 +308,11 @@ void Simulation::step(double t_end) {
     density_stats_ = solver_.solve_density(f_);
   else
     solver_.finish_density(f_);
+  if (!zones_.empty()) {
+    // Buffer states from the new fluid depths and velocities (Riemann invariants), into the rows.
+    for (auto& z : zones_) z.update_states(f_, solver_.fluid_count(), t_, config_.open_boundary_invariant);
+    solver_.refresh_ghosts(f_);
+  }
   solver_.compute_accelerations(f_);
   // Pollutant diffusion over this step on the new positions (operator splitting; advection is
   // the particle motion itself). Nothing at all is done when D = 0.

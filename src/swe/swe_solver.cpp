@@ -79,7 +79,8 @@ void SweSolver::set_periodic(const boundaries::PeriodicBox& box) {
 void SweSolver::strip_ghosts(particles::FluidParticles& f) {
   // Only rows that are ghosts are dropped: after a compaction (removals) the set is already
   // shorter than n_fluid_ and must not grow back.
-  if (!ghost_source_.empty()) f.resize(f.size() - ghost_source_.size());
+  if (!ghost_source_.empty() || n_buffer_rows_ > 0) f.resize(f.size() - ghost_source_.size() - n_buffer_rows_);
+  n_buffer_rows_ = 0;
   ghost_source_.clear();
   ghost_ax_.clear();
   ghost_ay_.clear();
@@ -196,7 +197,55 @@ void SweSolver::generate_virtual_ghosts(const particles::FluidParticles& f) {
   }
 }
 
+void SweSolver::add_buffer_rows(particles::FluidParticles& f) {
+  n_buffer_rows_ = 0;
+  if (!buffer_zones_ || buffer_zones_->empty()) return;
+  for (const auto& z : *buffer_zones_) n_buffer_rows_ += z.particles().size();
+  const std::size_t first = f.size();
+  f.resize(first + n_buffer_rows_);
+  row_source_.resize(f.size(), -1);
+  std::size_t r = first;
+  for (const auto& z : *buffer_zones_) {
+    const auto& b = z.particles();
+    for (std::size_t o = 0; o < b.size(); ++o, ++r) {
+      f.x[r] = b.x[o];
+      f.y[r] = b.y[o];
+      f.mass[r] = b.mass[o];
+      f.h0[r] = f.h[r] = z.smoothing_length();
+      // The bed under a buffer particle: sampled where the bed reaches, else flat at 0.
+      f.bed[r] = 0.0;
+      if (bed_ || line_) {
+        const terrain::BedSample s = bed_ ? bed_->sample(Vec2(b.x[o], b.y[o])) : line_->sample(b.x[o]);
+        if (s.inside()) f.bed[r] = s.elevation;
+      }
+    }
+  }
+  refresh_buffer_rows(f);
+}
+
+// The zones' current states into their rows: rho = rho_w d [formulation §4.2], Omega from the
+// interior (see BufferParticles::omega).
+void SweSolver::refresh_buffer_rows(particles::FluidParticles& f) {
+  if (n_buffer_rows_ == 0) return;
+  std::size_t r = f.size() - n_buffer_rows_;
+  for (const auto& z : *buffer_zones_) {
+    const auto& b = z.particles();
+    const Vec2 n = z.boundary().normal(), t = z.boundary().tangent();
+    for (std::size_t o = 0; o < b.size(); ++o, ++r) {
+      f.rho[r] = f.rho0[r] = kWaterDensity * b.depth[o];
+      f.depth[r] = b.depth[o];
+      f.omega[r] = b.omega[o];
+      f.conc[r] = b.conc[o];
+      const double u = b.u_n[o] * n.x() + b.u_t[o] * t.x();
+      const double v = p_.dim == 2 ? b.u_n[o] * n.y() + b.u_t[o] * t.y() : 0.0;
+      f.u[r] = f.u_full[r] = u;
+      f.v[r] = f.v_full[r] = v;
+    }
+  }
+}
+
 void SweSolver::refresh_ghosts(particles::FluidParticles& f) {
+  refresh_buffer_rows(f);
   const bool no_slip = walls_.slip == boundaries::WallSlip::kNoSlip;
   for (std::size_t k = 0; k < ghost_source_.size(); ++k) {
     // No slip reverses the whole velocity of a mirror image; a periodic translation is the
@@ -240,6 +289,7 @@ void SweSolver::prepare(particles::FluidParticles& f, bool reorder) {
     f.reorder(grid_.order(), scratch_);
   }
   add_ghosts(f);
+  add_buffer_rows(f);
   build_neighbours(f);
 }
 
@@ -259,7 +309,7 @@ void SweSolver::predict_density(particles::FluidParticles& f, double dt) {
 
 std::size_t SweSolver::sample_bed(particles::FluidParticles& f) {
   // Works before or after prepare(): the fluid rows are the ones that are not ghosts.
-  const std::size_t n_fluid = f.size() - ghost_source_.size();
+  const std::size_t n_fluid = f.size() - ghost_source_.size() - n_buffer_rows_;
   outside_bed_.assign(n_fluid, 0);
   if (!bed_ && !line_) {
     for (std::size_t i = 0; i < n_fluid; ++i) {

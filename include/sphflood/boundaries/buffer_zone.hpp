@@ -14,6 +14,10 @@ namespace sphflood::boundaries {
 // the boundary's frame (u_n > 0 into the domain).
 struct BufferParticles {
   std::vector<double> x, y, mass, depth, u_n, u_t, conc;
+  // Omega of the grad-h term, interpolated from the interior: a buffer row then weighs in the
+  // pair force exactly as the fluid particle it stands for (Omega_o = 1 of §4.2 leaves a net
+  // force on the first fluid layers, measured 0.4 % in u and 0.75 % in d at the 1-D inflow).
+  std::vector<double> omega;
   std::size_t size() const { return x.size(); }
 };
 
@@ -76,7 +80,7 @@ class BufferZone {
 
  private:
   double lattice_mass(double depth) const;
-  void add_buffer(double xn, double yt, double depth, double u_n, double u_t, double conc, double mass);
+  void add_buffer(double xn, double yt, double depth, double u_n, double u_t, double conc, double mass, double omega);
 
   OpenBoundary b_;
   double dx_ = 0.0;       // buffer spacing along the normal (the fluid spacing)
@@ -86,7 +90,7 @@ class BufferZone {
   int columns_ = 1;
   double lattice_sum_ = 1.0;
   BufferParticles p_;
-  std::vector<double> interior_d_, interior_un_, interior_ut_, interior_c_;  // last Shepard values
+  std::vector<double> interior_d_, interior_un_, interior_ut_, interior_c_, interior_omega_;  // last Shepard values
   BoundaryLedger ledger_;
   double line_flux_ = 0.0;  // d_o u_n,o integrated over the line at the last update, m^3/s
   double t_ = 0.0;

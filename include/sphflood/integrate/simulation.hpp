@@ -5,6 +5,8 @@
 #include <limits>
 #include <string>
 
+#include "sphflood/boundaries/buffer_zone.hpp"
+#include "sphflood/boundaries/open_boundary.hpp"
 #include "sphflood/core/state_record.hpp"
 #include "sphflood/particles/fluid_particles.hpp"
 #include "sphflood/swe/swe_solver.hpp"
@@ -41,6 +43,13 @@ struct SimulationConfig {
   transport::DiffusionSettings diffusion;
   // Pollutant sources (instantaneous and continuous), in local coordinates.
   std::vector<transport::Source> sources;
+  // Open boundaries (inflow/outflow lines with buffer zones, formulation §4.2); none by
+  // default, and then no buffer work at all. Their buffer particles have the fluid's spacing:
+  // `open_boundary_spacing` (m), or 0 to take the median h0 / 1.2 of the initial particles.
+  std::vector<boundaries::OpenBoundary> open_boundaries;
+  double open_boundary_spacing = 0.0;
+  // The subcritical inflow invariant; kOriginalCode only to show SWE-SPHysics' mistake.
+  boundaries::SubcriticalInvariant open_boundary_invariant = boundaries::SubcriticalInvariant::kCharacteristic;
 };
 
 // The pollutant mass balance of the run (kg): initial + injected + guard = in domain + removed.
@@ -51,7 +60,10 @@ struct PollutantBalance {
   double guard = 0.0;      // round-off guard of the implicit diffusion (TransportTotals::clamp_mass)
   double in_domain = 0.0;  // in the fluid particles now
   double removed = 0.0;    // carried out by particles that left the domain
-  // (in + out - initial - injected - guard) / max(initial + injected, tiny): closes to round-off.
+  double boundary_in = 0.0;   // carried in through open boundaries
+  double boundary_out = 0.0;  // carried out through open boundaries
+  // (in + out - initial - injected - guard), boundary terms included, over
+  // max(initial + injected + boundary_in, tiny): closes to round-off.
   double relative_residual() const;
 };
 
@@ -112,6 +124,9 @@ class Simulation {
   const transport::SourceLedger& source_ledger() const { return sources_.ledger(); }
   const Removals& removals() const { return removed_; }
   const swe::DensityStats& last_density_stats() const { return density_stats_; }
+  // The open boundaries' buffer zones, in the order of SimulationConfig::open_boundaries, with
+  // their ledgers (water and pollutant through each line, regimes).
+  const std::vector<boundaries::BufferZone>& open_boundaries() const { return zones_; }
 
  private:
   struct RestoreTag {};
@@ -120,6 +135,7 @@ class Simulation {
   void step(double t_end);
   void diffuse(double dt);
   void remove_particles();
+  void exchange_open_boundaries();
   void reflect_through_virtual_walls(std::size_t n);
   void check_state() const;
 
@@ -140,6 +156,8 @@ class Simulation {
   double initial_pollutant_ = 0.0;
   transport::DiffusivityField diffusivity_;
   std::vector<std::uint8_t> keep_;
+  std::vector<boundaries::BufferZone> zones_;  // open-boundary buffer zones
+  double covered_until_ = -1.0;                // open-boundary data checked up to this time
 };
 
 }  // namespace sphflood::integrate

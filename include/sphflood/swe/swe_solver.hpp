@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "sphflood/boundaries/buffer_zone.hpp"
 #include "sphflood/boundaries/mirror_walls.hpp"
 #include "sphflood/boundaries/periodic.hpp"
 #include "sphflood/boundaries/virtual_walls.hpp"
@@ -119,6 +120,16 @@ class SweSolver {
   // there); prepare() throws InputError otherwise and when a period is shorter than the
   // reach 2 margin h_max (images of images would be needed).
   void set_periodic(const boundaries::PeriodicBox& box);
+
+  // Open-boundary buffer zones [formulation §4.2] (null or empty: none, no work). Their
+  // particles become rows after the ghosts at every prepare(), with their own prescribed state
+  // (refresh_ghosts copies the zones' current states in): they enter the fluid's density,
+  // alpha, MUSCL gradients and forces as neighbours (h = kappa dx, Omega = 1) but obey no
+  // equation themselves; row_source is -1 for them (no MUSCL reconstruction from them, no
+  // diffusive flux). The zones must not change their particle count between prepare() and
+  // strip_ghosts(); they must outlive the solver.
+  void set_buffer_zones(const std::vector<boundaries::BufferZone>* zones) { buffer_zones_ = zones; }
+  std::size_t buffer_row_count() const { return n_buffer_rows_; }
   const boundaries::PeriodicBox& periodic() const { return periodic_; }
 
   // eta^2 = (0.1 h_max)^2 of Pi_ij, from the largest initial smoothing length [§2.3].
@@ -173,6 +184,8 @@ class SweSolver {
   template <int Dim> void gradients_impl(const particles::FluidParticles& f);
   template <int Dim> void forces_impl(particles::FluidParticles& f);
   void add_ghosts(particles::FluidParticles& f);
+  void add_buffer_rows(particles::FluidParticles& f);
+  void refresh_buffer_rows(particles::FluidParticles& f);
   void generate_virtual_ghosts(const particles::FluidParticles& f);
   void build_neighbours(const particles::FluidParticles& f);
 
@@ -193,6 +206,8 @@ class SweSolver {
   std::vector<double> ghost_ax_, ghost_ay_;
   std::vector<signed char> ghost_sx_, ghost_sy_;
   std::vector<std::int32_t> row_source_;  // see row_source()
+  const std::vector<boundaries::BufferZone>* buffer_zones_ = nullptr;
+  std::size_t n_buffer_rows_ = 0;  // rows after the ghosts: the buffer particles, zone by zone
 
   const boundaries::VirtualWalls* virtual_walls_ = nullptr;
   boundaries::WallSlip virtual_slip_ = boundaries::WallSlip::kFreeSlip;
