@@ -23,14 +23,9 @@ namespace fs = std::filesystem;
 using terrain::Dem;
 using terrain::GeoReference;
 
-struct DatasetCloser {
-  void operator()(GDALDataset* ds) const {
-    if (ds) GDALClose(ds);
-  }
-};
-using DatasetPtr = std::unique_ptr<GDALDataset, DatasetCloser>;
-
-std::string quoted(const fs::path& path) { return "'" + path.string() + "'"; }
+using detail::DatasetPtr;
+using detail::extent_text;
+using detail::quoted;
 
 DatasetPtr open_raster(const fs::path& path, const std::string& what) {
   detail::ensure_gdal_registered();

@@ -22,19 +22,9 @@ namespace {
 namespace fs = std::filesystem;
 using terrain::GeoReference;
 
-struct DatasetCloser {
-  void operator()(GDALDataset* ds) const {
-    if (ds) GDALClose(ds);
-  }
-};
-using DatasetPtr = std::unique_ptr<GDALDataset, DatasetCloser>;
-
-std::string quoted(const fs::path& path) { return "'" + path.string() + "'"; }
-
-std::string extent_text(const std::array<double, 4>& e) {
-  return "x " + text::format_number(e[0], 12) + " .. " + text::format_number(e[2], 12) + ", y " +
-         text::format_number(e[1], 12) + " .. " + text::format_number(e[3], 12);
-}
+using detail::DatasetPtr;
+using detail::extent_text;
+using detail::quoted;
 
 DatasetPtr open_depth(const fs::path& path) {
   detail::ensure_gdal_registered();

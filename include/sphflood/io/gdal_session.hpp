@@ -1,6 +1,11 @@
 // GDAL start-up and error capture shared by every io source file (internal to sphflood_io).
 #pragma once
 
+#include <gdal_priv.h>
+
+#include <array>
+#include <filesystem>
+#include <memory>
 #include <string>
 
 namespace sphflood::io::detail {
@@ -18,5 +23,19 @@ class GdalErrorCapture {
   GdalErrorCapture& operator=(const GdalErrorCapture&) = delete;
   std::string last_message() const;
 };
+
+// Owns an open GDAL dataset; closes it when it goes out of scope.
+struct DatasetCloser {
+  void operator()(GDALDataset* ds) const {
+    if (ds) GDALClose(ds);
+  }
+};
+using DatasetPtr = std::unique_ptr<GDALDataset, DatasetCloser>;
+
+// A path in quotes for messages.
+inline std::string quoted(const std::filesystem::path& path) { return "'" + path.string() + "'"; }
+
+// "x min .. max, y min .. max" of an extent {min x, min y, max x, max y}, for messages.
+std::string extent_text(const std::array<double, 4>& e);
 
 }  // namespace sphflood::io::detail
