@@ -11,6 +11,7 @@
 
 #include "sphflood/core/error.hpp"
 #include "sphflood/core/text.hpp"
+#include "table_reader.hpp"
 
 namespace sphflood::scene {
 namespace fs = std::filesystem;
@@ -24,121 +25,27 @@ constexpr const char* kShapeHelp =
     "give x, y and radius (a disc), polygon = [[x1, y1], [x2, y2], [x3, y3]], or mask = "
     "\"file.tif\"";
 
-// Shortest text that reads back to the same double, always with a decimal point or exponent.
-std::string number_literal(double d) {
-  if (std::isinf(d)) return d > 0 ? "inf" : "-inf";
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, d);
-  std::string s(buffer, result.ptr);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
+using detail::number_literal;
+using detail::string_literal;
+using detail::TableReader;
+
+// The polygon of a [[source]]: at least 3 vertices, an explicit closing vertex dropped, not
+// degenerate.
+std::vector<Vec2> polygon_vertices(const TableReader& r) {
+  const std::string example = "polygon = [[500000.0, 4400000.0], [500100.0, 4400000.0], [500050.0, 4400080.0]]";
+  std::vector<Vec2> v = r.points("polygon", 3, example, "vertex", "vertices");
+  if (v.size() > 3 && v.front() == v.back()) v.pop_back();  // an explicitly closed ring
+  double twice_area = 0.0;
+  for (std::size_t k = 0, l = v.size() - 1; k < v.size(); l = k++)
+    twice_area += v[l].x() * v[k].y() - v[l].y() * v[k].x();
+  if (twice_area == 0.0) r.fail_at("polygon", "has zero area: its vertices are collinear");
+  return v;
 }
-
-std::string string_literal(const std::string& s) {
-  std::ostringstream out;
-  out << toml::value<std::string>(s);
-  return out.str();
-}
-
-// Reads one [[source]] table; `where` is "scene 'f' line L: [[source]] #k" for messages.
-class TableReader {
- public:
-  TableReader(const toml::table& table, std::string where)
-      : table_(table), where_(std::move(where)) {}
-
-  [[noreturn]] void fail(const std::string& what) const { throw InputError(where_ + ": " + what); }
-
-  [[noreturn]] void fail_at(const toml::node& node, const std::string& key,
-                            const std::string& what) const {
-    throw InputError(where_ + ", '" + key + "' (line " + std::to_string(node.source().begin.line) +
-                     "): " + what);
-  }
-
-  bool has(const std::string& key) const { return table_.contains(key); }
-
-  double number(const std::string& key, const std::string& unit, bool allow_inf = false) const {
-    const toml::node& node = *table_.get(key);
-    double x = 0.0;
-    if (node.is_integer()) {
-      x = static_cast<double>(*node.value<std::int64_t>());
-    } else if (node.is_floating_point()) {
-      x = *node.value<double>();
-    } else {
-      fail_at(node, key, "must be a number in " + unit + ", e.g. " + key + " = 10.0");
-    }
-    if (std::isnan(x) || (!allow_inf && std::isinf(x)))
-      fail_at(node, key, "must be a finite number in " + unit);
-    return x;
-  }
-
-  std::string string(const std::string& key, const std::string& example) const {
-    const toml::node& node = *table_.get(key);
-    const auto s = node.value<std::string>();
-    if (!node.is_string() || !s || s->empty())
-      fail_at(node, key, "must be a non-empty text in quotes, e.g. " + key + " = " + example);
-    return *s;
-  }
-
-  std::vector<Vec2> vertices() const {
-    const toml::node& node = *table_.get("polygon");
-    const auto* array = node.as_array();
-    const std::string example =
-        "polygon = [[500000.0, 4400000.0], [500100.0, 4400000.0], "
-        "[500050.0, 4400080.0]]";
-    if (!array) fail_at(node, "polygon", "must be an array of [x, y] pairs: " + example);
-    std::vector<Vec2> v;
-    for (std::size_t k = 0; k < array->size(); ++k) {
-      const auto* pair = (*array)[k].as_array();
-      const auto coordinate = [&](std::size_t c, double& out) {
-        const toml::node& e = (*pair)[c];
-        if (e.is_integer())
-          out = static_cast<double>(*e.value<std::int64_t>());
-        else if (e.is_floating_point())
-          out = *e.value<double>();
-        else
-          return false;
-        return std::isfinite(out);
-      };
-      double x = 0.0, y = 0.0;
-      if (!pair || pair->size() != 2 || !coordinate(0, x) || !coordinate(1, y))
-        fail_at(node, "polygon",
-                "vertex " + std::to_string(k + 1) +
-                    " is not a pair of finite numbers [x, y] (m): " + example);
-      v.emplace_back(x, y);
-    }
-    if (v.size() < 3)
-      fail_at(node, "polygon",
-              "has " + std::to_string(v.size()) +
-                  " vertices; a polygon needs at least 3 [x, y] pairs: " + example);
-    if (v.size() > 3 && v.front() == v.back()) v.pop_back();  // an explicitly closed ring
-    double twice_area = 0.0;
-    for (std::size_t k = 0, l = v.size() - 1; k < v.size(); l = k++)
-      twice_area += v[l].x() * v[k].y() - v[l].y() * v[k].x();
-    if (twice_area == 0.0) fail_at(node, "polygon", "has zero area: its vertices are collinear");
-    return v;
-  }
-
-  const toml::table& table() const { return table_; }
-
- private:
-  const toml::table& table_;
-  std::string where_;
-};
 
 SourceSpec read_source(const toml::table& table, const std::string& where,
                        const std::string& default_name, const fs::path& base) {
   TableReader r(table, where);
-  for (const auto& [key, node] : table) {
-    const std::string k(key.str());
-    if (std::find(kSourceKeys.begin(), kSourceKeys.end(), k) != kSourceKeys.end()) continue;
-    std::string message = "unknown key '" + k + "'";
-    const std::string near = text::nearest(k, kSourceKeys);
-    if (!near.empty()) message += "; did you mean '" + near + "'?";
-    message +=
-        " (a [[source]] takes x, y, radius | polygon | mask, c0 | rate, start, end, name; "
-        "see docs/scene_format.md)";
-    r.fail_at(node, k, message);
-  }
+  r.reject_unknown(kSourceKeys, "a [[source]] takes x, y, radius | polygon | mask, c0 | rate, start, end, name");
 
   SourceSpec s;
   s.origin = where;
@@ -172,12 +79,11 @@ SourceSpec read_source(const toml::table& table, const std::string& where,
     s.centre = Vec2(r.number("x", "m"), r.number("y", "m"));
     s.radius = r.number("radius", "m");
     if (!(s.radius > 0.0))
-      r.fail_at(
-          *table.get("radius"), "radius",
+      r.fail_at("radius",
           "= " + text::format_number(s.radius) + " m must be > 0; give the disc's radius in m");
   } else if (r.has("polygon")) {
     s.shape = SourceShape::kPolygon;
-    s.polygon = r.vertices();
+    s.polygon = polygon_vertices(r);
   } else {
     s.shape = SourceShape::kMask;
     const fs::path mask = r.string("mask", "\"spill_area.tif\"");
@@ -193,29 +99,26 @@ SourceSpec read_source(const toml::table& table, const std::string& where,
   if (s.continuous) {
     s.rate = r.number("rate", "kg/s");
     if (s.rate < 0.0)
-      r.fail_at(
-          *table.get("rate"), "rate",
+      r.fail_at("rate",
           "= " + text::format_number(s.rate) + " kg/s must be >= 0 (sources only add pollutant)");
   } else {
     if (r.has("c0")) s.c0 = r.number("c0", "kg/m^3");
     if (s.c0 < 0.0)
-      r.fail_at(
-          *table.get("c0"), "c0",
+      r.fail_at("c0",
           "= " + text::format_number(s.c0) + " kg/m^3 must be >= 0 (sources only add pollutant)");
     if (r.has("end"))
-      r.fail_at(
-          *table.get("end"), "end",
+      r.fail_at("end",
           "applies only to a continuous source (rate = kg/s); an instantaneous c0 is released "
           "once, at start");
   }
   if (r.has("start")) s.start = r.number("start", "s");
   if (s.start < 0.0)
-    r.fail_at(*table.get("start"), "start",
+    r.fail_at("start",
               "= " + text::format_number(s.start) + " s must be >= 0 (the run starts at t = 0)");
   if (r.has("end")) {
     s.end = r.number("end", "s", true);
     if (s.end < s.start)
-      r.fail_at(*table.get("end"), "end",
+      r.fail_at("end",
                 "= " + text::format_number(s.end) + " s is before start = " +
                     text::format_number(s.start) + " s; swap them (end >= start)");
   }
@@ -250,35 +153,11 @@ std::string map_point(const Vec2& p) {
 }  // namespace
 
 std::vector<SourceSpec> load_sources(const fs::path& scene_file) {
-  std::error_code ec;
-  if (!fs::exists(scene_file, ec))
-    throw InputError("scene file '" + scene_file.string() + "' does not exist");
-  const std::string file = scene_file.string();
   toml::table root;
-  try {
-    root = toml::parse_file(file);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream message;
-    message << "scene '" << file << "' line " << e.source().begin.line << ": " << e.description();
-    throw InputError(message.str());
-  }
-  const toml::node* node = root.get("source");
-  if (!node) return {};
-  const std::string at = "scene '" + file + "' line " + std::to_string(node->source().begin.line);
-  const toml::array* array = node->as_array();
-  if (!array || !array->is_array_of_tables())
-    throw InputError(at +
-                     ": 'source' must be an array of tables: write each source as a "
-                     "[[source]] table (two brackets), see docs/scene_format.md");
   std::vector<SourceSpec> specs;
-  for (std::size_t k = 0; k < array->size(); ++k) {
-    const toml::table& table = *(*array)[k].as_table();
-    const std::string where = "scene '" + file + "' line " +
-                              std::to_string(table.source().begin.line) + ": [[source]] #" +
-                              std::to_string(k + 1);
-    specs.push_back(
-        read_source(table, where, "source " + std::to_string(k + 1), scene_file.parent_path()));
-  }
+  int k = 0;
+  for (const auto& t : detail::array_of_tables(scene_file, "source", root))
+    specs.push_back(read_source(*t.table, t.where, "source " + std::to_string(++k), scene_file.parent_path()));
   return specs;
 }
 
@@ -287,27 +166,8 @@ SourceSpec parse_source_flag(const std::string& text_value) {
       "--source '" + text_value +
       "': expected x,y,r or x,y,r,c0 (map coordinates and radius in m, c0 in kg/m^3), e.g. "
       "--source 500100,4400050,25,2.0";
-  std::vector<std::string> items;
-  std::string item;
-  std::istringstream in(text_value);
-  while (std::getline(in, item, ',')) items.push_back(item);
-  if (!text_value.empty() && text_value.back() == ',') items.emplace_back();
-  if (items.size() < 3 || items.size() > 4)
-    throw InputError(usage + " (got " + std::to_string(items.size()) + " item" +
-                     (items.size() == 1 ? "" : "s") + ")");
-  static const char* const kWhat[] = {"x", "y", "r", "c0"};
-  double values[4] = {0.0, 0.0, 0.0, 1.0};
-  for (std::size_t k = 0; k < items.size(); ++k) {
-    std::string s = items[k];
-    s.erase(0, s.find_first_not_of(" \t"));
-    s.erase(s.find_last_not_of(" \t") + 1);
-    const char* first = s.data();
-    const char* last = s.data() + s.size();
-    if (!s.empty() && *first == '+') ++first;
-    const auto [ptr, err] = std::from_chars(first, last, values[k]);
-    if (s.empty() || err != std::errc() || ptr != last || !std::isfinite(values[k]))
-      throw InputError(usage + " ('" + s + "' for " + kWhat[k] + " is not a finite number)");
-  }
+  std::vector<double> values = detail::parse_number_list(text_value, usage, {"x", "y", "r", "c0"}, 3);
+  if (values.size() == 3) values.push_back(1.0);
   if (!(values[2] > 0.0))
     throw InputError(usage + " (r = " + text::format_number(values[2]) + " m must be > 0)");
   if (values[3] < 0.0)
