@@ -225,4 +225,11 @@ std::size_t BufferZone::exchange(particles::FluidParticles& f, std::size_t n_flu
   return appended;
 }
 
+double BufferZone::cfl_time_scale() const {
+  double speed = 0.0;
+  for (std::size_t o = 0; o < p_.size(); ++o)
+    speed = std::max(speed, std::hypot(p_.u_n[o], p_.u_t[o]) + std::sqrt(kGravity * p_.depth[o]));
+  return speed > 0.0 ? smoothing_length() / speed : std::numeric_limits<double>::infinity();
+}
+
 }  // namespace sphflood::boundaries

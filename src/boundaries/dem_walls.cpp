@@ -138,4 +138,86 @@ std::vector<WallPolyline> dem_wall_polylines(const terrain::Dem& dem) {
   return lines;
 }
 
+namespace {
+
+// Parameter interval [t0, t1] of a -> b inside the gate rectangle (Liang-Barsky in the gate's
+// frame); false when the segment misses it.
+bool clip_to_gate(const Vec2& a, const Vec2& b, const OpenBoundary& g, double ahead, double behind, double& t0,
+                  double& t1) {
+  const Vec2 la = g.local(a), lb = g.local(b), d = lb - la;
+  const double lo[2] = {-behind, 0.0}, hi[2] = {ahead, g.length()};
+  t0 = 0.0;
+  t1 = 1.0;
+  for (int axis = 0; axis < 2; ++axis) {
+    const double p = d[axis], q0 = la[axis] - lo[axis], q1 = hi[axis] - la[axis];
+    if (p == 0.0) {
+      if (q0 < 0.0 || q1 < 0.0) return false;
+      continue;
+    }
+    double ta = -q0 / p, tb = q1 / p;
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 >= t1) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::vector<WallPolyline> open_gates(const std::vector<WallPolyline>& walls, const std::vector<OpenBoundary>& gates,
+                                     double ahead, double behind) {
+  if (gates.empty()) return walls;
+  std::vector<WallPolyline> out;
+  for (const WallPolyline& w : walls) {
+    const std::size_t n = w.points.size();
+    const std::size_t segments = w.closed ? n : (n > 0 ? n - 1 : 0);
+    // The kept pieces of every segment, in order along the polyline.
+    std::vector<std::pair<Vec2, Vec2>> kept;
+    bool cut = false;
+    for (std::size_t k = 0; k < segments; ++k) {
+      const Vec2 a = w.points[k], b = w.points[(k + 1) % n];
+      std::vector<std::pair<double, double>> removed;
+      for (const auto& g : gates) {
+        double t0 = 0.0, t1 = 0.0;
+        if (clip_to_gate(a, b, g, ahead, behind, t0, t1)) removed.emplace_back(t0, t1);
+      }
+      if (removed.empty()) {
+        kept.emplace_back(a, b);
+        continue;
+      }
+      cut = true;
+      std::sort(removed.begin(), removed.end());
+      double t = 0.0;
+      for (const auto& [r0, r1] : removed) {
+        if (r0 > t) kept.emplace_back(a + t * (b - a), a + r0 * (b - a));
+        t = std::max(t, r1);
+      }
+      if (t < 1.0) kept.emplace_back(a + t * (b - a), b);
+    }
+    if (!cut) {
+      out.push_back(w);
+      continue;
+    }
+    // Join pieces that meet end to start into open polylines; for a closed wall the run that
+    // ends at the first vertex continues into the one that starts there.
+    std::vector<WallPolyline> runs;
+    for (const auto& [a, b] : kept) {
+      if ((b - a).norm() <= 0.0) continue;
+      if (runs.empty() || runs.back().points.back() != a) {
+        runs.push_back(WallPolyline{{a}, false, w.side});
+      }
+      runs.back().points.push_back(b);
+    }
+    if (w.closed && runs.size() > 1 && runs.back().points.back() == runs.front().points.front()) {
+      auto& last = runs.back().points;
+      last.insert(last.end(), runs.front().points.begin() + 1, runs.front().points.end());
+      runs.front() = std::move(runs.back());
+      runs.pop_back();
+    }
+    out.insert(out.end(), runs.begin(), runs.end());
+  }
+  return out;
+}
+
 }  // namespace sphflood::boundaries

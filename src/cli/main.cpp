@@ -58,6 +58,11 @@ int main(int argc, char** argv) {
                       "Z (m): fill the cells connected to the seed whose bed is below Z");
   run_cmd->add_option("--water-seed", run.water_seed, "X,Y: where the fill starts (default: the first source)");
   run_cmd->add_option("--dam", run.dam, "X0,Y0,X1,Y1: a dam the fill does not cross; it breaks at t = 0");
+  run_cmd->add_option("--inflow", run.inflows,
+                      "X0,Y0,X1,Y1,Q[,C]: an inflow line (map units) with discharge Q (m3/s) and "
+                      "concentration C (kg/m3, default 0); repeatable");
+  run_cmd->add_option("--outflow", run.outflows,
+                      "X0,Y0,X1,Y1[,D]: an outflow line (map units), free or holding depth D (m); repeatable");
   run_cmd->add_option("--initial-depth", run.initial_depth, "Raster of initial depth (m), instead of a level fill");
   run_cmd->add_option("--roughness", run.roughness, "Manning n: a number or a raster (default 0.03)");
   run_cmd->add_option("--spacing", run.spacing, "Fluid particle spacing DX (m; default the DEM resolution)");

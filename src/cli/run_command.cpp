@@ -64,6 +64,8 @@ int run_run(const RunOptions& o) {
       auto spec = scene::parse_source_flag(s);
       rq.flag_sources.push_back(std::move(spec));
     }
+    for (const auto& b : o.inflows) rq.flag_boundaries.push_back(scene::parse_inflow_flag(b));
+    for (const auto& b : o.outflows) rq.flag_boundaries.push_back(scene::parse_outflow_flag(b));
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

@@ -24,7 +24,12 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
         return s;
       }()) {
   config_.diffusivity.validate();
-  if (f_.size() == 0) throw InputError("the scene has no water: no fluid particle was created");
+  bool inflow = false;
+  for (const auto& b : config_.open_boundaries) inflow = inflow || b.kind == boundaries::OpenBoundaryKind::kInflow;
+  if (f_.size() == 0 && !inflow)
+    throw InputError("the scene has no water: no fluid particle was created (and no inflow brings any)");
+  if (f_.size() == 0 && !(config_.open_boundary_spacing > 0.0))
+    throw InputError("a run that starts dry needs SimulationConfig::open_boundary_spacing (the particle spacing)");
   if (!(config_.cfl > 0.0)) throw InputError("time.cfl must be positive");
   double h_max = 0.0;
   for (std::size_t i = 0; i < f_.size(); ++i) {
@@ -39,14 +44,16 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
   if (!config_.open_boundaries.empty()) {
     // Buffer spacing: given, or the fluid's (median h0 / kappa with kappa = 1.2).
     std::vector<double> h0(f_.h0.begin(), f_.h0.end());
-    std::nth_element(h0.begin(), h0.begin() + static_cast<std::ptrdiff_t>(h0.size() / 2), h0.end());
+    if (!h0.empty()) std::nth_element(h0.begin(), h0.begin() + static_cast<std::ptrdiff_t>(h0.size() / 2), h0.end());
     const double kappa = 1.2;
     const double dx = config_.open_boundary_spacing > 0.0 ? config_.open_boundary_spacing : h0[h0.size() / 2] / kappa;
+    h_max = std::max(h_max, kappa * dx);  // the buffer particles' h
+    reference_h_ = h_max;
     double depth = 0.0;
     for (std::size_t i = 0; i < f_.size(); ++i) depth += f_.rho0[i] / kWaterDensity / static_cast<double>(f_.size());
     for (const auto& b : config_.open_boundaries) {
       b.validate(0.0, 0.0);
-      zones_.emplace_back(b, dx, kappa, config_.swe.dim, 0.0, depth);
+      zones_.emplace_back(b, dx, kappa, config_.swe.dim, 0.0, initial_boundary_depth(b, kappa * dx, depth));
     }
     solver_.set_buffer_zones(&zones_);
   }
@@ -85,7 +92,7 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
     sources_.apply_initial(f_, solver_.fluid_count(), config_.swe.dim, 0.0);
     solver_.refresh_ghosts(f_);
   }
-  dt_initial_ = std::min(config_.dt_max, config_.cfl * solver_.cfl_time_scale(f_));
+  dt_initial_ = stable_dt();
   dt_prev_ = dt_initial_;
 }
 
@@ -209,6 +216,35 @@ double Simulation::water_mass() const {
   return m;
 }
 
+// The interior depth a boundary starts from where it imposes none: the mean depth of the water
+// within 2 h of its line; on a dry line the depth at which the imposed inflow is critical
+// (Fr = 1: d = (q^2/g)^(1/3) for a discharge, u^2/g for a velocity); else `fallback`.
+double Simulation::initial_boundary_depth(const boundaries::OpenBoundary& b, double h, double fallback) const {
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < f_.size(); ++i) {
+    const Vec2 l = b.local(Vec2(f_.x[i], f_.y[i]));
+    const bool along = config_.swe.dim == 1 || (l.y() >= 0.0 && l.y() <= b.length());
+    if (along && std::abs(l.x()) <= 2.0 * h) {
+      sum += f_.rho0[i] / kWaterDensity;
+      ++count;
+    }
+  }
+  if (count > 0) return sum / static_cast<double>(count);
+  const auto bc = b.imposed(0.0);
+  if (std::isfinite(bc.unit_discharge) && bc.unit_discharge > 0.0)
+    return std::cbrt(bc.unit_discharge * bc.unit_discharge / kGravity);
+  if (std::isfinite(bc.velocity) && bc.velocity > 0.0) return bc.velocity * bc.velocity / kGravity;
+  return fallback;
+}
+
+// The CFL step of the fluid and of the buffer particles that will enter it (formulation §5).
+double Simulation::stable_dt() const {
+  double scale = solver_.cfl_time_scale(f_);
+  for (const auto& z : zones_) scale = std::min(scale, z.cfl_time_scale());
+  return std::min(config_.dt_max, config_.cfl * scale);
+}
+
 void Simulation::advance(double t_end) {
   while (t_ < t_end) step(t_end);
 }
@@ -238,7 +274,7 @@ void Simulation::step(double t_end) {
     covered_until_ = t_end;
   }
   // The accelerations a^n of the current state were computed at the end of the last step.
-  double dt = std::min(config_.dt_max, config_.cfl * solver_.cfl_time_scale(f_));
+  double dt = stable_dt();
   if (!(dt >= 1e-4 * dt_initial_)) {
     std::ostringstream m;
     const std::size_t i = solver_.cfl_limiting_particle(f_);
@@ -418,7 +454,7 @@ void Simulation::remove_particles() {
     }
   }
   if (any) f_.compact(keep_);
-  if (f_.size() == 0) throw NumericalError("every water particle has left the domain");
+  if (f_.size() == 0 && zones_.empty()) throw NumericalError("every water particle has left the domain");
 }
 
 // The per-step stability watch: the first non-finite or negative quantity stops the run with

@@ -34,6 +34,7 @@
 #include "sphflood/io/state_file.hpp"
 #include "sphflood/run/gauges.hpp"
 #include "sphflood/run/progress.hpp"
+#include "sphflood/scene/open_boundaries.hpp"
 #include "sphflood/scene/solver_settings.hpp"
 #include "sphflood/setup/initial_water.hpp"
 #include "sphflood/setup/seeding.hpp"
@@ -91,6 +92,7 @@ struct Inputs {
   std::string water_source;
   std::vector<scene::SourceSpec> source_specs;
   std::vector<transport::Source> sources;
+  std::vector<scene::OpenBoundarySpec> boundary_specs;
   std::vector<Gauge> gauges;
   integrate::SimulationConfig config;
   double spacing = 0.0, duration = 0.0, every = 0.0;
@@ -98,8 +100,8 @@ struct Inputs {
   terrain::GeoReference grid;
 };
 
-Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file,
-                   const std::vector<scene::SourceSpec>& flag_sources) {
+Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file, const ForecastRequest& rq) {
+  const auto& flag_sources = rq.flag_sources;
   Inputs in;
   if (sc.string("dem.file").empty()) throw InputError("no DEM given: use --dem FILE or dem.file in the scene");
   io::DemReadOptions read;
@@ -147,13 +149,30 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file,
   } else if (!sc.string("water.depth_file").empty()) {
     water = io::read_initial_depth(sc.string("water.depth_file"), geo);
     setup::clear_nodata_cells(water, in.dem);
-  } else {
-    throw InputError("no initial water: give --water-level Z (with --water-seed X,Y) or --initial-depth FILE");
+  }
+  in.spacing = sc.number("fluid.spacing_m") > 0.0 ? sc.number("fluid.spacing_m") : geo.pixel_width();
+
+  // Open boundaries: the scene's [[open_boundary]] tables, then --inflow and --outflow.
+  if (!scene_file.empty()) in.boundary_specs = scene::load_open_boundaries(scene_file);
+  in.boundary_specs.insert(in.boundary_specs.end(), rq.flag_boundaries.begin(), rq.flag_boundaries.end());
+  bool inflow = false;
+  for (const auto& spec : in.boundary_specs) {
+    in.config.open_boundaries.push_back(scene::resolve_open_boundary(
+        spec, geo, [&](const Vec2& p) { return inside_valid_cell(in.dem, p); }, in.spacing));
+    inflow = inflow || spec.kind == boundaries::OpenBoundaryKind::kInflow;
+  }
+  if (water.source.empty()) {
+    if (!inflow)
+      throw InputError(
+          "no initial water: give --water-level Z (with --water-seed X,Y), --initial-depth FILE, or an inflow "
+          "(--inflow or an [[open_boundary]] with kind = \"inflow\") to start dry");
+    water = setup::WaterGrid{};
+    water.source = "dry start (water enters through the inflows)";
   }
   in.water_source = water.source;
-  in.spacing = sc.number("fluid.spacing_m") > 0.0 ? sc.number("fluid.spacing_m") : geo.pixel_width();
-  in.water = setup::seed_particles(water, in.dem, in.spacing, sc.number("fluid.kappa"),
-                                   sc.number("water.min_depth_m"), setup::DepthSampling::kAuto, &in.seed);
+  if (!water.depth.empty())
+    in.water = setup::seed_particles(water, in.dem, in.spacing, sc.number("fluid.kappa"),
+                                     sc.number("water.min_depth_m"), setup::DepthSampling::kAuto, &in.seed);
   in.bed.emplace(in.dem, in.roughness, sc.number("bed.kappa"));
   in.sampler.emplace(*in.bed, terrain::bed_operator_from_name(sc.string("bed.operator")));
   if (water.level) {
@@ -197,8 +216,33 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file,
   in.grid = io::make_grid(geo, sc.number("output.resolution_m")).geo;
 
   // Solver: the bed, the DEM's edge and nodata cells as walls, the models of the scene.
-  in.walls.emplace(boundaries::dem_wall_polylines(in.dem), 0.5 * in.spacing);
+  // Open boundaries: no wall in their gates (the line, its buffer strip and up to one DEM cell in
+  // front of it), and no initial water behind them.
+  const auto open_boundaries = std::move(in.config.open_boundaries);
+  int layers = 0;
+  for (const auto& b : open_boundaries) layers = std::max(layers, b.layers);
+  const double behind = (layers + 4.0 * sc.number("fluid.kappa")) * in.spacing;  // the strip and 2 h beyond
+  const double ahead = std::max(geo.pixel_width(), geo.pixel_height());
+  in.walls.emplace(boundaries::open_gates(boundaries::dem_wall_polylines(in.dem), open_boundaries, ahead, behind),
+                   0.5 * in.spacing);
+  if (!open_boundaries.empty() && in.water.size() > 0) {
+    auto& f = in.water;
+    std::vector<std::uint8_t> keep(f.size(), 1);
+    std::size_t dropped = 0;
+    for (std::size_t i = 0; i < f.size(); ++i)
+      for (const auto& b : open_boundaries) {
+        const Vec2 l = b.local(Vec2(f.x[i], f.y[i]));
+        if (l.x() < 0.0 && l.x() > -behind && l.y() >= 0.0 && l.y() <= b.length()) keep[i] = 0;
+      }
+    for (auto k : keep) dropped += k ? 0 : 1;
+    if (dropped > 0) {
+      f.compact(keep);
+      log::info(std::to_string(dropped) + " initial particles behind open boundaries removed");
+    }
+  }
   in.config = scene::simulation_config(sc, 2);
+  in.config.open_boundaries = open_boundaries;
+  in.config.open_boundary_spacing = in.spacing;
   in.config.virtual_walls = &*in.walls;
   in.config.sources = in.sources;
   return in;
@@ -248,7 +292,7 @@ void write_text_atomic(const fs::path& path, const std::string& text) {
 class Forecast {
  public:
   Forecast(const ForecastRequest& rq, scene::Scene sc, fs::path out, fs::path scene_file)
-      : rq_(rq), sc_(std::move(sc)), out_(std::move(out)), in_(load_inputs(sc_, scene_file, rq.flag_sources)) {}
+      : rq_(rq), sc_(std::move(sc)), out_(std::move(out)), in_(load_inputs(sc_, scene_file, rq)) {}
 
   int run(bool resume);
 
@@ -457,9 +501,36 @@ void Forecast::write_summary(const std::string& status, const std::string& reaso
     j["time_step_s"] = {{"min", std::isfinite(dt_min_) ? dt_min_ : 0.0},
                         {"max", dt_max_},
                         {"mean", s.steps() > 0 ? s.time() / static_cast<double>(s.steps()) : 0.0}};
-    j["water_mass_kg"] = {{"initial", initial_water_}, {"final", s.water_mass()}, {"removed", s.removals().mass},
-                          {"relative_residual", (s.water_mass() + s.removals().mass - initial_water_) /
-                                                    std::max(initial_water_, 1e-300)}};
+    // Water balance: initial + in through open boundaries = final + removed + out.
+    double water_in = 0.0, water_out = 0.0;
+    nlohmann::json open = nlohmann::json::array();
+    for (const auto& z : s.open_boundaries()) {
+      const auto& l = z.ledger();
+      water_in += l.volume_in * kWaterDensity;
+      water_out += l.volume_out * kWaterDensity;
+      open.push_back({{"name", z.boundary().name},
+                      {"kind", boundaries::to_string(z.boundary().kind)},
+                      {"volume_in_m3", l.volume_in},
+                      {"volume_out_m3", l.volume_out},
+                      {"line_volume_m3", l.line_volume},
+                      {"pollutant_in_kg", l.pollutant_in},
+                      {"pollutant_out_kg", l.pollutant_out},
+                      {"particles_in", l.particles_in},
+                      {"particles_out", l.particles_out},
+                      {"subcritical_updates", l.subcritical_updates},
+                      {"supercritical_updates", l.supercritical_updates},
+                      {"last_regime", boundaries::to_string(l.regime)},
+                      {"last_froude", l.froude}});
+    }
+    if (!open.empty()) j["open_boundaries"] = open;
+    const double scale = std::max(initial_water_ + water_in, 1e-300);
+    j["water_mass_kg"] = {{"initial", initial_water_},
+                          {"final", s.water_mass()},
+                          {"removed", s.removals().mass},
+                          {"in", water_in},
+                          {"out", water_out},
+                          {"relative_residual",
+                           (s.water_mass() + s.removals().mass + water_out - initial_water_ - water_in) / scale}};
     j["pollutant_mass_kg"] = {{"initial", b.initial},     {"injected", b.injected},
                               {"not_injected", b.not_injected}, {"in_domain", b.in_domain},
                               {"removed", b.removed},     {"implicit_guard", b.guard},
@@ -536,6 +607,7 @@ int Forecast::run(bool resume) {
     {
       std::ofstream app(out_ / "resolved_scene.toml", std::ios::app);
       app << scene::sources_to_toml(in_.source_specs);
+      app << scene::open_boundaries_to_toml(in_.boundary_specs);
     }
     sim_.emplace(std::move(in_.water), in_.config, &*in_.sampler);
     initial_particles_ = sim_->fluid_count();

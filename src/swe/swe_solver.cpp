@@ -212,10 +212,17 @@ void SweSolver::add_buffer_rows(particles::FluidParticles& f) {
       f.y[r] = b.y[o];
       f.mass[r] = b.mass[o];
       f.h0[r] = f.h[r] = z.smoothing_length();
-      // The bed under a buffer particle: sampled where the bed reaches, else flat at 0.
+      // The bed under a buffer particle: sampled where the bed reaches; beyond it (a line on
+      // the DEM's edge) the bed just inside the line, at its foot, continues outwards.
       f.bed[r] = 0.0;
       if (bed_ || line_) {
-        const terrain::BedSample s = bed_ ? bed_->sample(Vec2(b.x[o], b.y[o])) : line_->sample(b.x[o]);
+        const Vec2 p(b.x[o], b.y[o]);
+        terrain::BedSample s = bed_ ? bed_->sample(p) : line_->sample(p.x());
+        if (!s.inside()) {
+          const auto& ob = z.boundary();
+          const Vec2 foot = ob.global(0.5 * z.spacing(), std::clamp(ob.local(p).y(), 0.0, ob.length()));
+          s = bed_ ? bed_->sample(foot) : line_->sample(foot.x());
+        }
         if (s.inside()) f.bed[r] = s.elevation;
       }
     }

@@ -55,6 +55,9 @@ class BufferZone {
   double spacing() const { return dx_; }
   double smoothing_length() const { return kappa_ * dx_; }  // h of a buffer particle as neighbour
   double width() const { return b_.layers * dx_; }
+  // h / max(|u| + sqrt(g d)) over the buffer particles (inf when none move): the CFL scale of
+  // the water about to enter, which also sets the step while the domain is still dry.
+  double cfl_time_scale() const;
 
   // Interior state at every buffer particle by Shepard interpolation from the fluid rows
   // [0, n_fluid) with h_o = 2 kappa dx_o [§4.2] (no fluid in reach: the particle keeps its

@@ -3,6 +3,7 @@
 
 #include <vector>
 
+#include "sphflood/boundaries/open_boundary.hpp"
 #include "sphflood/boundaries/virtual_walls.hpp"
 #include "sphflood/core/types.hpp"
 #include "sphflood/terrain/dem.hpp"
@@ -30,6 +31,15 @@ namespace sphflood::boundaries {
 // follow the raster axes). Throws InputError when the validity mask does not match the grid
 // size or the geotransform is degenerate.
 std::vector<WallPolyline> dem_wall_polylines(const terrain::Dem& dem);
+
+// Opens the walls where open boundaries are: every part of a wall that lies in a boundary's gate
+// - the rectangle -behind <= x' <= ahead, 0 <= y' <= L of its frame (OpenBoundary::local), i.e.
+// on the line, in its buffer strip and just in front of it - is removed, so water crosses the
+// line into the buffer zone instead of meeting a wall there. A closed polyline that loses a
+// part becomes open polylines (the remaining runs, in order, with the same fluid side). Walls
+// away from every gate come back unchanged.
+std::vector<WallPolyline> open_gates(const std::vector<WallPolyline>& walls, const std::vector<OpenBoundary>& gates,
+                                     double ahead, double behind);
 
 // Signed area of a closed polygon (shoelace formula), positive when counter-clockwise, m^2.
 double signed_area(const std::vector<Vec2>& polygon);

@@ -136,6 +136,8 @@ class Simulation {
   void diffuse(double dt);
   void remove_particles();
   void exchange_open_boundaries();
+  double stable_dt() const;
+  double initial_boundary_depth(const boundaries::OpenBoundary& b, double h, double fallback) const;
   void reflect_through_virtual_walls(std::size_t n);
   void check_state() const;
 

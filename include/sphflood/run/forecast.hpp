@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "sphflood/scene/open_boundaries.hpp"
 #include "sphflood/scene/scene.hpp"
 #include "sphflood/scene/sources.hpp"
 
@@ -15,6 +16,7 @@ struct ForecastRequest {
   scene::Scene scene;                           // resolved: defaults < file < flags < --set
   std::filesystem::path scene_file;             // for its [[source]] tables; empty: none
   std::vector<scene::SourceSpec> flag_sources;  // --source flags
+  std::vector<scene::OpenBoundarySpec> flag_boundaries;  // --inflow / --outflow flags
   bool overwrite = false;   // replace a run already in the output folder
   bool progress = true;     // progress on stderr
   std::filesystem::path resume;  // non-empty: continue the interrupted run in this folder
