@@ -232,4 +232,55 @@ double BufferZone::cfl_time_scale() const {
   return speed > 0.0 ? smoothing_length() / speed : std::numeric_limits<double>::infinity();
 }
 
+namespace {
+
+template <class T>
+const T& entry(const std::map<std::string, T>& m, const std::string& key) {
+  const auto it = m.find(key);
+  if (it == m.end()) throw InputError("checkpoint: \"" + key + "\" is missing (not a checkpoint of this run's open boundaries)");
+  return it->second;
+}
+
+}  // namespace
+
+void BufferZone::save(StateRecord& r, const std::string& prefix) const {
+  const std::pair<const char*, const std::vector<double>*> arrays[] = {
+      {"x", &p_.x},           {"y", &p_.y},
+      {"mass", &p_.mass},     {"depth", &p_.depth},
+      {"u_n", &p_.u_n},       {"u_t", &p_.u_t},
+      {"conc", &p_.conc},     {"omega", &p_.omega},
+      {"interior_d", &interior_d_}, {"interior_un", &interior_un_},
+      {"interior_ut", &interior_ut_}, {"interior_c", &interior_c_},
+      {"interior_omega", &interior_omega_}};
+  for (const auto& [name, a] : arrays) r.arrays[prefix + name] = *a;
+  const auto& l = ledger_;
+  r.arrays[prefix + "ledger"] = {l.volume_in, l.volume_out, l.pollutant_in, l.pollutant_out, l.line_volume, l.froude,
+                                 line_flux_, t_};
+  r.integers[prefix + "counts"] = {l.particles_in, l.particles_out, l.subcritical_updates, l.supercritical_updates,
+                                   static_cast<std::int64_t>(l.regime), columns_};
+}
+
+void BufferZone::restore(const StateRecord& r, const std::string& prefix) {
+  const auto& counts = entry(r.integers, prefix + "counts");
+  if (counts.size() != 6 || counts[5] != columns_)
+    throw InputError("checkpoint: open boundary '" + b_.name + "' has another number of buffer columns than this run");
+  std::pair<const char*, std::vector<double>*> arrays[] = {
+      {"x", &p_.x},           {"y", &p_.y},
+      {"mass", &p_.mass},     {"depth", &p_.depth},
+      {"u_n", &p_.u_n},       {"u_t", &p_.u_t},
+      {"conc", &p_.conc},     {"omega", &p_.omega},
+      {"interior_d", &interior_d_}, {"interior_un", &interior_un_},
+      {"interior_ut", &interior_ut_}, {"interior_c", &interior_c_},
+      {"interior_omega", &interior_omega_}};
+  for (auto& [name, a] : arrays) *a = entry(r.arrays, prefix + name);
+  const auto& v = entry(r.arrays, prefix + "ledger");
+  if (v.size() != 8) throw InputError("checkpoint: \"" + prefix + "ledger\" has the wrong length");
+  auto& l = ledger_;
+  l.volume_in = v[0], l.volume_out = v[1], l.pollutant_in = v[2], l.pollutant_out = v[3], l.line_volume = v[4];
+  l.froude = v[5], line_flux_ = v[6], t_ = v[7];
+  l.particles_in = counts[0], l.particles_out = counts[1];
+  l.subcritical_updates = counts[2], l.supercritical_updates = counts[3];
+  l.regime = static_cast<FlowRegime>(counts[4]);
+}
+
 }  // namespace sphflood::boundaries

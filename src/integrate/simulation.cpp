@@ -42,11 +42,13 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
   }
   reference_h_ = h_max;
   if (!config_.open_boundaries.empty()) {
-    // Buffer spacing: given, or the fluid's (median h0 / kappa with kappa = 1.2).
+    // Buffer spacing: given, or the fluid's (median h0 / kappa with kappa = 1.2; kept for
+    // checkpoints).
     std::vector<double> h0(f_.h0.begin(), f_.h0.end());
     if (!h0.empty()) std::nth_element(h0.begin(), h0.begin() + static_cast<std::ptrdiff_t>(h0.size() / 2), h0.end());
     const double kappa = 1.2;
     const double dx = config_.open_boundary_spacing > 0.0 ? config_.open_boundary_spacing : h0[h0.size() / 2] / kappa;
+    open_boundary_spacing_ = dx;
     h_max = std::max(h_max, kappa * dx);  // the buffer particles' h
     reference_h_ = h_max;
     double depth = 0.0;
@@ -106,7 +108,6 @@ const T& state_entry(const std::map<std::string, T>& m, const std::string& key) 
 }  // namespace
 
 void Simulation::save(StateRecord& r) const {
-  if (!zones_.empty()) throw InputError("checkpoints of runs with open boundaries are not supported yet");
   const std::size_t n = solver_.fluid_count();
   auto& f = const_cast<particles::FluidParticles&>(f_);  // named_arrays() is read here only
   for (auto& [name, a] : f.named_arrays())
@@ -127,6 +128,11 @@ void Simulation::save(StateRecord& r) const {
                                         t.cg_iterations, t.tensor_steps};
   r.scalars["simulation/clamp_mass"] = t.clamp_mass;
   sources_.save(r, "sources/");
+  if (!zones_.empty()) {
+    r.scalars["simulation/open_boundary_spacing"] = open_boundary_spacing_;
+    for (std::size_t k = 0; k < zones_.size(); ++k)
+      zones_[k].save(r, "simulation/open_boundaries/" + std::to_string(k) + "/");
+  }
 }
 
 Simulation Simulation::restore(const StateRecord& state, SimulationConfig config,
@@ -146,8 +152,6 @@ Simulation::Simulation(RestoreTag, const StateRecord& r, SimulationConfig config
         return s;
       }()) {
   config_.diffusivity.validate();
-  if (!config_.open_boundaries.empty())
-    throw InputError("checkpoints of runs with open boundaries are not supported yet");
   const auto& x = state_entry(r.arrays, "simulation/particles/x");
   f_.resize(x.size());
   for (auto& [name, a] : f_.named_arrays()) {
@@ -175,6 +179,20 @@ Simulation::Simulation(RestoreTag, const StateRecord& r, SimulationConfig config
   for (auto& source : config_.sources) sources_.add(std::move(source));
   config_.sources.clear();
   sources_.restore(r, "sources/");
+  if (!config_.open_boundaries.empty()) {
+    if (!r.scalars.contains("simulation/open_boundary_spacing"))
+      throw InputError("checkpoint: it was written without open boundaries, but this run has some");
+    open_boundary_spacing_ = r.scalars.at("simulation/open_boundary_spacing");
+    for (std::size_t k = 0; k < config_.open_boundaries.size(); ++k) {
+      zones_.emplace_back(config_.open_boundaries[k], open_boundary_spacing_, 1.2, config_.swe.dim, 0.0, 0.0);
+      zones_.back().restore(r, "simulation/open_boundaries/" + std::to_string(k) + "/");
+    }
+    if (r.arrays.contains("simulation/open_boundaries/" + std::to_string(zones_.size()) + "/x"))
+      throw InputError("checkpoint: it has more open boundaries than this run");
+    solver_.set_buffer_zones(&zones_);
+  } else if (r.scalars.contains("simulation/open_boundary_spacing")) {
+    throw InputError("checkpoint: it was written with open boundaries, but this run has none");
+  }
   solver_.set_periodic(config_.periodic);
   solver_.set_reference_h(reference_h_);
   solver_.set_virtual_walls(config_.virtual_walls, config_.walls.slip);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "sphflood/boundaries/open_boundary.hpp"
+#include "sphflood/core/state_record.hpp"
 #include "sphflood/particles/fluid_particles.hpp"
 
 namespace sphflood::boundaries {
@@ -58,6 +59,13 @@ class BufferZone {
   // h / max(|u| + sqrt(g d)) over the buffer particles (inf when none move): the CFL scale of
   // the water about to enter, which also sets the step while the domain is still dry.
   double cfl_time_scale() const;
+
+  // Checkpoints: the buffer particles, the last interior states, the ledger and the clock under
+  // keys `prefix`..., so that a restored zone continues bit for bit. restore() expects a zone
+  // built from the same boundary, spacing and kappa (InputError for missing keys or another
+  // column count).
+  void save(StateRecord& r, const std::string& prefix) const;
+  void restore(const StateRecord& r, const std::string& prefix);
 
   // Interior state at every buffer particle by Shepard interpolation from the fluid rows
   // [0, n_fluid) with h_o = 2 kappa dx_o [§4.2] (no fluid in reach: the particle keeps its

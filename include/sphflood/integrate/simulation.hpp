@@ -159,6 +159,7 @@ class Simulation {
   transport::DiffusivityField diffusivity_;
   std::vector<std::uint8_t> keep_;
   std::vector<boundaries::BufferZone> zones_;  // open-boundary buffer zones
+  double open_boundary_spacing_ = 0.0;          // their buffer spacing, m
   double covered_until_ = -1.0;                // open-boundary data checked up to this time
 };
 

@@ -73,6 +73,63 @@ TEST(Restart, ResumedRunEqualsUninterruptedRunBitForBit) {
   EXPECT_GT(whole.transport_totals().calls, 0);
 }
 
+// A 2-D channel on the slope with an inflow (discharge, C = 1) on the left and a free outflow on
+// the right: the buffer particles, their interior states and the boundary ledgers are part of
+// the checkpoint, so the resumed run takes the same steps and exchanges the same particles.
+integrate::SimulationConfig open_channel(const Case& c) {
+  integrate::SimulationConfig config = c.config();
+  config.sources.clear();
+  config.walls.x_min = -1e9;  // the ends are open: buffers, not walls
+  config.walls.x_max = 1e9;
+  boundaries::OpenBoundary in;
+  in.name = "inflow";
+  in.start = Vec2(0.0, 20.0);  // domain on the left of start -> end: x > 0
+  in.end = Vec2(0.0, 0.0);
+  in.discharge = boundaries::TimeSeries::constant(10.0);
+  in.concentration = boundaries::TimeSeries::constant(1.0);
+  boundaries::OpenBoundary out;
+  out.name = "outflow";
+  out.kind = boundaries::OpenBoundaryKind::kOutflow;
+  out.start = Vec2(30.0, 0.0);
+  out.end = Vec2(30.0, 20.0);
+  config.open_boundaries = {in, out};
+  return config;
+}
+
+TEST(Restart, OpenBoundariesResumeBitForBit) {
+  const Case c;
+  integrate::Simulation whole(c.water(), open_channel(c), &c.sampler);
+  whole.advance(3.0);
+  integrate::Simulation first(c.water(), open_channel(c), &c.sampler);
+  while (first.time() < 1.7) first.advance_step(3.0);
+  StateRecord state;
+  first.save(state);
+  integrate::Simulation resumed = integrate::Simulation::restore(state, open_channel(c), &c.sampler);
+  resumed.advance(3.0);
+
+  ASSERT_EQ(resumed.steps(), whole.steps());
+  ASSERT_EQ(resumed.fluid_count(), whole.fluid_count());
+  for (std::size_t i = 0; i < whole.fluid_count(); ++i) {
+    ASSERT_EQ(whole.particles().x[i], resumed.particles().x[i]) << i;
+    ASSERT_EQ(whole.particles().depth[i], resumed.particles().depth[i]) << i;
+    ASSERT_EQ(whole.particles().conc[i], resumed.particles().conc[i]) << i;
+  }
+  for (std::size_t k = 0; k < 2; ++k) {
+    const auto& a = whole.open_boundaries()[k].ledger();
+    const auto& b = resumed.open_boundaries()[k].ledger();
+    EXPECT_EQ(a.volume_in, b.volume_in);
+    EXPECT_EQ(a.volume_out, b.volume_out);
+    EXPECT_EQ(a.particles_in, b.particles_in);
+    EXPECT_EQ(a.line_volume, b.line_volume);
+  }
+  EXPECT_GT(whole.open_boundaries()[0].ledger().particles_in, 0);  // the exchange ran
+  // A record without them is refused for a run with them, and the other way round.
+  StateRecord closed;
+  integrate::Simulation(c.water(), c.config(), &c.sampler).save(closed);
+  EXPECT_THROW(integrate::Simulation::restore(closed, open_channel(c), &c.sampler), InputError);
+  EXPECT_THROW(integrate::Simulation::restore(state, c.config(), &c.sampler), InputError);
+}
+
 TEST(Restart, RefusesARecordWithoutParticles) {
   const Case c;
   StateRecord empty;
