@@ -253,3 +253,28 @@ TEST(DemWalls, EmptyAndMismatchedMasks) {
   bad.valid.pop_back();
   EXPECT_THROW(dem_wall_polylines(bad), sphflood::InputError);
 }
+
+// An inflow gate on the west side of a closed 100 m square: the wall there opens between the
+// gate's ends, the rest stays, as one open polyline with the same fluid side.
+TEST(OpenGates, CutsTheWallInTheGateOnly) {
+  using sphflood::Vec2;
+  sphflood::boundaries::WallPolyline square{{Vec2(0, 0), Vec2(100, 0), Vec2(100, 100), Vec2(0, 100)}, true};
+  sphflood::boundaries::WallPolyline island{{Vec2(40, 40), Vec2(40, 60), Vec2(60, 60), Vec2(60, 40)}, true};
+  sphflood::boundaries::OpenBoundary gate;
+  gate.start = Vec2(0, 80);  // domain on the left of start -> end: x > 0
+  gate.end = Vec2(0, 20);
+  const auto walls = sphflood::boundaries::open_gates({square, island}, {gate}, 1.0, 10.0);
+  ASSERT_EQ(walls.size(), 2u);
+  const auto& cut = walls[0];
+  EXPECT_FALSE(cut.closed);
+  const std::vector<Vec2> expected{Vec2(0, 20), Vec2(0, 0), Vec2(100, 0), Vec2(100, 100), Vec2(0, 100), Vec2(0, 80)};
+  ASSERT_EQ(cut.points.size(), expected.size());
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    EXPECT_NEAR(cut.points[k].x(), expected[k].x(), 1e-12) << k;
+    EXPECT_NEAR(cut.points[k].y(), expected[k].y(), 1e-12) << k;
+  }
+  EXPECT_TRUE(walls[1].closed);  // away from the gate: unchanged
+  EXPECT_EQ(walls[1].points, island.points);
+  // No gates: the walls come back as they were.
+  EXPECT_EQ(sphflood::boundaries::open_gates({square}, {}, 1.0, 10.0)[0].points, square.points);
+}
