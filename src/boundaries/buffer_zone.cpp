@@ -131,11 +131,28 @@ void BufferZone::update_states(const particles::FluidParticles& f, std::size_t n
 
 void BufferZone::move(double dt) {
   const Vec2 n = b_.normal();
-  for (std::size_t o = 0; o < p_.size(); ++o) {
-    p_.x[o] += dt * p_.u_n[o] * n.x();
-    if (dim_ == 2) p_.y[o] += dt * p_.u_n[o] * n.y();
+  if (!b_.discharge || !(dt > 0.0)) {
+    for (std::size_t o = 0; o < p_.size(); ++o) {
+      p_.x[o] += dt * p_.u_n[o] * n.x();
+      if (dim_ == 2) p_.y[o] += dt * p_.u_n[o] * n.y();
+    }
+    ledger_.line_volume += dt * line_flux_;
+    return;
   }
-  ledger_.line_volume += dt * line_flux_;
+  // A discharge is imposed: the buffer advances with u = q_bar / d, q_bar the mean of q(t) over
+  // the step, so that it carries the hydrograph's exact integral. The states' u = q(t_n) / d
+  // would integrate q by the left rectangle rule (measured 2.2 m^3 short of 1375 m^3 on a
+  // rising and falling hydrograph with 0.45 s steps).
+  const double q_bar = b_.imposed_volume(t_, t_ + dt) / (dt * b_.length());
+  double flux = 0.0;
+  for (std::size_t o = 0; o < p_.size(); ++o) {
+    const double u = p_.depth[o] > 0.0 ? q_bar / p_.depth[o] : p_.u_n[o];
+    p_.x[o] += dt * u * n.x();
+    if (dim_ == 2) p_.y[o] += dt * u * n.y();
+    flux += p_.depth[o] * u;
+  }
+  const double count = static_cast<double>(std::max<std::size_t>(p_.size(), 1));
+  ledger_.line_volume += dt * flux / count * b_.length();
 }
 
 std::size_t BufferZone::exchange(particles::FluidParticles& f, std::size_t n_fluid, std::vector<std::uint8_t>& keep) {

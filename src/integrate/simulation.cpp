@@ -285,6 +285,9 @@ void Simulation::exchange_open_boundaries() {
 // with Manning friction fully implicit (backward Euler in S_f, solved in closed form), which
 // stays stable, never reverses the flow and gives Manning's velocity at 1 mm depths.
 void Simulation::step(double t_end) {
+  // The solver holds a pointer to the zones: re-bound here because a Simulation may have been
+  // moved since (restore() returns one by value, std::optional::emplace moves it).
+  if (!zones_.empty()) solver_.set_buffer_zones(&zones_);
   const std::size_t n = solver_.fluid_count();
   if (!zones_.empty() && t_end > covered_until_) {
     // A hydrograph that ends before the run does is refused before the run goes past it.

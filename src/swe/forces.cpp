@@ -44,6 +44,7 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
     double m00 = 0, m01 = 0, m10 = 0, m11 = 0;
     double gu0 = 0, gu1 = 0, gv0 = 0, gv1 = 0, ge0 = 0, ge1 = 0;
     const double eta_i = f.depth[i] + f.bed[i];
+    const bool ghosts = Dim == 2 && vghost_offsets_[i + 1] > vghost_offsets_[i];
     for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
       const std::size_t j = pairs_[o];
       const double dx = f.x[i] - f.x[j], dy = Dim == 2 ? f.y[i] - f.y[j] : 0.0;
@@ -65,7 +66,20 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
       ge0 += Vj * de * wx;
       ge1 += Vj * de * wy;
     }
-    // Private wall ghosts: volume m_k / rho_i, the particle's own surface (no flux of eta).
+    // Private wall ghosts: volume m_k / rho_i and the surface mirror-symmetric about the wall
+    // (no normal gradient of eta), whose slope along the wall is that of the fluid: a ghost at
+    // offset x_k - x_i carries eta_i + (g_f . t)((x_k - x_i) . t), g_f the corrected gradient
+    // from the fluid neighbours alone. Still water keeps g_f = 0 (a lake stays at rest on any
+    // bed); a flow down a slope along the wall keeps its driving surface slope (ghosts with
+    // eta_k = eta_i flattened it: uniform flow in a 100 m channel stood 1 % too deep).
+    double gf0 = 0.0, gf1 = 0.0;
+    if (ghosts) {
+      const double det = m00 * m11 - m01 * m10;
+      if (std::abs(det) > 1e-6) {
+        gf0 = (m11 * ge0 - m01 * ge1) / det;
+        gf1 = (-m10 * ge0 + m00 * ge1) / det;
+      }
+    }
     for (std::size_t k = vghost_offsets_[i]; k < vghost_offsets_[i + 1]; ++k) {
       const double dx = f.x[i] - vghosts_.x[k], dy = f.y[i] - vghosts_.y[k];
       const double r = std::sqrt(dx * dx + dy * dy);
@@ -82,6 +96,13 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
       gu1 += Vk * du * wy;
       gv0 += Vk * dv * wx;
       gv1 += Vk * dv * wy;
+      if (ghosts && (gf0 != 0.0 || gf1 != 0.0)) {
+        const Vec2& n = (*virtual_walls_)[vghosts_.wall[k]].n;
+        const double tx = -n.y(), ty = n.x();
+        const double de = (gf0 * tx + gf1 * ty) * (-dx * tx - dy * ty);
+        ge0 += Vk * de * wx;
+        ge1 += Vk * de * wy;
+      }
     }
     if (Dim == 1) {
       const double L = std::abs(m00) > 1e-6 ? 1.0 / m00 : 1.0;

@@ -212,18 +212,16 @@ void SweSolver::add_buffer_rows(particles::FluidParticles& f) {
       f.y[r] = b.y[o];
       f.mass[r] = b.mass[o];
       f.h0[r] = f.h[r] = z.smoothing_length();
-      // The bed under a buffer particle: sampled where the bed reaches; beyond it (a line on
-      // the DEM's edge) the bed just inside the line, at its foot, continues outwards.
+      // The bed under a buffer particle: the bed half a spacing inside the line, at the
+      // particle's foot, continued outwards along its gradient - a line on the DEM's edge has
+      // no bed behind it, and the bed fit near an edge is one-sided.
       f.bed[r] = 0.0;
       if (bed_ || line_) {
         const Vec2 p(b.x[o], b.y[o]);
-        terrain::BedSample s = bed_ ? bed_->sample(p) : line_->sample(p.x());
-        if (!s.inside()) {
-          const auto& ob = z.boundary();
-          const Vec2 foot = ob.global(0.5 * z.spacing(), std::clamp(ob.local(p).y(), 0.0, ob.length()));
-          s = bed_ ? bed_->sample(foot) : line_->sample(foot.x());
-        }
-        if (s.inside()) f.bed[r] = s.elevation;
+        const auto& ob = z.boundary();
+        const Vec2 foot = ob.global(0.5 * z.spacing(), std::clamp(ob.local(p).y(), 0.0, ob.length()));
+        const terrain::BedSample s = bed_ ? bed_->sample(foot) : line_->sample(foot.x());
+        if (s.inside()) f.bed[r] = s.elevation + s.gradient.dot(p - foot);
       }
     }
   }

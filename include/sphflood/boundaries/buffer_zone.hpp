@@ -30,9 +30,10 @@ struct BoundaryLedger {
   double volume_in = 0.0, volume_out = 0.0;
   double pollutant_in = 0.0, pollutant_out = 0.0;  // kg, carried by those particles
   long particles_in = 0, particles_out = 0;
-  // The boundary's own flux, integral of d_o u_n,o over the line and the steps (trapezoid per
-  // step of the buffer states at its ends): what the boundary delivered, which the particle
-  // exchange follows with a lag of at most one buffer layer.
+  // The boundary's own flux, integral of d_o u_o over the line and the steps, u_o the buffer's
+  // motion (the state's u_n, or q_bar / d_o with a discharge imposed, q_bar its mean over the
+  // step, which makes it the hydrograph's exact integral): what the boundary delivered, which
+  // the particle exchange follows with a lag of at most the buffer strip.
   double line_volume = 0.0;
   long subcritical_updates = 0, supercritical_updates = 0;  // regime of each state update
   FlowRegime regime = FlowRegime::kSubcritical;             // of the last update
@@ -75,8 +76,9 @@ class BufferZone {
   void update_states(const particles::FluidParticles& f, std::size_t n_fluid, double t,
                      SubcriticalInvariant invariant = SubcriticalInvariant::kCharacteristic);
 
-  // Moves the buffer particles along the normal by dt u_n [§4.2: tangential motion zeroed] and
-  // adds the step's line flux to the ledger.
+  // Moves the buffer particles along the normal by dt u_n [§4.2: tangential motion zeroed] -
+  // with a discharge imposed by dt q_bar / d, q_bar = the hydrograph's mean over [t, t + dt] -
+  // and adds the step's line volume to the ledger.
   void move(double dt);
 
   // The exchange after the fluid drift [§4.2]: buffer particles that crossed into the domain
