@@ -39,7 +39,8 @@ configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/sphflood/core/
 # sphflood_core: everything that builds without GDAL or HDF5 (physics, terrain lattice, scene).
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS
   src/core/*.cpp src/kernels/*.cpp src/terrain/*.cpp src/particles/*.cpp src/neighbors/*.cpp
-  src/swe/*.cpp src/transport/*.cpp src/boundaries/*.cpp src/setup/*.cpp src/integrate/*.cpp src/verify/*.cpp src/scene/*.cpp)
+  src/swe/*.cpp src/transport/*.cpp src/boundaries/*.cpp src/setup/*.cpp src/integrate/*.cpp src/verify/*.cpp src/scene/*.cpp
+  src/refine/*.cpp)
 add_library(sphflood_core STATIC ${CORE_SOURCES})
 target_include_directories(sphflood_core PUBLIC
   ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)

@@ -77,6 +77,13 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
     for (auto& z : zones_) z.update_states(f_, solver_.fluid_count(), 0.0, config_.open_boundary_invariant);
     solver_.refresh_ghosts(f_);
   }
+  if (config_.refinement.enabled) {
+    // The reference resolution: the largest initial particle area m / rho0 (§6.1's A_lim is a
+    // ratio of it), as an equivalent smoothing length.
+    double area = 0.0;
+    for (std::size_t i = 0; i < solver_.fluid_count(); ++i) area = std::max(area, f_.mass[i] / f_.rho0[i]);
+    refiner_.emplace(config_.refinement, config_.swe.dim, refine::kKappa * std::sqrt(area));
+  }
   solver_.compute_accelerations(f_);
   initial_pollutant_ = pollutant_mass();
   for (auto& source : config_.sources) sources_.add(std::move(source));
@@ -119,6 +126,11 @@ void Simulation::save(StateRecord& r) const {
   r.integers["simulation/transport"] = {t.calls, t.explicit_substeps, t.max_substeps, t.implicit_steps,
                                         t.cg_iterations, t.tensor_steps};
   r.scalars["simulation/clamp_mass"] = t.clamp_mass;
+  if (refiner_) {
+    r.scalars["simulation/refine_reference_h"] = refiner_->reference_h();
+    r.integers["simulation/refinement"] = {refine_total_.splits, refine_total_.merges, refine_total_.refused,
+                                           refine_pending_.splits, refine_pending_.merges, refine_pending_.refused};
+  }
   sources_.save(r, "sources/");
 }
 
@@ -165,6 +177,12 @@ Simulation::Simulation(RestoreTag, const StateRecord& r, SimulationConfig config
   t.calls = tt.at(0), t.explicit_substeps = tt.at(1), t.max_substeps = static_cast<int>(tt.at(2));
   t.implicit_steps = tt.at(3), t.cg_iterations = tt.at(4), t.tensor_steps = tt.at(5);
   t.clamp_mass = state_entry(r.scalars, "simulation/clamp_mass");
+  if (config_.refinement.enabled) {
+    refiner_.emplace(config_.refinement, config_.swe.dim, state_entry(r.scalars, "simulation/refine_reference_h"));
+    const auto& c = state_entry(r.integers, "simulation/refinement");
+    refine_total_ = {c.at(0), c.at(1), c.at(2)};
+    refine_pending_ = {c.at(3), c.at(4), c.at(5)};
+  }
   for (auto& source : config_.sources) sources_.add(std::move(source));
   config_.sources.clear();
   sources_.restore(r, "sources/");
@@ -301,10 +319,12 @@ void Simulation::step(double t_end) {
   dt_prev_ = dt;
 
   if (!zones_.empty()) exchange_open_boundaries();
+  // New particles need the full density solve (their rho is only the parent's).
+  const bool refined = refiner_ && refine_particles();
   remove_particles();
   solver_.prepare(f_, steps_ % config_.reorder_every == 0);
   solver_.predict_density(f_, dt);
-  if (steps_ % config_.swe.nr_every == 0)
+  if (steps_ % config_.swe.nr_every == 0 || refined)
     density_stats_ = solver_.solve_density(f_);
   else
     solver_.finish_density(f_);
@@ -390,6 +410,45 @@ void Simulation::reflect_through_virtual_walls(std::size_t n) {
       flip(f_.u_full[i], f_.v_full[i]);
     }
   }
+}
+
+// Splits and merges on the fluid rows (ghosts stripped) after the drift [formulation §6]; the
+// neighbour search, bed sampling and density solve that follow treat the new particles like
+// any other. Returns whether anything changed.
+bool Simulation::refine_particles() {
+  solver_.strip_ghosts(f_);
+  const std::size_t before = f_.size();
+  const refine::RefinementCounts c =
+      refiner_->apply(f_, [this](double x, double y, double r) { return can_place_daughters(x, y, r); });
+  refine_total_ += c;
+  refine_pending_ += c;
+  return f_.size() != before || c.merges > 0;
+}
+
+// Daughters on a hexagon of radius r around (x, y) must land inside the walls and the domain
+// box, clear of virtual walls and of open-boundary buffers: a daughter behind a wall would be
+// reflected or removed, and one in a buffer strip would leave the fluid at once.
+bool Simulation::can_place_daughters(double x, double y, double r) const {
+  const auto& w = config_.walls;
+  const auto& c = config_;
+  if (x - r < w.x_min || x + r > w.x_max || y - r < w.y_min || y + r > w.y_max) return false;  // NaN: no wall
+  if (x - r < c.x_lo || x + r > c.x_hi || y - r < c.y_lo || y + r > c.y_hi) return false;
+  const auto& pb = c.periodic;
+  if (pb.x && (x - r < pb.x_lo || x + r >= pb.x_hi)) return false;
+  if (pb.y && (y - r < pb.y_lo || y + r >= pb.y_hi)) return false;
+  if (c.virtual_walls) {
+    bool near = false;
+    // A wall within 2 r (its virtual particles sit half a spacing inside their face).
+    c.virtual_walls->for_each_within(Vec2(x, y), 2.0 * r, [&](std::size_t) { near = true; });
+    if (near) return false;
+  }
+  for (const auto& z : zones_) {
+    const auto& b = z.particles();
+    const double reach = r + z.width();
+    for (std::size_t k = 0; k < b.x.size(); ++k)
+      if (std::hypot(b.x[k] - x, b.y[k] - y) < reach) return false;
+  }
+  return true;
 }
 
 // Samples the bed at the new positions, then removes, and counts with their mass, the particles

@@ -3,12 +3,15 @@
 
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "sphflood/boundaries/buffer_zone.hpp"
 #include "sphflood/boundaries/open_boundary.hpp"
 #include "sphflood/core/state_record.hpp"
 #include "sphflood/particles/fluid_particles.hpp"
+#include "sphflood/refine/refinement.hpp"
 #include "sphflood/swe/swe_solver.hpp"
 #include "sphflood/transport/diffusion.hpp"
 #include "sphflood/transport/sources.hpp"
@@ -50,6 +53,10 @@ struct SimulationConfig {
   double open_boundary_spacing = 0.0;
   // The subcritical inflow invariant; kOriginalCode only to show SWE-SPHysics' mistake.
   boundaries::SubcriticalInvariant open_boundary_invariant = boundaries::SubcriticalInvariant::kCharacteristic;
+  // Particle splitting and merging (formulation §6, 2-D only); disabled by default, and then
+  // not a single extra operation. Applied once per step after the drift, before the neighbour
+  // search, so the new particles enter that step's density solve and forces like any other.
+  refine::RefinementSettings refinement;
 };
 
 // The pollutant mass balance of the run (kg): initial + injected + guard = in domain + removed.
@@ -127,6 +134,10 @@ class Simulation {
   // The open boundaries' buffer zones, in the order of SimulationConfig::open_boundaries, with
   // their ledgers (water and pollutant through each line, regimes).
   const std::vector<boundaries::BufferZone>& open_boundaries() const { return zones_; }
+  // Splits and merges since the start of the run, and since the last call of
+  // take_refinement_counts() (which resets that second count: one call per output interval).
+  const refine::RefinementCounts& refinement_totals() const { return refine_total_; }
+  refine::RefinementCounts take_refinement_counts() { return std::exchange(refine_pending_, {}); }
 
  private:
   struct RestoreTag {};
@@ -137,6 +148,8 @@ class Simulation {
   void remove_particles();
   void exchange_open_boundaries();
   void reflect_through_virtual_walls(std::size_t n);
+  bool refine_particles();
+  bool can_place_daughters(double x, double y, double r) const;
   void check_state() const;
 
   particles::FluidParticles f_;
@@ -158,6 +171,8 @@ class Simulation {
   std::vector<std::uint8_t> keep_;
   std::vector<boundaries::BufferZone> zones_;  // open-boundary buffer zones
   double covered_until_ = -1.0;                // open-boundary data checked up to this time
+  std::optional<refine::Refiner> refiner_;     // only when config.refinement.enabled
+  refine::RefinementCounts refine_total_, refine_pending_;
 };
 
 }  // namespace sphflood::integrate

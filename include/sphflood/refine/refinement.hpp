@@ -1,0 +1,156 @@
+// Adaptive resolution: particle splitting and merging with exact conservation [formulation §6].
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <limits>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sphflood/core/types.hpp"
+#include "sphflood/neighbors/cell_grid.hpp"
+#include "sphflood/neighbors/neighbor_list.hpp"
+#include "sphflood/particles/fluid_particles.hpp"
+#include "sphflood/transport/sources.hpp"
+
+namespace sphflood::refine {
+
+// The size of a particle. A daughter keeps a large h (alpha h of its parent, formulation §6.1)
+// although it carries a seventh of the mass, so h itself does not say how finely the water is
+// resolved: every criterion below compares the *equivalent smoothing length*
+//   h_eq,i = kappa sqrt(A_i),   A_i = m_i / rho_i   (the particle's area, §6.1),  kappa = 1.2,
+// the h that a never-split particle of that area has (h = kappa sqrt(m / rho), formulation
+// §1.3). For a never-split particle h_eq = h (to the mass calibration, ~1e-3). Splitting
+// divides h_eq by ~2.4 (centre daughter: sqrt(0.179) = 0.42), so a daughter is not split again
+// until its area has grown ~5.6 times, and no criterion cascades.
+inline constexpr double kKappa = 1.2;
+double equivalent_h(const particles::FluidParticles& f, std::size_t i);
+
+// The pattern of formulation §6.1 [SWE-SPHysics refinement_2D.f; Vacondio, Rogers & Stansby
+// 2012]: a centre daughter and six on a hexagon of radius epsilon h. The §6 mass fractions do
+// not sum to one (0.178705766141917 + 6 x 0.136882287617319 = 0.99999949); the vertex fraction
+// is kept and the centre daughter takes the rest of the mass (m - 6 m_vertex), so that water
+// mass is conserved to round-off (the centre fraction becomes 0.178706274296086).
+inline constexpr double kVertexMassFraction = 0.136882287617319;
+inline constexpr int kDaughters = 7;
+
+// A zone where the water must be resolved at least as finely as `h_target` (m): inside
+// `region` (local coordinates), particles with h_eq > h_target split.
+struct RefinementZone {
+  transport::Region region;
+  double h_target = 0.0;  // m, > 0
+};
+
+// The global split criterion (zones act besides it; the smaller threshold wins).
+enum class SplitCriterion {
+  kNone,      // "none": only the zones split
+  kRelative,  // "relative": h_eq > factor h_ref, h_ref = kappa sqrt(largest initial area m / rho0)
+  kAbsolute,  // "absolute": h_eq > h_max
+};
+SplitCriterion split_criterion_from_name(const std::string& name);
+std::string to_string(SplitCriterion criterion);
+
+struct RefinementSettings {
+  bool enabled = false;
+  SplitCriterion criterion = SplitCriterion::kRelative;
+  double factor = 1.5;   // relative criterion, > 1 (h_ref is the initial resolution)
+  double h_max = std::numeric_limits<double>::infinity();  // m, absolute criterion
+  std::vector<RefinementZone> zones;
+  // Only particles deeper than this split (d_min,ref of §6.1): splitting the last millimetres of
+  // a front gains nothing and makes the thinnest, least stable particles.
+  double depth_min = 0.01;  // m
+  // The hexagon radius epsilon h and the daughters' h = alpha h of the parent [§6.1].
+  double epsilon = 0.4;
+  double alpha = 0.9;
+  // Merging (coalescing, §6.2): two particles that are each other's nearest neighbour, closer
+  // than min(h_a, h_b), merge when the merged particle's h_eq stays <= merge_factor times the
+  // split threshold at its position (outside every zone with no global criterion: <= h_ref, the
+  // initial resolution). merge_factor <= 0.5 keeps merging from undoing a split (two fresh
+  // daughters merge to h_eq >= sqrt(2 x 0.1369) = 0.523 of their parent's) and leaves a merged
+  // particle room to grow 4 times in area before it splits again.
+  bool merge = false;
+  double merge_factor = 0.5;
+  // Splitting stops, with one warning, when the fluid particles would exceed this count.
+  std::size_t max_particles = 4'000'000;
+
+  // Throws InputError (naming the refine.* key) for a value out of range.
+  void validate() const;
+};
+
+// Counts of refinement events (each split adds 6 particles, each merge removes 1).
+struct RefinementCounts {
+  long splits = 0;
+  long merges = 0;
+  long refused = 0;  // splits not done because of max_particles
+  RefinementCounts& operator+=(const RefinementCounts& o) {
+    splits += o.splits, merges += o.merges, refused += o.refused;
+    return *this;
+  }
+};
+
+// Splits particle i into the seven daughters of §6.1: i becomes the centre daughter, the six
+// vertex daughters are appended at the end of every array. Daughters copy every field of the
+// parent (velocities u, v, u_full, v_full, accelerations, C, psi, bed) except:
+//   x, y:   centre at the parent; vertex k at x_i + epsilon h_i (cos, sin)(theta + k pi / 3),
+//           theta the direction of (u_full, v_full) (0 when |u|, |v| <= 1e-3 m/s);
+//   mass:   vertex kVertexMassFraction m_i, centre the rest (sum = m_i to round-off);
+//   h:      alpha h_i; and their own references h0 = alpha h_i, rho0 = rho_i, so that
+//           h = h0 (rho0 / rho)^(1/2) holds at birth (rho = rho_i): the h floor (h >= 0.5 h0) and
+//           the removal rule (h > 100 h0) then act relative to the daughter's birth, and a
+//           daughter of a compressed parent is not pushed up to a floor.
+// Water mass sum m, momentum sum m v (both velocity arrays) and pollutant mass sum m C / rho_w
+// are conserved to round-off. 2-D only.
+void split_particle(particles::FluidParticles& f, std::size_t i, double epsilon, double alpha);
+
+// Merges particle b into particle a (b is left for the caller to remove) [§6.2]:
+//   m = m_a + m_b; x, y, u, v, u_full, v_full, ax, ay, psi, C and the bed fields mass-weighted
+//   (so sum m, sum m v and sum m C are conserved to round-off, and C stays within [C_a, C_b]);
+//   h from the merged particle's own density contribution at x_M equal to the pair's:
+//   m W(0, h) = m_a W(|x_M - x_a|, h_a) + m_b W(|x_M - x_b|, h_b);
+//   rho = m / (A_a + A_b) (the area is conserved: a first guess for the density solve), and the
+//   references rho0 = rho, h0 = h (consistent at birth, as for daughters). 2-D only.
+void merge_particles(particles::FluidParticles& f, std::size_t a, std::size_t b);
+
+// Whether the seven daughters of a particle at (x, y) may be placed on a hexagon of radius r
+// (false near walls, outside the domain, near open boundaries).
+using PlacementCheck = std::function<bool(double x, double y, double r)>;
+
+// Chooses and performs the splits and merges of one step on the fluid set `f` (every row is a
+// fluid particle: ghosts stripped).
+class Refiner {
+ public:
+  // `h_ref` is kappa sqrt(A_ref) with A_ref the largest initial particle area m / rho0 (m).
+  // Throws InputError for invalid settings or dim != 2.
+  Refiner(RefinementSettings settings, int dim, double h_ref);
+
+  const RefinementSettings& settings() const { return s_; }
+  double reference_h() const { return h_ref_; }
+  // Split threshold on h_eq at p: the global criterion's and every zone's containing p, the
+  // smallest (infinity where nothing asks for refinement).
+  double split_threshold(Vec2 p) const;
+  // Largest h_eq a merged particle at p may have.
+  double merge_limit(Vec2 p) const;
+
+  // First the merges (pairs of mutual nearest neighbours that qualify; merged into the lower
+  // index, the other removed), then the splits (every particle with h_eq above the threshold,
+  // depth > depth_min and a placement that `can_place` accepts, in index order, until
+  // max_particles). Deterministic: the same state gives the same result.
+  RefinementCounts apply(particles::FluidParticles& f, const PlacementCheck& can_place);
+
+ private:
+  std::size_t merge_step(particles::FluidParticles& f);
+
+  RefinementSettings s_;
+  double h_ref_ = 0.0;
+  bool warned_ = false;
+  // Merge candidates and their search structures (kept to avoid allocations).
+  std::vector<std::size_t> candidates_;
+  std::vector<double> cx_, cy_, ch_;
+  neighbors::CellGrid grid_;
+  neighbors::NeighborList list_;
+  std::vector<std::uint8_t> keep_;
+};
+
+}  // namespace sphflood::refine

@@ -1,0 +1,199 @@
+// Particle splitting and merging: the §6 daughter pattern, coalescing of nearest pairs, selection.
+#include "sphflood/refine/refinement.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "sphflood/core/error.hpp"
+#include "sphflood/core/log.hpp"
+#include "sphflood/kernels/cubic_spline.hpp"
+
+namespace sphflood::refine {
+
+double equivalent_h(const particles::FluidParticles& f, std::size_t i) {
+  return kKappa * std::sqrt(f.mass[i] / f.rho[i]);
+}
+
+SplitCriterion split_criterion_from_name(const std::string& name) {
+  if (name == "none") return SplitCriterion::kNone;
+  if (name == "relative") return SplitCriterion::kRelative;
+  if (name == "absolute") return SplitCriterion::kAbsolute;
+  throw InputError("refine.criterion: unknown criterion \"" + name + "\" (use none, relative or absolute)");
+}
+
+std::string to_string(SplitCriterion criterion) {
+  switch (criterion) {
+    case SplitCriterion::kNone: return "none";
+    case SplitCriterion::kRelative: return "relative";
+    case SplitCriterion::kAbsolute: return "absolute";
+  }
+  return "none";
+}
+
+void RefinementSettings::validate() const {
+  const auto bad = [](const std::string& key, double value, const std::string& accepted) {
+    std::ostringstream m;
+    m << "refine." << key << " = " << value << " is out of range: " << accepted;
+    throw InputError(m.str());
+  };
+  if (criterion == SplitCriterion::kRelative && !(factor > 0.0 && std::isfinite(factor)))
+    bad("factor", factor, "give a positive multiple of the initial smoothing length (e.g. 1.5)");
+  if (criterion == SplitCriterion::kAbsolute && !(h_max > 0.0 && std::isfinite(h_max)))
+    bad("h_max", h_max, "give a positive smoothing length in metres");
+  for (std::size_t k = 0; k < zones.size(); ++k)
+    if (!(zones[k].h_target > 0.0 && std::isfinite(zones[k].h_target)))
+      bad("zone[" + std::to_string(k) + "].h_target", zones[k].h_target, "give a positive smoothing length in metres");
+  if (criterion == SplitCriterion::kNone && zones.empty() && enabled)
+    throw InputError("refine: splitting is enabled but nothing asks for it: set refine.criterion to relative "
+                     "or absolute, or give at least one refine.zone");
+  if (!(depth_min >= 0.0 && std::isfinite(depth_min))) bad("depth_min", depth_min, "give a depth >= 0 m");
+  if (!(epsilon > 0.0 && epsilon < 1.0)) bad("epsilon", epsilon, "the hexagon radius over h must lie in (0, 1); §6 uses 0.4");
+  if (!(alpha > 0.0 && alpha <= 2.0)) bad("alpha", alpha, "the daughters' h over the parent's must lie in (0, 2]; §6 uses 0.9");
+  if (!(merge_factor > 0.0 && merge_factor <= 0.5))
+    bad("merge_factor", merge_factor, "must lie in (0, 0.5] so that merging never undoes a split");
+  if (max_particles == 0) bad("max_particles", 0.0, "give a positive particle count");
+}
+
+void split_particle(particles::FluidParticles& f, std::size_t i, double epsilon, double alpha) {
+  const double m = f.mass[i], h = f.h[i], rho = f.rho[i];
+  const double x0 = f.x[i], y0 = f.y[i];
+  const double uf = f.u_full[i], vf = f.v_full[i];
+  // The hexagon's first vertex points along the flow (§6.1), so that a row of daughters is not
+  // placed across a front the same way whatever its direction.
+  const double theta = std::abs(uf) > 1e-3 || std::abs(vf) > 1e-3 ? std::atan2(vf, uf) : 0.0;
+  const std::size_t first = f.size();
+  f.resize(first + kDaughters - 1);
+  for (auto& [name, a] : f.named_arrays()) {
+    const double value = (*a)[i];
+    std::fill(a->begin() + static_cast<std::ptrdiff_t>(first), a->end(), value);
+  }
+  const double m_vertex = kVertexMassFraction * m;
+  const double radius = epsilon * h;
+  for (int k = 0; k < kDaughters - 1; ++k) {
+    const std::size_t d = first + static_cast<std::size_t>(k);
+    const double angle = theta + k * kPi / 3.0;
+    f.x[d] = x0 + radius * std::cos(angle);
+    f.y[d] = y0 + radius * std::sin(angle);
+    f.mass[d] = m_vertex;
+  }
+  f.mass[i] = m - 6.0 * m_vertex;
+  for (std::size_t d : {i, first, first + 1, first + 2, first + 3, first + 4, first + 5}) {
+    f.h[d] = f.h0[d] = alpha * h;
+    f.rho[d] = f.rho0[d] = rho;
+  }
+}
+
+void merge_particles(particles::FluidParticles& f, std::size_t a, std::size_t b) {
+  using K = kernels::CubicSpline<2>;
+  const double ma = f.mass[a], mb = f.mass[b], m = ma + mb;
+  const double area = ma / f.rho[a] + mb / f.rho[b];
+  const double xm = (ma * f.x[a] + mb * f.x[b]) / m, ym = (ma * f.y[a] + mb * f.y[b]) / m;
+  const double ra = std::hypot(xm - f.x[a], ym - f.y[a]), rb = std::hypot(xm - f.x[b], ym - f.y[b]);
+  const double S = ma * K::value(ra, f.h[a]) + mb * K::value(rb, f.h[b]);
+  // m W(0, h) = S with W(0, h) = W(0, 1) / h^2. (§6.2 prints the constant as 7 pi / 10; the
+  // kernel's own self value is 10 / (7 pi) / h^2, which is what makes the two sides equal.)
+  const double h = std::sqrt(m * K::value(0.0, 1.0) / S);
+  // Mass-weighted means of every field; the fields fixed below are then overwritten.
+  for (auto& [name, arr] : f.named_arrays()) {
+    auto& v = *arr;
+    v[a] = (ma * v[a] + mb * v[b]) / m;
+  }
+  f.x[a] = xm;
+  f.y[a] = ym;
+  f.mass[a] = m;
+  f.h[a] = f.h0[a] = h;
+  f.rho[a] = f.rho0[a] = m / area;
+  f.depth[a] = f.rho[a] / kWaterDensity;
+}
+
+Refiner::Refiner(RefinementSettings settings, int dim, double h_ref) : s_(std::move(settings)), h_ref_(h_ref) {
+  s_.validate();
+  if (dim != 2)
+    throw InputError("refine: particle splitting and merging are implemented for 2-D runs only (formulation §6); "
+                     "switch refine off for this 1-D run");
+  if (!(h_ref > 0.0 && std::isfinite(h_ref))) throw InputError("refine: the initial particles give no reference size");
+}
+
+double Refiner::split_threshold(Vec2 p) const {
+  double t = std::numeric_limits<double>::infinity();
+  if (s_.criterion == SplitCriterion::kRelative) t = s_.factor * h_ref_;
+  if (s_.criterion == SplitCriterion::kAbsolute) t = s_.h_max;
+  for (const auto& z : s_.zones)
+    if (z.h_target < t && z.region.contains(p)) t = z.h_target;
+  return t;
+}
+
+double Refiner::merge_limit(Vec2 p) const {
+  const double t = split_threshold(p);
+  return std::isfinite(t) ? s_.merge_factor * t : h_ref_;
+}
+
+// Pairs of mutual nearest neighbours among the particles small enough to merge.
+std::size_t Refiner::merge_step(particles::FluidParticles& f) {
+  const std::size_t n = f.size();
+  candidates_.clear();
+  cx_.clear(), cy_.clear(), ch_.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    if (equivalent_h(f, i) < merge_limit(Vec2(f.x[i], f.y[i]))) {
+      candidates_.push_back(i);
+      cx_.push_back(f.x[i]);
+      cy_.push_back(f.y[i]);
+      ch_.push_back(f.h[i]);
+    }
+  const std::size_t nc = candidates_.size();
+  if (nc < 2) return 0;
+  grid_.build(cx_, cy_, ch_, 2);
+  list_.build(grid_, neighbors::NeighborCriterion::kSymmetric);
+  // Nearest candidate within min(h_a, h_b); ties go to the lower index (lists are sorted).
+  std::vector<std::size_t> nearest(nc, nc);
+  for (std::size_t c = 0; c < nc; ++c) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto o : list_.neighbors(c)) {
+      const double r = std::hypot(cx_[c] - cx_[o], cy_[c] - cy_[o]);
+      if (r < std::min(ch_[c], ch_[o]) && r < best) best = r, nearest[c] = o;
+    }
+  }
+  keep_.assign(n, 1);
+  std::size_t merges = 0;
+  for (std::size_t c = 0; c < nc; ++c) {
+    const std::size_t o = nearest[c];
+    if (o == nc || o < c || nearest[o] != c) continue;
+    const std::size_t a = candidates_[c], b = candidates_[o];
+    const double m = f.mass[a] + f.mass[b];
+    const Vec2 xm((f.mass[a] * f.x[a] + f.mass[b] * f.x[b]) / m, (f.mass[a] * f.y[a] + f.mass[b] * f.y[b]) / m);
+    const double h_eq = kKappa * std::sqrt(f.mass[a] / f.rho[a] + f.mass[b] / f.rho[b]);
+    if (!(h_eq <= merge_limit(xm))) continue;
+    merge_particles(f, a, b);
+    keep_[b] = 0;
+    ++merges;
+  }
+  if (merges > 0) f.compact(keep_);
+  return merges;
+}
+
+RefinementCounts Refiner::apply(particles::FluidParticles& f, const PlacementCheck& can_place) {
+  RefinementCounts counts;
+  if (s_.merge) counts.merges = static_cast<long>(merge_step(f));
+  const std::size_t n = f.size();  // daughters appended below are not candidates again
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(f.depth[i] > s_.depth_min)) continue;
+    const Vec2 p(f.x[i], f.y[i]);
+    if (!(equivalent_h(f, i) > split_threshold(p))) continue;
+    if (!can_place(p.x(), p.y(), s_.epsilon * f.h[i])) continue;
+    if (f.size() + kDaughters - 1 > s_.max_particles) {
+      ++counts.refused;
+      if (!warned_) {
+        warned_ = true;
+        log::warning("refine: splitting stopped at " + std::to_string(f.size()) + " particles (refine.max_particles = " +
+                     std::to_string(s_.max_particles) + "); the flood is resolved more coarsely from here on");
+      }
+      continue;
+    }
+    split_particle(f, i, s_.epsilon, s_.alpha);
+    ++counts.splits;
+  }
+  return counts;
+}
+
+}  // namespace sphflood::refine

@@ -1,0 +1,387 @@
+// Particle splitting and merging: exact conservation, the §6 pattern, thresholds, merge inverse.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+
+#include "sphflood/core/error.hpp"
+#include "sphflood/integrate/simulation.hpp"
+#include "sphflood/kernels/cubic_spline.hpp"
+#include "sphflood/refine/refinement.hpp"
+
+namespace {
+
+using namespace sphflood;
+
+// Sums that splitting and merging must keep: water mass, momentum with both leapfrog velocity
+// arrays, pollutant mass sum m C / rho_w.
+struct Totals {
+  double mass = 0, mu = 0, mv = 0, mu_full = 0, mv_full = 0, pollutant = 0;
+};
+Totals totals(const particles::FluidParticles& f) {
+  Totals t;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    t.mass += f.mass[i];
+    t.mu += f.mass[i] * f.u[i];
+    t.mv += f.mass[i] * f.v[i];
+    t.mu_full += f.mass[i] * f.u_full[i];
+    t.mv_full += f.mass[i] * f.v_full[i];
+    t.pollutant += f.mass[i] / kWaterDensity * f.conc[i];
+  }
+  return t;
+}
+
+// Relative 1e-14: a split or merge does a handful of roundings per particle on sums of a few
+// terms, ~1e-16 each (measured: at most 2.2e-16 on these sets).
+void expect_conserved(const Totals& a, const Totals& b) {
+  const auto near = [](double x, double y, double scale) { EXPECT_NEAR(x, y, 1e-14 * scale); };
+  near(b.mass, a.mass, a.mass);
+  const double p = a.mass * 3.0;  // the momentum scale: mass times the largest speed
+  near(b.mu, a.mu, p);
+  near(b.mv, a.mv, p);
+  near(b.mu_full, a.mu_full, p);
+  near(b.mv_full, a.mv_full, p);
+  near(b.pollutant, a.pollutant, a.pollutant);
+}
+
+// A few particles with distinct, non-round states (a 3 x 3 lattice, spacing 1 m).
+particles::FluidParticles sample(double speed_u = 1.3, double speed_v = -0.7) {
+  particles::FluidParticles f;
+  for (int k = 0; k < 9; ++k) {
+    const double x = k % 3, y = k / 3;
+    f.add(x, y, 1000.0 * (1.0 + 0.1 * k), 1000.0 * (1.0 + 0.05 * k), 1.2 + 0.01 * k, 0.3 + 0.07 * k);
+    f.u[k] = speed_u + 0.1 * k;
+    f.v[k] = speed_v - 0.05 * k;
+    f.u_full[k] = f.u[k] + 0.01;
+    f.v_full[k] = f.v[k] - 0.02;
+    f.rho[k] *= 0.8;  // thinner than at the start, so h > h0
+    f.h[k] = f.h0[k] * std::sqrt(f.rho0[k] / f.rho[k]);
+    f.depth[k] = f.rho[k] / kWaterDensity;
+  }
+  return f;
+}
+
+TEST(Split, ConservesMassMomentumAndPollutantToRoundOff) {
+  auto f = sample();
+  const Totals before = totals(f);
+  refine::split_particle(f, 4, 0.4, 0.9);
+  ASSERT_EQ(f.size(), 9u + 6u);
+  expect_conserved(before, totals(f));
+}
+
+TEST(Split, PlacesTheSevenDaughtersAsFormulationSection6) {
+  auto f = sample();
+  const auto parent = sample();
+  const std::size_t i = 4;
+  refine::split_particle(f, i, 0.4, 0.9);
+  const double h = parent.h[i], theta = std::atan2(parent.v_full[i], parent.u_full[i]);
+  EXPECT_EQ(f.x[i], parent.x[i]);
+  EXPECT_EQ(f.y[i], parent.y[i]);
+  double vertex_mass = 0.0;
+  for (int k = 0; k < 6; ++k) {
+    const std::size_t d = 9 + static_cast<std::size_t>(k);
+    const double dx = f.x[d] - parent.x[i], dy = f.y[d] - parent.y[i];
+    EXPECT_NEAR(std::hypot(dx, dy), 0.4 * h, 1e-14 * h);
+    // Vertex k at theta + k 60 degrees: the first along the velocity.
+    EXPECT_NEAR(std::remainder(std::atan2(dy, dx) - theta - k * kPi / 3.0, 2 * kPi), 0.0, 1e-13);
+    EXPECT_DOUBLE_EQ(f.mass[d], refine::kVertexMassFraction * parent.mass[i]);
+    vertex_mass += f.mass[d];
+  }
+  EXPECT_NEAR(f.mass[i] / parent.mass[i], 0.178706274296086, 1e-14);
+  EXPECT_NEAR((f.mass[i] + vertex_mass) / parent.mass[i], 1.0, 1e-15);
+  for (std::size_t d : {i, std::size_t{9}, std::size_t{14}}) {
+    EXPECT_DOUBLE_EQ(f.h[d], 0.9 * h);
+    // Own references, consistent at birth: h = h0 (rho0 / rho)^(1/2) with rho = the parent's.
+    EXPECT_EQ(f.rho[d], parent.rho[i]);
+    EXPECT_DOUBLE_EQ(f.h0[d] * std::sqrt(f.rho0[d] / f.rho[d]), f.h[d]);
+    // Inherited state.
+    EXPECT_EQ(f.u[d], parent.u[i]);
+    EXPECT_EQ(f.v_full[d], parent.v_full[i]);
+    EXPECT_EQ(f.conc[d], parent.conc[i]);
+    EXPECT_EQ(f.depth[d], parent.depth[i]);
+  }
+  // The equivalent h of the biggest daughter is sqrt(0.1787) of the parent's: no cascade.
+  EXPECT_NEAR(refine::equivalent_h(f, i) / refine::equivalent_h(parent, i), std::sqrt(0.178706274296086), 1e-14);
+}
+
+TEST(Split, AtRestTheFirstVertexPointsAlongX) {
+  auto f = sample(0.0, 0.0);
+  for (std::size_t k = 0; k < f.size(); ++k) f.u[k] = f.v[k] = f.u_full[k] = f.v_full[k] = 0.0;
+  f.u_full[0] = 9e-4;  // below the 1e-3 m/s threshold of §6.1
+  f.v_full[0] = -9e-4;
+  refine::split_particle(f, 0, 0.4, 0.9);
+  EXPECT_NEAR(f.y[9], f.y[0], 1e-15);
+  EXPECT_GT(f.x[9], f.x[0]);
+}
+
+TEST(Merge, ConservesMassMomentumAndPollutantToRoundOff) {
+  auto f = sample();
+  const auto before = totals(f);
+  const double ca = f.conc[1], cb = f.conc[2];
+  const double area = f.mass[1] / f.rho[1] + f.mass[2] / f.rho[2];
+  const double xm = (f.mass[1] * f.x[1] + f.mass[2] * f.x[2]) / (f.mass[1] + f.mass[2]);
+  const auto g = f;
+  refine::merge_particles(f, 1, 2);
+  std::vector<std::uint8_t> keep(f.size(), 1);
+  keep[2] = 0;
+  f.compact(keep);
+  ASSERT_EQ(f.size(), 8u);
+  expect_conserved(before, totals(f));
+  EXPECT_GE(f.conc[1], std::min(ca, cb));
+  EXPECT_LE(f.conc[1], std::max(ca, cb));
+  EXPECT_NEAR(f.x[1], xm, 1e-15 * 3);
+  EXPECT_NEAR(f.mass[1] / f.rho[1], area, 1e-15 * area);  // the area is kept
+  // §6.2: the merged particle's self contribution equals the pair's at its position.
+  using K = kernels::CubicSpline<2>;
+  const double S = g.mass[1] * K::value(std::hypot(f.x[1] - g.x[1], f.y[1] - g.y[1]), g.h[1]) +
+                   g.mass[2] * K::value(std::hypot(f.x[1] - g.x[2], f.y[1] - g.y[2]), g.h[2]);
+  EXPECT_NEAR(f.mass[1] * K::value(0.0, f.h[1]), S, 1e-14 * S);
+  EXPECT_DOUBLE_EQ(f.h0[1] * std::sqrt(f.rho0[1] / f.rho[1]), f.h[1]);
+}
+
+TEST(Merge, MergingTheSevenDaughtersBackRestoresTheParent) {
+  auto f = sample();
+  const auto parent = sample();
+  const std::size_t i = 4;
+  refine::split_particle(f, i, 0.4, 0.9);
+  // Opposite vertices first (k and k + 3), so every partial merge stays on the parent's
+  // position, then those three into the centre.
+  std::vector<std::uint8_t> keep(f.size(), 1);
+  for (int k = 0; k < 3; ++k) {
+    refine::merge_particles(f, 9 + k, 12 + k);
+    keep[12 + k] = 0;
+  }
+  for (int k = 0; k < 3; ++k) {
+    refine::merge_particles(f, i, 9 + k);
+    keep[9 + k] = 0;
+  }
+  f.compact(keep);
+  ASSERT_EQ(f.size(), 9u);
+  EXPECT_NEAR(f.mass[i], parent.mass[i], 1e-15 * parent.mass[i]);
+  EXPECT_NEAR(f.x[i], parent.x[i], 1e-14);
+  EXPECT_NEAR(f.y[i], parent.y[i], 1e-14);
+  EXPECT_NEAR(f.u[i], parent.u[i], 1e-14);
+  EXPECT_NEAR(f.v_full[i], parent.v_full[i], 1e-14);
+  EXPECT_NEAR(f.conc[i], parent.conc[i], 1e-15);
+  // Every daughter had the parent's rho, so the area and with it rho come back.
+  EXPECT_NEAR(f.rho[i], parent.rho[i], 1e-13 * parent.rho[i]);
+  EXPECT_NEAR(refine::equivalent_h(f, i), refine::equivalent_h(parent, i), 1e-13);
+}
+
+// A flat 10 x 10 lattice at rest (spacing 1 m, depth 1 m), for the selection rules.
+particles::FluidParticles lattice() {
+  particles::FluidParticles f;
+  for (int a = 0; a < 10; ++a)
+    for (int b = 0; b < 10; ++b) f.add(a + 0.5, b + 0.5, 1000.0, 1000.0, 1.2);
+  for (std::size_t i = 0; i < f.size(); ++i) f.depth[i] = 1.0;
+  return f;
+}
+const refine::PlacementCheck anywhere = [](double, double, double) { return true; };
+
+TEST(Refiner, SplitsOnlyAboveTheRelativeThresholdAndDeeperThanDepthMin) {
+  auto f = lattice();
+  // Thin three particles: area x 4 (h_eq 2.4 = 2 h_ref), one of them shallower than d_min.
+  for (std::size_t i : {11u, 55u, 77u}) f.rho[i] = 250.0, f.depth[i] = 0.25;
+  f.depth[77] = 0.005;
+  f.rho[33] = 1000.0 / 2.2;  // h_eq = 1.2 sqrt(2.2) = 1.78 < 1.5 x 1.2 = 1.8: stays
+  refine::RefinementSettings s;
+  s.enabled = true;
+  s.factor = 1.5;
+  s.depth_min = 0.01;
+  refine::Refiner r(s, 2, 1.2);
+  EXPECT_DOUBLE_EQ(r.split_threshold(Vec2(0, 0)), 1.8);
+  const Totals before = totals(f);
+  const auto c = r.apply(f, anywhere);
+  EXPECT_EQ(c.splits, 2);
+  EXPECT_EQ(f.size(), 100u + 12u);
+  expect_conserved(before, totals(f));
+  // A second pass splits nothing: the daughters' h_eq is 0.42 of their parent's.
+  EXPECT_EQ(r.apply(f, anywhere).splits, 0);
+}
+
+TEST(Refiner, AbsoluteThresholdZonesAndPlacement) {
+  auto f = lattice();
+  for (std::size_t i = 0; i < f.size(); ++i) f.rho[i] = 500.0;  // h_eq 1.70 everywhere
+  refine::RefinementSettings s;
+  s.enabled = true;
+  s.criterion = refine::SplitCriterion::kAbsolute;
+  s.h_max = 1.75;
+  {
+    auto g = f;
+    refine::Refiner r(s, 2, 1.2);
+    EXPECT_EQ(r.apply(g, anywhere).splits, 0);  // 1.70 < 1.75
+  }
+  // A zone x < 3 m asking for h 1.6: its 30 particles split, unless the placement refuses.
+  s.zones.push_back({transport::Polygon{{Vec2(-1, -1), Vec2(3, -1), Vec2(3, 11), Vec2(-1, 11)}}, 1.6});
+  refine::Refiner r(s, 2, 1.2);
+  EXPECT_DOUBLE_EQ(r.split_threshold(Vec2(1, 1)), 1.6);
+  EXPECT_DOUBLE_EQ(r.split_threshold(Vec2(5, 1)), 1.75);
+  auto g = f;
+  EXPECT_EQ(r.apply(g, [](double x, double, double) { return x > 1.0; }).splits, 20);
+  auto h = f;
+  EXPECT_EQ(r.apply(h, anywhere).splits, 30);
+}
+
+TEST(Refiner, MaxParticlesStopsSplitting) {
+  auto f = lattice();
+  for (std::size_t i = 0; i < f.size(); ++i) f.rho[i] = 250.0;
+  refine::RefinementSettings s;
+  s.enabled = true;
+  s.max_particles = 130;
+  refine::Refiner r(s, 2, 1.2);
+  const auto c = r.apply(f, anywhere);
+  EXPECT_EQ(c.splits, 5);  // 100 + 5 x 6 = 130
+  EXPECT_EQ(c.refused, 95);
+  EXPECT_LE(f.size(), 130u);
+}
+
+TEST(Refiner, MergesWhereRefinementIsNoLongerAskedForButNeverUndoesASplit) {
+  // Split every particle of a thinned lattice in a zone, then move the zone away.
+  auto f = lattice();
+  for (std::size_t i = 0; i < f.size(); ++i) f.rho[i] = 250.0, f.depth[i] = 0.25, f.conc[i] = 0.01 * i;
+  refine::RefinementSettings s;
+  s.enabled = true;
+  s.criterion = refine::SplitCriterion::kNone;
+  s.merge = true;
+  s.zones.push_back({transport::Disc{Vec2(5, 5), 100.0}, 1.2});
+  {
+    refine::Refiner r(s, 2, 1.2);
+    EXPECT_EQ(r.apply(f, anywhere).splits, 100);
+    // Merging right after splitting, with the zone still there: nothing merges.
+    EXPECT_EQ(r.apply(f, anywhere).merges, 0);
+  }
+  ASSERT_EQ(f.size(), 700u);
+  const Totals before = totals(f);
+  // Refinement no longer asked for here, and a coarser initial resolution h_ref = 2.4 m (the
+  // parents' h_eq) up to which merging may coarsen.
+  s.zones[0].region = transport::Disc{Vec2(500, 500), 1.0};
+  refine::Refiner r(s, 2, 2.4);
+  double c_min = 1e30, c_max = -1e30;
+  for (double c : f.conc) c_min = std::min(c_min, c), c_max = std::max(c_max, c);
+  const auto c = r.apply(f, anywhere);
+  // At least the 90 vertex pairs of neighbouring hexagons that face each other along x, 0.04 m
+  // apart (1 m lattice, hexagon radius 0.48 m), are mutual nearest neighbours.
+  EXPECT_GE(c.merges, 90);
+  EXPECT_EQ(c.splits, 0);
+  EXPECT_EQ(f.size(), 700u - static_cast<std::size_t>(c.merges));
+  expect_conserved(before, totals(f));
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    EXPECT_GE(f.conc[i], c_min);
+    EXPECT_LE(f.conc[i], c_max);
+    // Merged up to the initial resolution h_ref, never beyond.
+    EXPECT_LE(refine::equivalent_h(f, i), 2.4 * (1 + 1e-12));
+  }
+}
+
+TEST(Refiner, RefusesBadSettingsAnd1D) {
+  refine::RefinementSettings s;
+  s.enabled = true;
+  EXPECT_THROW(refine::Refiner(s, 1, 1.0), InputError);
+  auto bad = s;
+  bad.factor = -1;
+  EXPECT_THROW(bad.validate(), InputError);
+  bad = s;
+  bad.merge_factor = 0.8;
+  EXPECT_THROW(bad.validate(), InputError);
+  bad = s;
+  bad.criterion = refine::SplitCriterion::kNone;
+  EXPECT_THROW(bad.validate(), InputError);
+  bad = s;
+  bad.criterion = refine::SplitCriterion::kAbsolute;  // h_max left infinite
+  EXPECT_THROW(bad.validate(), InputError);
+  EXPECT_THROW(refine::split_criterion_from_name("sometimes"), InputError);
+  EXPECT_EQ(refine::split_criterion_from_name("relative"), refine::SplitCriterion::kRelative);
+}
+
+// A small 2-D dry dam break that splits: water and pollutant mass conserved through the
+// Simulation, counts per interval, and checkpoints that resume bit for bit.
+struct DamBreak {
+  particles::FluidParticles water() const {
+    particles::FluidParticles f;
+    const double dx = 1.0, s = kernels::lattice_sum<2>(1.2);
+    for (double x = 0.5; x < 10.0; x += dx)
+      for (double y = 0.5; y < 10.0; y += dx) f.add(x, y, kWaterDensity * 1.0 * dx * dx / s, kWaterDensity, 1.2, 0.5);
+    return f;
+  }
+  integrate::SimulationConfig config() const {
+    integrate::SimulationConfig c;
+    c.walls.x_min = c.walls.y_min = 0.0;
+    c.walls.x_max = 40.0;
+    c.walls.y_max = 10.0;
+    c.reorder_every = 7;
+    c.refinement.enabled = true;
+    c.refinement.factor = 1.2;
+    c.refinement.merge = true;
+    return c;
+  }
+};
+
+TEST(RefinedSimulation, ConservesWaterAndPollutantAndCountsPerInterval) {
+  const DamBreak d;
+  integrate::Simulation sim(d.water(), d.config());
+  const double mass0 = sim.water_mass(), pollutant0 = sim.pollutant_mass();
+  sim.advance(1.0);
+  const auto first = sim.take_refinement_counts();
+  sim.advance(2.0);
+  const auto second = sim.take_refinement_counts();
+  std::printf("refined dam break: splits %ld + %ld, merges %ld + %ld, %zu particles, %ld steps\n", first.splits,
+              second.splits, first.merges, second.merges, sim.fluid_count(), sim.steps());
+  EXPECT_GT(first.splits + second.splits, 0);
+  EXPECT_EQ(sim.refinement_totals().splits, first.splits + second.splits);
+  EXPECT_EQ(sim.refinement_totals().merges, first.merges + second.merges);
+  EXPECT_EQ(sim.take_refinement_counts().splits, 0);  // reset by the last call
+  EXPECT_EQ(sim.removals().count(), 0u);
+  // Sums over ~10^3 particles: round-off of order 1e-15 relative (measured 2e-16).
+  EXPECT_NEAR(sim.water_mass(), mass0, 1e-13 * mass0);
+  EXPECT_NEAR(sim.pollutant_mass(), pollutant0, 1e-13 * pollutant0);
+  EXPECT_EQ(sim.fluid_count(), 100u + 6u * static_cast<std::size_t>(sim.refinement_totals().splits) -
+                                   static_cast<std::size_t>(sim.refinement_totals().merges));
+}
+
+TEST(RefinedSimulation, DisabledIsBitIdenticalToNoSettings) {
+  const DamBreak d;
+  auto c = d.config();
+  c.refinement.enabled = false;  // the other settings stay, unused
+  integrate::Simulation a(d.water(), c);
+  integrate::SimulationConfig plain = d.config();
+  plain.refinement = {};
+  integrate::Simulation b(d.water(), plain);
+  a.advance(2.0);
+  b.advance(2.0);
+  ASSERT_EQ(a.fluid_count(), b.fluid_count());
+  EXPECT_EQ(a.fluid_count(), 100u);
+  for (std::size_t i = 0; i < a.fluid_count(); ++i) {
+    ASSERT_EQ(a.particles().x[i], b.particles().x[i]);
+    ASSERT_EQ(a.particles().depth[i], b.particles().depth[i]);
+  }
+}
+
+TEST(RefinedSimulation, CheckpointResumesBitForBit) {
+  const DamBreak d;
+  integrate::Simulation whole(d.water(), d.config());
+  whole.advance(3.0);
+  integrate::Simulation first(d.water(), d.config());
+  // Interrupted a few steps after the first split, so that the checkpoint holds daughters.
+  while (first.refinement_totals().splits == 0 && first.time() < 3.0) first.advance_step(3.0);
+  for (int k = 0; k < 3; ++k) first.advance_step(3.0);
+  ASSERT_GT(first.refinement_totals().splits, 0);
+  ASSERT_LT(first.time(), 3.0);
+  StateRecord state;
+  first.save(state);
+  auto resumed = integrate::Simulation::restore(state, d.config());
+  resumed.advance(3.0);
+  ASSERT_EQ(resumed.steps(), whole.steps());
+  ASSERT_EQ(resumed.fluid_count(), whole.fluid_count());
+  EXPECT_EQ(resumed.refinement_totals().splits, whole.refinement_totals().splits);
+  EXPECT_EQ(resumed.refinement_totals().merges, whole.refinement_totals().merges);
+  EXPECT_GT(whole.refinement_totals().splits, first.refinement_totals().splits);  // splits after it too
+  for (std::size_t i = 0; i < whole.fluid_count(); ++i) {
+    ASSERT_EQ(resumed.particles().x[i], whole.particles().x[i]) << i;
+    ASSERT_EQ(resumed.particles().h0[i], whole.particles().h0[i]) << i;
+    ASSERT_EQ(resumed.particles().depth[i], whole.particles().depth[i]) << i;
+  }
+}
+
+}  // namespace
