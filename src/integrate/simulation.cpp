@@ -422,20 +422,20 @@ bool Simulation::refine_particles() {
       refiner_->apply(f_, [this](double x, double y, double r) { return can_place_daughters(x, y, r); });
   refine_total_ += c;
   refine_pending_ += c;
+  // Daughters across a periodic side re-enter through the other one, as moving particles do.
+  if (c.splits > 0) boundaries::wrap(config_.periodic, f_, f_.size(), config_.swe.dim);
   return f_.size() != before || c.merges > 0;
 }
 
 // Daughters on a hexagon of radius r around (x, y) must land inside the walls and the domain
-// box, clear of virtual walls and of open-boundary buffers: a daughter behind a wall would be
-// reflected or removed, and one in a buffer strip would leave the fluid at once.
+// box (across a periodic side they are wrapped), clear of virtual walls and of open-boundary
+// buffers: a daughter behind a wall would be reflected or removed, and one in a buffer strip
+// would leave the fluid at once.
 bool Simulation::can_place_daughters(double x, double y, double r) const {
   const auto& w = config_.walls;
   const auto& c = config_;
   if (x - r < w.x_min || x + r > w.x_max || y - r < w.y_min || y + r > w.y_max) return false;  // NaN: no wall
   if (x - r < c.x_lo || x + r > c.x_hi || y - r < c.y_lo || y + r > c.y_hi) return false;
-  const auto& pb = c.periodic;
-  if (pb.x && (x - r < pb.x_lo || x + r >= pb.x_hi)) return false;
-  if (pb.y && (y - r < pb.y_lo || y + r >= pb.y_hi)) return false;
   if (c.virtual_walls) {
     bool near = false;
     // A wall within 2 r (its virtual particles sit half a spacing inside their face).
