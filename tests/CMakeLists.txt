@@ -27,10 +27,11 @@ sphflood_unit_test(integrate sphflood_core)
 sphflood_unit_test(transport sphflood_core)
 sphflood_unit_test(scene sphflood_core)
 sphflood_unit_test(setup sphflood_core)
-sphflood_unit_test(refine sphflood_core)
 sphflood_unit_test(io sphflood_io)
 sphflood_unit_test(cli sphflood_io)
 add_dependencies(test_cli sphflood)
+sphflood_unit_test(refine sphflood_io)
+add_dependencies(test_refine sphflood)
 
 # Validation cases against exact solutions: ctest label `validation`.
 file(GLOB validation_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/validation/*.cpp)

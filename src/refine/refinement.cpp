@@ -40,14 +40,14 @@ void RefinementSettings::validate() const {
   if (criterion == SplitCriterion::kRelative && !(factor > 0.0 && std::isfinite(factor)))
     bad("factor", factor, "give a positive multiple of the initial smoothing length (e.g. 1.5)");
   if (criterion == SplitCriterion::kAbsolute && !(h_max > 0.0 && std::isfinite(h_max)))
-    bad("h_max", h_max, "give a positive smoothing length in metres");
+    bad("h_max_m", h_max, "give a positive smoothing length in metres");
   for (std::size_t k = 0; k < zones.size(); ++k)
     if (!(zones[k].h_target > 0.0 && std::isfinite(zones[k].h_target)))
-      bad("zone[" + std::to_string(k) + "].h_target", zones[k].h_target, "give a positive smoothing length in metres");
+      bad("zones (zone " + std::to_string(k + 1) + ", H)", zones[k].h_target, "give a positive smoothing length in metres");
   if (criterion == SplitCriterion::kNone && zones.empty() && enabled)
     throw InputError("refine: splitting is enabled but nothing asks for it: set refine.criterion to relative "
-                     "or absolute, or give at least one refine.zone");
-  if (!(depth_min >= 0.0 && std::isfinite(depth_min))) bad("depth_min", depth_min, "give a depth >= 0 m");
+                     "or absolute, or give at least one box in refine.zones");
+  if (!(depth_min >= 0.0 && std::isfinite(depth_min))) bad("depth_min_m", depth_min, "give a depth >= 0 m");
   if (!(epsilon > 0.0 && epsilon < 1.0)) bad("epsilon", epsilon, "the hexagon radius over h must lie in (0, 1); §6 uses 0.4");
   if (!(alpha > 0.0 && alpha <= 2.0)) bad("alpha", alpha, "the daughters' h over the parent's must lie in (0, 2]; §6 uses 0.9");
   if (!(merge_factor > 0.0 && merge_factor <= 0.5))

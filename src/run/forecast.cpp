@@ -66,6 +66,30 @@ std::vector<double> numbers_in(const std::string& text, std::size_t count, const
   return v;
 }
 
+// The refine.* keys; zones are boxes "X0,Y0,X1,Y1,H;..." in map units, made local here.
+refine::RefinementSettings refinement_settings(const scene::Scene& sc, const terrain::GeoReference& geo) {
+  refine::RefinementSettings r;
+  r.enabled = sc.boolean("refine.enabled");
+  r.criterion = refine::split_criterion_from_name(sc.string("refine.criterion"));
+  r.factor = sc.number("refine.factor");
+  r.h_max = sc.number("refine.h_max_m");
+  r.depth_min = sc.number("refine.depth_min_m");
+  r.merge = sc.boolean("refine.merge");
+  r.merge_factor = sc.number("refine.merge_factor");
+  r.max_particles = static_cast<std::size_t>(sc.integer("refine.max_particles"));
+  std::stringstream zones(sc.string("refine.zones"));
+  std::string item;
+  while (std::getline(zones, item, ';')) {
+    if (item.find_first_not_of(' ') == std::string::npos) continue;
+    const auto v = numbers_in(item, 5, "refine.zones", "\"X0,Y0,X1,Y1,H\"");
+    const Vec2 a = geo.to_local(Vec2(std::min(v[0], v[2]), std::min(v[1], v[3])));
+    const Vec2 b = geo.to_local(Vec2(std::max(v[0], v[2]), std::max(v[1], v[3])));
+    r.zones.push_back({transport::Polygon{{a, Vec2(b.x(), a.y()), b, Vec2(a.x(), b.y())}}, v[4]});
+  }
+  if (r.enabled) r.validate();
+  return r;
+}
+
 std::string time_tag(double t) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "t%06lld", static_cast<long long>(std::llround(t)));
@@ -200,6 +224,7 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file,
   in.walls.emplace(boundaries::dem_wall_polylines(in.dem), 0.5 * in.spacing);
   in.config = scene::simulation_config(sc, 2);
   in.config.virtual_walls = &*in.walls;
+  in.config.refinement = refinement_settings(sc, geo);
   in.config.sources = in.sources;
   return in;
 }
@@ -273,6 +298,7 @@ class Forecast {
   std::optional<io::Envelopes> envelopes_;
   std::optional<GaugeRecorder> gauges_;
   std::vector<double> outputs_written_;
+  std::vector<double> refine_per_output_;  // splits, merges per output interval (pairs)
   long next_output_ = 0;  // index k of the next output time k * every
   double wall_before_ = 0.0;  // s spent in earlier sessions of a resumed run
   double dt_min_ = std::numeric_limits<double>::infinity(), dt_max_ = 0.0;
@@ -348,6 +374,9 @@ void Forecast::write_outputs(double t) {
               "concentration", c_top);
   gauges_->record(fields(), t);
   outputs_written_.push_back(t);
+  const auto rc = sim_->take_refinement_counts();  // splits and merges since the last output
+  refine_per_output_.push_back(static_cast<double>(rc.splits));
+  refine_per_output_.push_back(static_cast<double>(rc.merges));
 }
 
 // Concentration over a hillshade, plume only (C below 0.1 % of the colour range is not drawn).
@@ -469,6 +498,13 @@ void Forecast::write_summary(const std::string& status, const std::string& reaso
                       {"max_substeps_per_step", tt.max_substeps}, {"implicit_steps", tt.implicit_steps},
                       {"cg_iterations", tt.cg_iterations},        {"tensor_steps", tt.tensor_steps}};
     j["outputs_s"] = outputs_written_;
+    if (in_.config.refinement.enabled) {
+      nlohmann::json per = nlohmann::json::array();
+      for (std::size_t k = 0; k + 1 < refine_per_output_.size(); k += 2)
+        per.push_back({{"t_s", outputs_written_.at(k / 2)}, {"splits", refine_per_output_[k]}, {"merges", refine_per_output_[k + 1]}});
+      j["refinement"] = {{"splits", s.refinement_totals().splits}, {"merges", s.refinement_totals().merges},
+                         {"refused_at_max_particles", s.refinement_totals().refused}, {"per_output", per}};
+    }
   }
   write_text_atomic(out_ / "summary.json", j.dump(2) + "\n");
 }
@@ -480,6 +516,7 @@ void Forecast::checkpoint() {
   gauges_->save(r);
   r.integers["run/next_output"] = {next_output_};
   r.arrays["run/outputs_written"] = outputs_written_;
+  r.arrays["run/refine_per_output"] = refine_per_output_;
   r.scalars["run/wall_s"] =
       wall_before_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   r.scalars["run/dt_min"] = dt_min_;
@@ -499,6 +536,7 @@ void Forecast::restore() {
   gauges_->restore(r);
   next_output_ = r.integers.at("run/next_output").at(0);
   outputs_written_ = r.arrays.at("run/outputs_written");
+  if (r.arrays.count("run/refine_per_output")) refine_per_output_ = r.arrays.at("run/refine_per_output");
   wall_before_ = r.scalars.at("run/wall_s");
   dt_min_ = r.scalars.at("run/dt_min");
   dt_max_ = r.scalars.at("run/dt_max");

@@ -70,6 +70,31 @@ const std::vector<KeySpec>& schema() {
        "Courant number of the time step dt = CFL min(h, h_b) / (|v| + c) [formulation §5].",
        {}, 0.0, 10.0, true},
       {"time.dt_max_s", KeyType::kNumber, "s", 10.0, "Largest time step.", {}, 0.0, 1e6, true},
+      {"refine.enabled", KeyType::kBoolean, "", false,
+       "Particle splitting [formulation §6]: a particle whose equivalent smoothing length h_eq = "
+       "1.2 sqrt(m / rho) exceeds the threshold splits into 7, conserving water, momentum and "
+       "pollutant exactly, so thin spreading floods keep their resolution."},
+      {"refine.criterion", KeyType::kWord, "", std::string{"relative"},
+       "Split threshold: `relative` (h_eq > refine.factor x the initial h), `absolute` (h_eq > "
+       "refine.h_max_m) or `none` (only refine.zones).",
+       {"relative", "absolute", "none"}},
+      {"refine.factor", KeyType::kNumber, "-", 1.5,
+       "Relative criterion: multiple of the initial smoothing length (of the largest initial particle).",
+       {}, 0.0, 1e3, true},
+      {"refine.h_max_m", KeyType::kNumber, "m", 0.0, "Absolute criterion: the largest h_eq.", {}, 0.0},
+      {"refine.zones", KeyType::kText, "", std::string{},
+       "Refinement boxes as \"X0,Y0,X1,Y1,H;...\" in DEM map units (H in m): inside, particles "
+       "split where h_eq > H (the smaller of this and the criterion's threshold wins)."},
+      {"refine.depth_min_m", KeyType::kNumber, "m", 0.01, "Only particles deeper than this split.", {}, 0.0},
+      {"refine.merge", KeyType::kBoolean, "", false,
+       "Merge pairs of mutual nearest particles that are finer than the threshold asks for "
+       "(formulation §6.2), with the same exact conservation."},
+      {"refine.merge_factor", KeyType::kNumber, "-", 0.5,
+       "A merged particle's h_eq must stay below this times the split threshold (or the initial "
+       "h where nothing asks for refinement); at most 0.5, so that merging never undoes a split.",
+       {}, 0.0, 0.5, true},
+      {"refine.max_particles", KeyType::kInteger, "-", std::int64_t{4000000},
+       "Splitting stops, with a warning, at this many particles.", {}, 1.0, 1e9},
       {"transport.model", KeyType::kWord, "", std::string{"elder"},
        "Pollutant diffusion coefficient: `constant` (transport.diffusivity, d_long), `elder` "
        "(D_L = alpha_L u* d, D_T = alpha_T u* d, per particle) or `none` [formulation §8]. "

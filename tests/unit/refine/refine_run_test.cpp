@@ -1,0 +1,98 @@
+// `sphflood run` with the refine.* keys: splits reported per output interval in summary.json,
+// balances closed, and bad refine values refused (exit 2) before anything is written.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "../io/test_rasters.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using sphflood::testing::fresh_dir;
+using sphflood::testing::RasterSpec;
+using sphflood::testing::write_raster;
+
+struct Result {
+  int code = -1;
+  std::string output;
+};
+
+Result run(const std::string& args, const fs::path& log) {
+  const std::string cmd = std::string(SPHFLOOD_EXE) + " " + args + " >" + log.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  Result r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(log);
+  std::string line;
+  while (std::getline(in, line)) r.output += line + "\n";
+  return r;
+}
+
+// A dam break down a valley of 5 m cells (the valley of tests/unit/cli/run_test.cpp, without
+// its building): 100.5 m of water behind a dam at x = 500150 m that fails at t = 0.
+class RefineRun : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fresh_dir("refine_run");
+    RasterSpec spec;
+    spec.width = 80;
+    spec.height = 40;
+    spec.gt = {500000.0, 5.0, 0.0, 4400200.0, 0.0, -5.0};
+    write_raster(dir_ / "dem.tif", spec, [](int c, int r) {
+      const double x = (c + 0.5) * 5.0, y = 200.0 - (r + 0.5) * 5.0;
+      return 100.0 - 0.01 * x + 0.002 * (y - 100.0) * (y - 100.0);
+    });
+  }
+  std::string base() const {
+    return "--dem " + (dir_ / "dem.tif").string() +
+           " --water-level 100.5 --water-seed 500100,4400100 --dam 500150,4400000,500150,4400200"
+           " --source 500120,4400100,20,2 --duration 30 --output-every 10 --quiet"
+           " --set output.particles=false --set output.quicklooks=false";
+  }
+  fs::path dir_;
+};
+
+// h0 = 6 m (5 m cells, kappa 1.2): particles thinned by a sixth split (measured: 164 splits by
+// 30 s, 64, 48 and 52 per 10 s interval).
+TEST_F(RefineRun, ReportsSplitsPerOutputIntervalWithClosedBalances) {
+  const fs::path out = dir_ / "out";
+  const Result r = run(base() + " --set refine.enabled=true --set refine.criterion=absolute --set refine.h_max_m=6.5 --out " + out.string(),
+                       dir_ / "log.txt");
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(out / "summary.json");
+  const auto j = nlohmann::json::parse(in);
+  const auto& refinement = j.at("refinement");
+  const auto& per = refinement.at("per_output");
+  ASSERT_EQ(per.size(), j.at("outputs_s").size());  // t = 0, 10, 20, 30 s
+  double splits = 0.0;
+  for (const auto& interval : per) splits += interval.at("splits").get<double>();
+  EXPECT_GT(splits, 0.0);
+  EXPECT_EQ(splits, refinement.at("splits").get<double>());
+  EXPECT_EQ(per[0].at("splits").get<double>(), 0.0);  // nothing before the first step
+  EXPECT_GT(j["particles"]["final"].get<double>(), j["particles"]["initial"].get<double>());
+  // The same tolerances as the run without refinement (tests/unit/cli/run_test.cpp).
+  EXPECT_LT(std::abs(j["water_mass_kg"]["relative_residual"].get<double>()), 1e-12);
+  EXPECT_LT(std::abs(j["pollutant_mass_kg"]["relative_residual"].get<double>()), 1e-10);
+}
+
+TEST_F(RefineRun, RefusesBadRefineValuesBeforeWritingAnything) {
+  struct Case {
+    std::string set, expected;
+  };
+  for (const Case& c : {Case{"--set refine.enabled=true --set refine.criterion=absolute", "refine.h_max_m"},
+                        Case{"--set refine.enabled=true --set refine.criterion=none", "refine.zones"},
+                        Case{"--set refine.enabled=true --set refine.zones=1,2,3", "refine.zones"},
+                        Case{"--set refine.merge_factor=0.8", "refine.merge_factor"}}) {
+    const fs::path out = dir_ / "bad";
+    const Result r = run(base() + " " + c.set + " --out " + out.string(), dir_ / "log.txt");
+    EXPECT_EQ(r.code, 2) << c.set << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.set << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(out / "summary.json")) << c.set;
+  }
+}
+
+}  // namespace
