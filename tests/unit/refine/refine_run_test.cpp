@@ -37,7 +37,8 @@ Result run(const std::string& args, const fs::path& log) {
 class RefineRun : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fresh_dir("refine_run");
+    // One folder per test: ctest runs the tests of this file in parallel.
+    dir_ = fresh_dir(std::string("refine_run_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     RasterSpec spec;
     spec.width = 80;
     spec.height = 40;
