@@ -11,13 +11,23 @@
 
 namespace sphflood::integrate {
 
+namespace {
+// Splitting puts particles of unequal h side by side: the density is then the scatter sum
+// [formulation §1.4, §6.1].
+swe::SweParameters solver_parameters(const SimulationConfig& config) {
+  swe::SweParameters p = config.swe;
+  if (config.refinement.enabled) p.scatter_density = true;
+  return p;
+}
+}  // namespace
+
 Simulation::Simulation(particles::FluidParticles particles, SimulationConfig config,
                        const terrain::BedSampler* bed, const terrain::BedLine* line)
     : f_(std::move(particles)),
       config_(config),
       bed_(bed),
       line_(line),
-      solver_(config.swe, config.walls, bed, line),
+      solver_(solver_parameters(config), config.walls, bed, line),
       diffusion_([&] {
         auto s = config.diffusion;
         s.dim = config.swe.dim;
@@ -157,7 +167,7 @@ Simulation::Simulation(RestoreTag, const StateRecord& r, SimulationConfig config
     : config_(config),
       bed_(bed),
       line_(line),
-      solver_(config.swe, config.walls, bed, line),
+      solver_(solver_parameters(config), config.walls, bed, line),
       diffusion_([&] {
         auto s = config.diffusion;
         s.dim = config.swe.dim;

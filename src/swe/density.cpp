@@ -119,6 +119,11 @@ void SweSolver::alpha_impl(particles::FluidParticles& f) {
 
 DensityStats SweSolver::solve_density(particles::FluidParticles& f) {
   generate_virtual_ghosts(f);
+  if (p_.scatter_density) {
+    const DensityStats stats = p_.dim == 1 ? solve_density_scatter_impl<1>(f) : solve_density_scatter_impl<2>(f);
+    finish_density(f);
+    return stats;
+  }
   DensityStats stats = p_.dim == 1 ? solve_density_impl<1>(f) : solve_density_impl<2>(f);
   if (stats.rebuilt) {
     // Some h grew past the candidate radius: rebuild with the new h and solve again.

@@ -80,6 +80,10 @@ struct SweParameters {
   double h_floor = 0.5;
   // Pairs closer than clumping_guard * (h_i + h_j) / 2 repel (forces_impl); 0 turns it off.
   double clumping_guard = 0.4;
+  // The scatter density rho_i = sum_j m_j W(r_ij, h_j), iterated as a fixed point, instead of
+  // the gather form's Newton-Raphson [formulation §1.4, §6.1]: for particles of unequal h side by
+  // side, as after splitting (the integrator turns it on with refinement).
+  bool scatter_density = false;
 };
 
 struct DensityStats {
@@ -180,6 +184,7 @@ class SweSolver {
 
  private:
   template <int Dim> DensityStats solve_density_impl(particles::FluidParticles& f);
+  template <int Dim> DensityStats solve_density_scatter_impl(particles::FluidParticles& f);
   template <int Dim> void alpha_impl(particles::FluidParticles& f);
   template <int Dim> void gradients_impl(const particles::FluidParticles& f);
   template <int Dim> void forces_impl(particles::FluidParticles& f);
