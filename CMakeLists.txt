@@ -47,7 +47,7 @@ target_link_libraries(sphflood_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE tomlplusplus::tomlplusplus)
 
 # sphflood_io: GDAL rasters in and out, HDF5 snapshots.
-file(GLOB IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp src/run/*.cpp)
+file(GLOB IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp src/run/*.cpp src/bench/*.cpp)
 add_library(sphflood_io STATIC ${IO_SOURCES})
 target_link_libraries(sphflood_io PUBLIC sphflood_core GDAL::GDAL
   PRIVATE nlohmann_json::nlohmann_json)

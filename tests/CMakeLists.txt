@@ -43,6 +43,10 @@ endif()
 # Benchmarks: executables that print tables, never timed tests.
 add_executable(sphflood_bench bench/swe_bench.cpp)
 target_link_libraries(sphflood_bench PRIVATE sphflood_core)
+# Google Benchmark micro-benchmarks of the neighbour search and the kernels (not in ctest).
+find_package(benchmark REQUIRED)
+add_executable(sphflood_micro_bench bench/micro_bench.cpp)
+target_link_libraries(sphflood_micro_bench PRIVATE sphflood_io benchmark::benchmark)
 
 # The outputs open in QGIS as they are (headless QGIS from python3-qgis): label `gis`.
 add_test(NAME QgisOpensOutputs

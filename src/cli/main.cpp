@@ -78,6 +78,23 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--quiet,-q", quiet, "Only print errors");
   run_cmd->footer(kExitCodes);
 
+  cli::BenchOptions bench;
+  CLI::App* bench_cmd = app.add_subcommand(
+      "bench", "Time the solver: a 2-D dam break of N particles (or a scene) for K steps");
+  auto* bench_particles = bench_cmd->add_option("--particles", bench.particles, "Fluid particles N of the dam break (default 100000)");
+  bench_cmd->add_option("--steps", bench.steps, "Timed steps K (default 50)");
+  bench_cmd->add_option("--warmup", bench.warmup, "Untimed steps before them (default 5)");
+  bench_cmd->add_option("--threads", bench.threads, "OpenMP threads (default 1)");
+  auto* bench_transport = bench_cmd->add_option("--transport", bench.transport, "none | isotropic | elder (default none)");
+  bench_cmd->add_option("--diffusivity", bench.diffusivity, "D (m^2/s) of --transport isotropic (default 0.1)");
+  bench_cmd->add_option("--scene", bench.scene, "Time this scene (as `sphflood run` builds it) instead")
+      ->excludes(bench_particles)
+      ->excludes(bench_transport);
+  bench_cmd->add_option("--set", bench.assignments, "Override a key of --scene: --set key=value");
+  bench_cmd->add_flag("--json", bench.json, "Print one JSON object");
+  bench_cmd->add_flag("--quiet,-q", quiet, "Only print errors");
+  bench_cmd->footer(kExitCodes);
+
   // `run` is the default subcommand: `sphflood --dem ...` means `sphflood run --dem ...`.
   std::vector<std::string> args(argv + 1, argv + argc);
   {
@@ -104,6 +121,7 @@ int main(int argc, char** argv) {
   try {
     if (info_cmd->parsed()) return cli::run_info(info);
     if (schema_cmd->parsed()) return cli::run_schema();
+    if (bench_cmd->parsed()) return cli::run_bench(bench);
     if (run_cmd->parsed()) {
       run.quiet = quiet;
       return cli::run_run(run);

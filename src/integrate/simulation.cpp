@@ -87,6 +87,19 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
   }
   dt_initial_ = std::min(config_.dt_max, config_.cfl * solver_.cfl_time_scale(f_));
   dt_prev_ = dt_initial_;
+  reset_phase_times();
+}
+
+PhaseTimes Simulation::phase_times() const {
+  const swe::SolverTimes& s = solver_.times();
+  PhaseTimes t{s.neighbours, s.density, s.forces, transport_seconds_, 0.0};
+  t.bookkeeping = std::max(0.0, step_seconds_ - s.neighbours - s.density - s.forces - transport_seconds_);
+  return t;
+}
+
+void Simulation::reset_phase_times() {
+  solver_.reset_times();
+  step_seconds_ = transport_seconds_ = 0.0;
 }
 
 namespace {
@@ -231,6 +244,7 @@ void Simulation::exchange_open_boundaries() {
 // with Manning friction fully implicit (backward Euler in S_f, solved in closed form), which
 // stays stable, never reverses the flow and gives Manning's velocity at 1 mm depths.
 void Simulation::step(double t_end) {
+  const swe::PhaseTimer step_timer(step_seconds_);
   const std::size_t n = solver_.fluid_count();
   if (!zones_.empty() && t_end > covered_until_) {
     // A hydrograph that ends before the run does is refused before the run goes past it.
@@ -316,10 +330,13 @@ void Simulation::step(double t_end) {
   solver_.compute_accelerations(f_);
   // Pollutant diffusion over this step on the new positions (operator splitting; advection is
   // the particle motion itself). Nothing at all is done when D = 0.
-  if (config_.diffusivity.active()) diffuse(dt);
-  if (!sources_.empty()) {
-    sources_.apply(f_, solver_.fluid_count(), config_.swe.dim, t_ - dt, t_);
-    solver_.refresh_ghosts(f_);
+  {
+    const swe::PhaseTimer transport_timer(transport_seconds_);
+    if (config_.diffusivity.active()) diffuse(dt);
+    if (!sources_.empty()) {
+      sources_.apply(f_, solver_.fluid_count(), config_.swe.dim, t_ - dt, t_);
+      solver_.refresh_ghosts(f_);
+    }
   }
   check_state();
 }

@@ -596,6 +596,19 @@ int Forecast::run(bool resume) {
 
 void request_interrupt() { g_interrupt.store(true); }
 
+struct SceneSimulation::Parts {
+  Inputs in;
+  std::optional<integrate::Simulation> sim;
+  Parts(const scene::Scene& sc, const fs::path& scene_file) : in(load_inputs(sc, scene_file, {})) {
+    sim.emplace(std::move(in.water), in.config, &*in.sampler);
+  }
+};
+
+SceneSimulation::SceneSimulation(const scene::Scene& scene, const fs::path& scene_file)
+    : parts_(std::make_unique<Parts>(scene, scene_file)) {}
+SceneSimulation::~SceneSimulation() = default;
+integrate::Simulation& SceneSimulation::simulation() { return *parts_->sim; }
+
 int run_forecast(const ForecastRequest& rq) {
   if (!rq.resume.empty()) {
     const fs::path dir = rq.resume;

@@ -118,21 +118,32 @@ void SweSolver::alpha_impl(particles::FluidParticles& f) {
 }
 
 DensityStats SweSolver::solve_density(particles::FluidParticles& f) {
-  generate_virtual_ghosts(f);
-  DensityStats stats = p_.dim == 1 ? solve_density_impl<1>(f) : solve_density_impl<2>(f);
-  if (stats.rebuilt) {
-    // Some h grew past the candidate radius: rebuild with the new h and solve again.
-    refresh_ghosts(f);
-    build_neighbours(f);
-    const DensityStats again = p_.dim == 1 ? solve_density_impl<1>(f) : solve_density_impl<2>(f);
-    stats.iterations = std::max(stats.iterations, again.iterations);
-    stats.fallbacks += again.fallbacks;
+  double rebuild = 0.0;  // a neighbour rebuild inside the solve counts as neighbour search
+  DensityStats stats;
+  {
+    const PhaseTimer timer(times_.density);
+    generate_virtual_ghosts(f);
+    stats = p_.dim == 1 ? solve_density_impl<1>(f) : solve_density_impl<2>(f);
+    if (stats.rebuilt) {
+      // Some h grew past the candidate radius: rebuild with the new h and solve again.
+      refresh_ghosts(f);
+      {
+        const PhaseTimer rebuild_timer(rebuild);
+        build_neighbours(f);
+      }
+      const DensityStats again = p_.dim == 1 ? solve_density_impl<1>(f) : solve_density_impl<2>(f);
+      stats.iterations = std::max(stats.iterations, again.iterations);
+      stats.fallbacks += again.fallbacks;
+    }
   }
+  times_.density -= rebuild;
+  times_.neighbours += rebuild;
   finish_density(f);
   return stats;
 }
 
 void SweSolver::finish_density(particles::FluidParticles& f) {
+  const PhaseTimer timer(times_.density);
   generate_virtual_ghosts(f);  // with the final h (the ghost cap scales with h_i / h0_i)
   if (p_.dim == 1)
     alpha_impl<1>(f);

@@ -254,6 +254,7 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
 }
 
 void SweSolver::compute_accelerations(particles::FluidParticles& f) {
+  const PhaseTimer timer(times_.forces);
   generate_virtual_ghosts(f);  // ghost velocities follow the current v_i
   const bool need_gradients = balanced_ || (p_.muscl && p_.stabilisation != Stabilisation::kNone);
   if (p_.dim == 1) {

@@ -280,6 +280,7 @@ void SweSolver::build_neighbours(const particles::FluidParticles& f) {
 }
 
 void SweSolver::prepare(particles::FluidParticles& f, bool reorder) {
+  const PhaseTimer timer(times_.neighbours);
   strip_ghosts(f);
   n_fluid_ = f.size();
   if (reorder && n_fluid_ > 1) {
@@ -294,6 +295,7 @@ void SweSolver::prepare(particles::FluidParticles& f, bool reorder) {
 }
 
 void SweSolver::predict_density(particles::FluidParticles& f, double dt) {
+  const PhaseTimer timer(times_.density);
   const double d = p_.dim;
 #pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(static)
   for (std::size_t i = 0; i < n_fluid_; ++i) {

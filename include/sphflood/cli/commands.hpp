@@ -25,6 +25,21 @@ struct RunOptions {
   bool quiet = false;
 };
 
+struct BenchOptions {
+  long particles = 100000;
+  long steps = 50;
+  long warmup = 5;
+  int threads = 1;
+  std::string transport = "none";  // none | isotropic | elder (synthetic dam break only)
+  double diffusivity = 0.1;        // m^2/s, --transport isotropic
+  std::string scene;               // non-empty: time this scene instead of the dam break
+  std::vector<std::string> assignments;  // --set key=value on the scene
+  bool json = false;
+};
+
+// `sphflood bench`: particle-steps per second, phase shares and memory of the time loop.
+int run_bench(const BenchOptions& options);
+
 // `sphflood run` (the default): the forecast. Returns the exit code.
 int run_run(const RunOptions& options);
 

@@ -86,6 +86,14 @@ struct Removals {
   std::size_t count() const { return outside_domain + outside_bed + h_too_large; }
 };
 
+// Wall-clock seconds of the time loop by phase, from the solver's timers and the loop's own
+// (`sphflood bench`). Transport is the pollutant diffusion and the sources; bookkeeping the rest
+// of step(): kick and drift with friction, walls, removals with bed sampling, stability check.
+struct PhaseTimes {
+  double neighbours = 0.0, density = 0.0, forces = 0.0, transport = 0.0, bookkeeping = 0.0;
+  double total() const { return neighbours + density + forces + transport + bookkeeping; }
+};
+
 class Simulation {
  public:
   // `particles` holds fluid particles only, with x, y, mass, rho0 (= rho initial guess), h0,
@@ -127,6 +135,9 @@ class Simulation {
   // The open boundaries' buffer zones, in the order of SimulationConfig::open_boundaries, with
   // their ledgers (water and pollutant through each line, regimes).
   const std::vector<boundaries::BufferZone>& open_boundaries() const { return zones_; }
+  // Phase times of the steps since construction or the last reset_phase_times().
+  PhaseTimes phase_times() const;
+  void reset_phase_times();
 
  private:
   struct RestoreTag {};
@@ -158,6 +169,7 @@ class Simulation {
   std::vector<std::uint8_t> keep_;
   std::vector<boundaries::BufferZone> zones_;  // open-boundary buffer zones
   double covered_until_ = -1.0;                // open-boundary data checked up to this time
+  double step_seconds_ = 0.0, transport_seconds_ = 0.0;  // phase_times()
 };
 
 }  // namespace sphflood::integrate

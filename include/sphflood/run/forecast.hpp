@@ -3,11 +3,16 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "sphflood/scene/scene.hpp"
 #include "sphflood/scene/sources.hpp"
+
+namespace sphflood::integrate {
+class Simulation;
+}
 
 namespace sphflood::run {
 
@@ -27,6 +32,22 @@ inline constexpr int kExitInterrupted = 130;
 // InputError before anything is written; a numerical failure writes summary.json with status
 // "failed" and throws NumericalError.
 int run_forecast(const ForecastRequest& request);
+
+// The Simulation of a scene, built exactly as run_forecast builds it (inputs read and checked,
+// initial water, sources, walls) together with the inputs it points to, and nothing written
+// (`sphflood bench --scene`). Bad inputs throw InputError.
+class SceneSimulation {
+ public:
+  SceneSimulation(const scene::Scene& scene, const std::filesystem::path& scene_file);
+  ~SceneSimulation();
+  SceneSimulation(const SceneSimulation&) = delete;
+  SceneSimulation& operator=(const SceneSimulation&) = delete;
+  integrate::Simulation& simulation();
+
+ private:
+  struct Parts;
+  std::unique_ptr<Parts> parts_;
+};
 
 // Asks the running forecast to stop after the current step (async-signal-safe).
 void request_interrupt();

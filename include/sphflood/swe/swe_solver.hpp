@@ -1,6 +1,7 @@
 // SPH shallow-water operators: ghosts and neighbours, density/h by Newton-Raphson, accelerations.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -80,6 +81,27 @@ struct SweParameters {
   double h_floor = 0.5;
   // Pairs closer than clumping_guard * (h_i + h_j) / 2 repel (forces_impl); 0 turns it off.
   double clumping_guard = 0.4;
+};
+
+// Wall-clock seconds the solver has spent in each phase since construction or reset_times()
+// (steady_clock around every public call; `sphflood bench` reports them as shares).
+struct SolverTimes {
+  double neighbours = 0.0;  // prepare(): ghosts, reordering, cell grid, neighbour lists; rebuilds
+  double density = 0.0;     // predictor, Newton-Raphson, alpha/Omega, ghost states
+  double forces = 0.0;      // MUSCL and surface gradients, accelerations
+};
+
+// Adds the seconds between its construction and destruction to `sink`.
+class PhaseTimer {
+ public:
+  explicit PhaseTimer(double& sink) : sink_(sink), start_(std::chrono::steady_clock::now()) {}
+  ~PhaseTimer() { sink_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  PhaseTimer(const PhaseTimer&) = delete;
+  PhaseTimer& operator=(const PhaseTimer&) = delete;
+
+ private:
+  double& sink_;
+  std::chrono::steady_clock::time_point start_;
 };
 
 struct DensityStats {
@@ -163,6 +185,9 @@ class SweSolver {
   // The fluid particle that sets cfl_time_scale (for diagnoses).
   std::size_t cfl_limiting_particle(const particles::FluidParticles& f) const;
 
+  const SolverTimes& times() const { return times_; }
+  void reset_times() { times_ = {}; }
+
   // The current neighbour candidates (CSR over all rows, fluid first), for other operators
   // that work on the same pairs (pollutant diffusion).
   std::span<const std::size_t> neighbour_offsets() const { return offsets_; }
@@ -225,6 +250,7 @@ class SweSolver {
   bool balanced_ = false;
   std::vector<std::uint8_t> outside_bed_;
   std::vector<double> scratch_;
+  SolverTimes times_;
 };
 
 }  // namespace sphflood::swe

@@ -1,0 +1,113 @@
+// `sphflood bench` as a command: its JSON record is complete and consistent, bad input exits 2.
+// No timing is asserted (speed is reported by scripts/run_bench.sh, not tested).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct BenchRun {
+  int code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+BenchRun bench(const std::string& args) {
+  BenchRun r;
+  const fs::path err = fs::temp_directory_path() /
+                       (std::string("sphflood_bench_stderr_") +
+                        ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt");
+  const std::string cmd = "OMP_WAIT_POLICY=PASSIVE " + std::string(SPHFLOOD_EXE) + " bench " + args + " 2>" + err.string();
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buffer{};
+  while (pipe && fgets(buffer.data(), buffer.size(), pipe)) r.out += buffer.data();
+  const int status = pipe ? pclose(pipe) : -1;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(err);
+  std::string line;
+  while (std::getline(in, line)) r.err += line + "\n";
+  return r;
+}
+
+// The fields every record has, and the checks that hold whatever the machine's speed.
+void expect_consistent(const nlohmann::json& j, long steps) {
+  for (const char* key : {"particles", "steps", "threads", "wall_s", "particle_steps_per_s", "share_neighbours",
+                          "share_density", "share_forces", "share_transport", "share_bookkeeping", "peak_rss_bytes",
+                          "bytes_per_particle"})
+    ASSERT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["steps"].get<long>(), steps);
+  EXPECT_GT(j["wall_s"].get<double>(), 0.0);
+  // particle-steps per second is the particle count times the steps over the wall time; the
+  // count can only fall during the run (removals), so the rate is at most particles x steps / wall.
+  EXPECT_GT(j["particle_steps_per_s"].get<double>(), 0.0);
+  double sum = 0.0;
+  for (const char* key : {"share_neighbours", "share_density", "share_forces", "share_transport", "share_bookkeeping"}) {
+    const double s = j[key].get<double>();
+    EXPECT_GE(s, 0.0) << key;
+    EXPECT_LE(s, 1.0) << key;
+    sum += s;
+  }
+  // The phase timers cover the whole step, so the shares add up to the loop's wall time; the
+  // rest is the loop itself (measured: 1 - sum below 0.001 at 2000 particles).
+  EXPECT_NEAR(sum, 1.0, 0.05);
+  EXPECT_GT(j["peak_rss_bytes"].get<double>(), 0.0);
+  EXPECT_GT(j["bytes_per_particle"].get<double>(), 0.0);
+}
+
+TEST(BenchCommand, DamBreakJsonIsCompleteAndConsistent) {
+  const BenchRun r = bench("--particles 2000 --steps 5 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  expect_consistent(j, 5);
+  // A square reservoir of round(sqrt(2000))^2 = 2025 particles, none lost in 10 steps.
+  EXPECT_NEAR(j["particles"].get<double>(), 2000.0, 200.0);
+  EXPECT_EQ(j["threads"].get<int>(), 1);
+  EXPECT_EQ(j["transport"].get<std::string>(), "none");
+  // Hydrodynamics only: the transport phase does nothing (only its timer runs).
+  EXPECT_LT(j["share_transport"].get<double>(), 0.01);
+}
+
+TEST(BenchCommand, ElderTransportIsTimedAsTransport) {
+  const BenchRun r = bench("--particles 2000 --steps 5 --transport elder --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  expect_consistent(j, 5);
+  EXPECT_EQ(j["transport"].get<std::string>(), "elder");
+  // The tensor diffusion does real work: measured share 0.3-0.5 at 2000 particles.
+  EXPECT_GT(j["share_transport"].get<double>(), 0.02);
+}
+
+TEST(BenchCommand, SceneIsBuiltAsTheRunBuildsIt) {
+  const fs::path scene = fs::path(SPHFLOOD_SOURCE_DIR) / "data_samples" / "reservoir" / "scene.toml";
+  const BenchRun r = bench("--scene " + scene.string() + " --steps 3 --warmup 1 --json --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  expect_consistent(j, 3);
+  // The level fill of the sample seeds 1279 particles at 10 m (as `sphflood run` reports).
+  EXPECT_NEAR(j["particles"].get<double>(), 1279.0, 20.0);
+}
+
+TEST(BenchCommand, BadInputExitsTwoAndSaysWhich) {
+  BenchRun r = bench("--particles 2000 --transport sideways");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--transport"), std::string::npos) << r.err;
+  r = bench("--particles 2000 --steps 0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--steps"), std::string::npos) << r.err;
+  r = bench("--scene /nonexistent/scene.toml");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("/nonexistent/scene.toml"), std::string::npos) << r.err;
+  r = bench("--scene x.toml --particles 1000");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(r.out.empty()) << r.out;
+}
+
+}  // namespace
