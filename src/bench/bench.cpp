@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 
 #include "sphflood/core/error.hpp"
@@ -83,6 +84,13 @@ std::size_t peak_resident_bytes() {
   return static_cast<std::size_t>(u.ru_maxrss) * 1024;  // Linux reports kilobytes
 }
 
+double process_cpu_seconds() {
+  rusage u{};
+  if (getrusage(RUSAGE_SELF, &u) != 0) return 0.0;
+  const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return seconds(u.ru_utime) + seconds(u.ru_stime);
+}
+
 StepTiming time_steps(integrate::Simulation& sim, long warmup, long steps) {
   // Each step is asked to end well beyond its own length, so it is never shortened (an open
   // boundary's hydrograph is checked only that far ahead).
@@ -91,12 +99,17 @@ StepTiming time_steps(integrate::Simulation& sim, long warmup, long steps) {
   sim.reset_phase_times();
   StepTiming t;
   double particle_steps = 0.0;
+  const double cpu_start = process_cpu_seconds();
   const auto start = std::chrono::steady_clock::now();
   for (long k = 0; k < steps; ++k) {
     step();
     particle_steps += static_cast<double>(sim.fluid_count());
   }
   t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  t.cpu_s = process_cpu_seconds() - cpu_start;
+  t.particle_steps_per_cpu_s = t.cpu_s > 0.0 ? particle_steps / t.cpu_s : 0.0;
+  double load[1] = {0.0};
+  if (getloadavg(load, 1) == 1) t.load_average = load[0];
   t.steps = steps;
   t.particles = sim.fluid_count();
   t.particle_steps_per_s = t.wall_s > 0.0 ? particle_steps / t.wall_s : 0.0;

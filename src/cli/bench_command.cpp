@@ -61,6 +61,9 @@ int run_bench(const BenchOptions& o) {
         {"threads", o.threads},
         {"wall_s", t.wall_s},
         {"particle_steps_per_s", t.particle_steps_per_s},
+        {"cpu_s", t.cpu_s},
+        {"particle_steps_per_cpu_s", t.particle_steps_per_cpu_s},
+        {"load_average", t.load_average},
         {"share_neighbours", t.shares.neighbours},
         {"share_density", t.shares.density},
         {"share_forces", t.shares.forces},
@@ -80,6 +83,8 @@ int run_bench(const BenchOptions& o) {
   std::printf("threads                %d\n", o.threads);
   std::printf("wall seconds           %.3f\n", t.wall_s);
   std::printf("particle-steps/s       %.4g\n", t.particle_steps_per_s);
+  std::printf("cpu seconds            %.3f (%.4g particle-steps per CPU second; load average %.2f)\n", t.cpu_s,
+              t.particle_steps_per_cpu_s, t.load_average);
   std::printf("share neighbours       %.3f\n", t.shares.neighbours);
   std::printf("share density/h        %.3f\n", t.shares.density);
   std::printf("share forces           %.3f\n", t.shares.forces);

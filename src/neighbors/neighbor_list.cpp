@@ -2,6 +2,7 @@
 #include "sphflood/neighbors/neighbor_list.hpp"
 
 #include <algorithm>
+#include <vector>
 
 #include "sphflood/core/error.hpp"
 
@@ -19,6 +20,9 @@ constexpr double kBoxSlack = 1.0 + 1e-12;
 // Below this many particles the build runs on one thread: waking the team costs more than
 // the work (and much more on an oversubscribed machine, where spinning threads get parked).
 constexpr std::size_t kMinParallel = 2048;
+// Rows per chunk of the forward pass: large enough that the ordered hand-over is rare, small
+// enough that a thread's buffer stays in cache (512 rows x ~30 entries x 4 bytes = 60 kB).
+constexpr std::size_t kChunkRows = 512;
 
 // Inclusive range of cells [x0, x1] x [y0, y1].
 struct Box {
@@ -94,17 +98,30 @@ class Search {
   // without i's scan visiting its cell.
   bool wide(std::size_t k) const { return !block(k).contains(support_box(k)); }
 
-  // Calls f(m) for every m != k in the scanned cells with accept(k, m). In a row of the grid
-  // the cells [x0, x1] are consecutive in cell order, so each row is one contiguous range.
-  template <class F>
-  void for_each_forward(std::size_t k, F&& f) const {
+  // Every m != k in the cells k's scan visits with accept(k, m), as original indices order[m],
+  // appended to `out`; returns how many. In a row of the grid the cells [x0, x1] are
+  // consecutive in cell order, so each row is one contiguous range. Branch-free: every candidate is written and the write position advances only when
+  // the pair is accepted. About a third of the candidates of the scanned box are accepted, in
+  // no predictable pattern, so a branch per candidate would be mispredicted often.
+  std::size_t append_forward(std::size_t k, std::span<const Index> order, std::vector<Index>& out) const {
     const Box b = scanned(k);
+    std::size_t used = out.size();
+    const std::size_t first = used;
     for (int cy = b.y0; cy <= b.y1; ++cy) {
       const std::size_t row = static_cast<std::size_t>(cy) * static_cast<std::size_t>(nx_);
-      for (std::size_t m = start_[row + static_cast<std::size_t>(b.x0)];
-           m < start_[row + static_cast<std::size_t>(b.x1) + 1]; ++m)
-        if (m != k && accept(k, m)) f(m);
+      const std::size_t lo = start_[row + static_cast<std::size_t>(b.x0)];
+      const std::size_t hi = start_[row + static_cast<std::size_t>(b.x1) + 1];
+      if (out.size() < used + (hi - lo)) out.resize(used + (hi - lo));
+      Index* __restrict dst = out.data() + used;
+      std::size_t c = 0;
+      for (std::size_t m = lo; m < hi; ++m) {
+        dst[c] = order[m];
+        c += static_cast<std::size_t>((m != k) & accept(k, m));
+      }
+      used += c;
     }
+    out.resize(used);
+    return used - first;
   }
 
   // For a wide particle k: calls f(m) for every m that accepts k but whose own scan does not
@@ -176,14 +193,8 @@ void NeighborList::build_impl(const CellGrid& grid) {
       if (search.wide(k)) wide_.push_back(static_cast<Index>(k));
   const std::size_t wide_count = wide_.size();
 
-  // Pass 1: count. Dynamic scheduling because one huge-h particle can cost as much as
-  // thousands of ordinary ones. Iterating in cell order keeps the scanned cells in cache.
-#pragma omp parallel for schedule(dynamic, 64) if (n >= kMinParallel)
-  for (std::size_t k = 0; k < n; ++k) {
-    Index count = 0;
-    search.for_each_forward(k, [&count](std::size_t) { ++count; });
-    forward_count_[order[k]] = count;
-  }
+  // Reverse counts first (few wide particles), so that every row's length is known as soon
+  // as its own scan is done.
 #pragma omp parallel for schedule(dynamic, 16) if (n >= kMinParallel)
   for (std::size_t w = 0; w < wide_count; ++w) {
     search.for_each_reverse(wide_[w], [&](std::size_t m) {
@@ -193,26 +204,51 @@ void NeighborList::build_impl(const CellGrid& grid) {
     });
   }
 
+  // Forward scans, one pass: rows in chunks of kChunkRows in particle order, each scanned
+  // into a per-thread buffer and then appended to the CSR in chunk order (an ordered region:
+  // the offsets and the copy are serial, the scans are not). One pass instead of a counting
+  // pass and a filling pass halves the distance tests; the result does not depend on the
+  // thread count because every chunk lands at the same place whoever scanned it.
+  position_.resize(n);
+#pragma omp parallel for schedule(static) if (n >= kMinParallel)
+  for (std::size_t k = 0; k < n; ++k) position_[order[k]] = static_cast<Index>(k);
+  const std::size_t chunks = (n + kChunkRows - 1) / kChunkRows;
+  std::size_t running = 0, widest = 0;
   offsets_[0] = 0;
-  max_neighbors_ = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t count = std::size_t{forward_count_[i]} + reverse_count_[i];
-    offsets_[i + 1] = offsets_[i] + count;
-    max_neighbors_ = std::max(max_neighbors_, count);
+#pragma omp parallel if (n >= kMinParallel)
+  {
+    static thread_local std::vector<Index> local;  // grows to the largest chunk, then stays
+#pragma omp for ordered schedule(static, 1)
+    for (std::size_t c = 0; c < chunks; ++c) {
+      const std::size_t i0 = c * kChunkRows, i1 = std::min(n, i0 + kChunkRows);
+      local.clear();
+      for (std::size_t i = i0; i < i1; ++i)
+        forward_count_[i] = static_cast<Index>(search.append_forward(position_[i], order, local));
+#pragma omp ordered
+      {
+        std::size_t end = running;
+        for (std::size_t i = i0; i < i1; ++i) end += std::size_t{forward_count_[i]} + reverse_count_[i];
+        // Grow with some headroom so that a slowly rising pair count does not reallocate
+        // every step; the storage never shrinks (entry_count() is offsets().back()).
+        if (end > indices_.size()) indices_.resize(end + end / 8);
+        const Index* from = local.data();
+        for (std::size_t i = i0; i < i1; ++i) {
+          offsets_[i] = running;
+          std::copy(from, from + forward_count_[i], indices_.begin() + static_cast<std::ptrdiff_t>(running));
+          from += forward_count_[i];
+          const std::size_t count = std::size_t{forward_count_[i]} + reverse_count_[i];
+          widest = std::max(widest, count);
+          running += count;
+        }
+        offsets_[i1] = running;
+      }
+    }
   }
-  const std::size_t total = offsets_[n];
-  // Grow with some headroom so that a slowly rising pair count does not reallocate every step.
-  if (total > indices_.capacity()) indices_.reserve(total + total / 8);
-  indices_.resize(total);
+  max_neighbors_ = widest;
 
-  // Pass 2: fill. Forward entries go first in each segment, at fixed positions; reverse
-  // entries take the remaining slots in whatever order the threads reach them (counting the
-  // per-particle counter back down to zero), which the sort below makes irrelevant.
-#pragma omp parallel for schedule(dynamic, 64) if (n >= kMinParallel)
-  for (std::size_t k = 0; k < n; ++k) {
-    Index* out = indices_.data() + offsets_[order[k]];
-    search.for_each_forward(k, [&](std::size_t m) { *out++ = order[m]; });
-  }
+  // Reverse entries take the slots after each row's forward entries, in whatever order the
+  // threads reach them (counting the per-particle counter back down to zero), which the sort
+  // below makes irrelevant.
 #pragma omp parallel for schedule(dynamic, 16) if (n >= kMinParallel)
   for (std::size_t w = 0; w < wide_count; ++w) {
     const Index j = order[wide_[w]];

@@ -1,6 +1,7 @@
 // Area density and smoothing length by Newton-Raphson, and the grad-h term Omega [formulation §1.4-1.5].
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "sphflood/core/types.hpp"
 #include "sphflood/kernels/cubic_spline.hpp"
@@ -21,72 +22,107 @@ double h_of_rho(double h0, double rho0, double rho) {
 //   rho <- rho [1 - d R / (d R + alpha)],  h = h0 (rho0 / rho)^(1/d)
 // [Rodriguez-Paz & Bonet 2005; SWE-SPHysics ac_dw_var_2D.f]. If rho would become <= 0 the
 // particle switches to the fixed point rho <- S with h >= h0.
+//
+// The distances and masses of i's candidates are gathered once into a per-thread buffer, so
+// the iterations stream through two short contiguous arrays instead of recomputing a square
+// root per pair per iteration. A particle that converges (the loop breaks) holds S and alpha
+// at its final h, so Omega and the depth are set right there and alpha_impl is not needed
+// (unless virtual walls regenerate their ghosts with the final h, see solve_density).
 template <int Dim>
 DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
   using K = kernels::CubicSpline<Dim>;
   DensityStats stats;
   int worst = 0;
-  std::size_t fallbacks = 0;
+  std::size_t fallbacks = 0, unconverged = 0;
   bool outgrown = false;
-#pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(dynamic, 256) reduction(max : worst) reduction(+ : fallbacks) \
+  const double* __restrict x = f.x.data();
+  const double* __restrict y = f.y.data();
+  const double* __restrict mass = f.mass.data();
+#pragma omp parallel if (n_fluid_ > kParallelMin)
+  {
+    static thread_local std::vector<double> buffer;  // grows to the longest list, then stays
+#pragma omp for schedule(dynamic, 256) reduction(max : worst) reduction(+ : fallbacks, unconverged) \
     reduction(|| : outgrown)
-  for (std::size_t i = 0; i < n_fluid_; ++i) {
-    double rho = f.rho[i];
-    bool fixed_point = false;
-    if (!(rho > 0.0) || !std::isfinite(rho)) {
-      // No usable start (a predictor gone wrong): the fixed point from the reference density.
-      rho = f.rho0[i];
-      fixed_point = true;
-    }
-    double h = h_of_rho<Dim>(f.h0[i], f.rho0[i], rho);
-    const double h_floor = p_.h_floor * f.h0[i];
-    bool floored = h < h_floor;
-    if (floored) h = h_floor;
-    int it = 0;
-    for (; it <= p_.nr_max_iterations; ++it) {
-      double S = f.mass[i] * K::value(0.0, h), alpha = 0.0;
-      const double support = 2.0 * h;
-      for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
+    for (std::size_t i = 0; i < n_fluid_; ++i) {
+      const std::size_t nb = offsets_[i + 1] - offsets_[i], nv = vghost_offsets_[i + 1] - vghost_offsets_[i];
+      if (buffer.size() < 2 * (nb + nv)) buffer.resize(2 * (nb + nv));
+      double* __restrict rr = buffer.data();
+      double* __restrict mm = rr + nb + nv;
+      std::size_t count = 0;
+      for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o, ++count) {
         const std::size_t j = pairs_[o];
-        const double dx = f.x[i] - f.x[j];
-        const double r = Dim == 1 ? std::abs(dx) : std::sqrt(dx * dx + (f.y[i] - f.y[j]) * (f.y[i] - f.y[j]));
-        if (r >= support) continue;
-        S += f.mass[j] * K::value(r, h);
-        alpha -= f.mass[j] * r * K::derivative(r, h);
+        const double dx = x[i] - x[j];
+        rr[count] = Dim == 1 ? std::abs(dx) : std::sqrt(dx * dx + (y[i] - y[j]) * (y[i] - y[j]));
+        mm[count] = mass[j];
       }
-      for (std::size_t k = vghost_offsets_[i]; k < vghost_offsets_[i + 1]; ++k) {
-        const double dx = f.x[i] - vghosts_.x[k], dy = f.y[i] - vghosts_.y[k];
-        const double r = std::sqrt(dx * dx + dy * dy);
-        if (r >= support) continue;
-        S += vghosts_.mass[k] * K::value(r, h);
-        alpha -= vghosts_.mass[k] * r * K::derivative(r, h);
+      for (std::size_t k = vghost_offsets_[i]; k < vghost_offsets_[i + 1]; ++k, ++count) {
+        const double dx = x[i] - vghosts_.x[k], dy = y[i] - vghosts_.y[k];
+        rr[count] = std::sqrt(dx * dx + dy * dy);
+        mm[count] = vghosts_.mass[k];
       }
-      const double R = rho - S;
-      if (std::abs(R) <= p_.nr_tolerance * rho) break;
-      double next = fixed_point || floored ? S : rho * (1.0 - Dim * R / (Dim * R + alpha));
-      if (!fixed_point && !(next > 0.0)) {
+      double rho = f.rho[i];
+      bool fixed_point = false;
+      if (!(rho > 0.0) || !std::isfinite(rho)) {
+        // No usable start (a predictor gone wrong): the fixed point from the reference density.
+        rho = f.rho0[i];
         fixed_point = true;
-        next = S;
       }
-      rho = next;
-      h = h_of_rho<Dim>(f.h0[i], f.rho0[i], rho);
-      if (fixed_point) h = std::max(h, f.h0[i]);
-      if (h < h_floor) {
-        // The smoothing-length floor (see SweParameters::h_floor): h is held and rho is the
-        // plain summation at that h (a fixed point that converges in one more pass).
-        h = h_floor;
-        floored = true;
+      double h = h_of_rho<Dim>(f.h0[i], f.rho0[i], rho);
+      const double h_floor = p_.h_floor * f.h0[i];
+      bool floored = h < h_floor;
+      if (floored) h = h_floor;
+      int it = 0;
+      bool converged = false;
+      double alpha = 0.0;
+      for (; it <= p_.nr_max_iterations; ++it) {
+        const typename K::AtH kernel(h);
+        double S = mass[i] * kernel.value(0.0);
+        alpha = 0.0;
+        // No test against the support: beyond 2h the branch-free kernel is exactly 0, and
+        // adding +0 leaves the sums bit for bit as they were.
+        for (std::size_t c = 0; c < count; ++c) {
+          const double r = rr[c];
+          S += mm[c] * kernel.value(r);
+          alpha -= mm[c] * r * kernel.derivative(r);
+        }
+        const double R = rho - S;
+        if (std::abs(R) <= p_.nr_tolerance * rho) {
+          converged = true;
+          break;
+        }
+        double next = fixed_point || floored ? S : rho * (1.0 - Dim * R / (Dim * R + alpha));
+        if (!fixed_point && !(next > 0.0)) {
+          fixed_point = true;
+          next = S;
+        }
+        rho = next;
+        h = h_of_rho<Dim>(f.h0[i], f.rho0[i], rho);
+        if (fixed_point) h = std::max(h, f.h0[i]);
+        if (h < h_floor) {
+          // The smoothing-length floor (see SweParameters::h_floor): h is held and rho is the
+          // plain summation at that h (a fixed point that converges in one more pass).
+          h = h_floor;
+          floored = true;
+        }
       }
+      f.rho[i] = rho;
+      f.h[i] = h;
+      if (converged) {
+        // As alpha_impl: an isolated particle (alpha = 0) gets Omega = 1.
+        f.omega[i] = alpha > 0.0 ? alpha / (Dim * rho) : 1.0;
+        f.depth[i] = rho / kWaterDensity;
+      } else {
+        ++unconverged;
+      }
+      worst = std::max(worst, it);
+      if (fixed_point) ++fallbacks;
+      if (h > search_h_[i]) outgrown = true;
     }
-    f.rho[i] = rho;
-    f.h[i] = h;
-    worst = std::max(worst, it);
-    if (fixed_point) ++fallbacks;
-    if (h > search_h_[i]) outgrown = true;
   }
   stats.iterations = worst;
   stats.fallbacks = fallbacks;
   stats.rebuilt = outgrown;
+  unconverged_ = unconverged;
   return stats;
 }
 
@@ -94,20 +130,24 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
 template <int Dim>
 void SweSolver::alpha_impl(particles::FluidParticles& f) {
   using K = kernels::CubicSpline<Dim>;
+  const double* __restrict x = f.x.data();
+  const double* __restrict y = f.y.data();
+  const double* __restrict mass = f.mass.data();
 #pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(dynamic, 256)
   for (std::size_t i = 0; i < n_fluid_; ++i) {
     const double h = f.h[i], support = 2.0 * h;
+    const typename K::AtH kernel(h);
     double alpha = 0.0;
     for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
       const std::size_t j = pairs_[o];
-      const double dx = f.x[i] - f.x[j];
-      const double r = Dim == 1 ? std::abs(dx) : std::sqrt(dx * dx + (f.y[i] - f.y[j]) * (f.y[i] - f.y[j]));
-      if (r < support) alpha -= f.mass[j] * r * K::derivative(r, h);
+      const double dx = x[i] - x[j];
+      const double r = Dim == 1 ? std::abs(dx) : std::sqrt(dx * dx + (y[i] - y[j]) * (y[i] - y[j]));
+      if (r < support) alpha -= mass[j] * r * kernel.derivative(r);
     }
     for (std::size_t k = vghost_offsets_[i]; k < vghost_offsets_[i + 1]; ++k) {
-      const double dx = f.x[i] - vghosts_.x[k], dy = f.y[i] - vghosts_.y[k];
+      const double dx = x[i] - vghosts_.x[k], dy = y[i] - vghosts_.y[k];
       const double r = std::sqrt(dx * dx + dy * dy);
-      if (r < support) alpha -= vghosts_.mass[k] * r * K::derivative(r, h);
+      if (r < support) alpha -= vghosts_.mass[k] * r * kernel.derivative(r);
     }
     // An isolated particle has alpha = 0 and no defined force; Omega = 1 keeps the arithmetic
     // finite; the fixed-point safeguard then lets its h grow until the h > 100 h0 rule of the
@@ -138,6 +178,15 @@ DensityStats SweSolver::solve_density(particles::FluidParticles& f) {
   }
   times_.density -= rebuild;
   times_.neighbours += rebuild;
+  if (unconverged_ == 0 && (!virtual_walls_ || virtual_walls_->empty())) {
+    // Every particle converged, so Newton-Raphson left Omega and the depth at the final h
+    // (the same sums alpha_impl would repeat); without virtual walls the ghosts do not
+    // depend on h either. Only the ghost rows remain to be refreshed.
+    const PhaseTimer timer(times_.density);
+    generate_virtual_ghosts(f);
+    refresh_ghosts(f);
+    return stats;
+  }
   finish_density(f);
   return stats;
 }

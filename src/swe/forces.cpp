@@ -2,6 +2,7 @@
 // gradient and curvature terms, and the continuity rate [formulation §2.2-2.5].
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "sphflood/core/types.hpp"
 #include "sphflood/kernels/cubic_spline.hpp"
@@ -10,21 +11,24 @@
 namespace sphflood::swe {
 namespace {
 
-// Minmod limiter psi(r) = max(0, min(1, r)) [SWE-SPHysics limiter_minmod.f].
-// Velocity differences below this (m/s) count as no jump [SWE-SPHysics: r = 10]. Smaller
+// The minmod limiter psi(r) = max(0, min(1, r)) [SWE-SPHysics limiter_minmod.f] enters
+// through limited() below. Velocity differences below this (m/s) count as no jump [SWE-SPHysics: r = 10]. Smaller
 // values (1e-6 ... 1e-9) damp the round-off mode of a lake at rest at a lower level but let
 // the shoreline particles of the emerged-bump case drift up to 9e-4 m/s: measured, kept 1e-5.
 constexpr double kMusclThreshold = 1e-5;
-inline double minmod(double r) { return std::max(0.0, std::min(1.0, r)); }
+
+// minmod(s / d) d without the division: s clamped between 0 and d.
+inline double limited(double s, double d) { return d > 0.0 ? std::clamp(s, 0.0, d) : std::clamp(s, d, 0.0); }
 
 // MUSCL jump of one velocity component across the pair (i right, j left) [§2.4]: in smooth
 // regions (psi = 1) the reconstructed states meet and the jump vanishes; at a discontinuity
-// (psi = 0) the whole difference phi_i - phi_j remains.
+// (psi = 0) the whole difference phi_i - phi_j remains. minmod(slope / diff) diff is formed as
+// a clamp (equal up to round-off), which saves two divisions per pair and component.
 inline double muscl_jump(double phi_i, double phi_j, double slope_i, double slope_j) {
   const double diff = phi_i - phi_j;
   if (std::abs(diff) <= kMusclThreshold) return 0.0;  // r = 10 on both sides: psi = 1, no jump
-  const double right = phi_i - minmod(slope_i / diff) * 0.5 * diff;
-  const double left = phi_j + minmod(slope_j / diff) * 0.5 * diff;
+  const double right = phi_i - 0.5 * limited(slope_i, diff);
+  const double left = phi_j + 0.5 * limited(slope_j, diff);
   return right - left;
 }
 
@@ -34,74 +38,97 @@ inline double muscl_jump(double phi_i, double phi_j, double slope_i, double slop
 // L_i = M_i^-1, M_i = -sum_j V_j grad_i W_ij (x) x_ij; L = I if |det M| <= 1e-6 [§2.4].
 template <int Dim>
 void SweSolver::gradients_impl(const particles::FluidParticles& f) {
-  using K = kernels::CubicSpline<Dim>;
   grad_u_.assign(Dim * n_fluid_, 0.0);
   grad_v_.assign(Dim * n_fluid_, 0.0);
   grad_eta_.assign(Dim * n_fluid_, 0.0);
-#pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(dynamic, 256)
-  for (std::size_t i = 0; i < n_fluid_; ++i) {
-    const double h = f.h[i], support = 2.0 * h;
-    double m00 = 0, m01 = 0, m10 = 0, m11 = 0;
-    double gu0 = 0, gu1 = 0, gv0 = 0, gv1 = 0, ge0 = 0, ge1 = 0;
-    const double eta_i = f.depth[i] + f.bed[i];
-    for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
-      const std::size_t j = pairs_[o];
-      const double dx = f.x[i] - f.x[j], dy = Dim == 2 ? f.y[i] - f.y[j] : 0.0;
-      const double r = Dim == 1 ? std::abs(dx) : std::sqrt(dx * dx + dy * dy);
-      if (r >= support || r <= 0.0) continue;
-      const double Vj = f.mass[j] / f.rho[j];
-      const double w = K::derivative(r, h) / r;  // grad_i W_ij = w * x_ij
-      const double wx = w * dx, wy = w * dy;
-      m00 -= Vj * wx * dx;
-      m01 -= Vj * wx * dy;
-      m10 -= Vj * wy * dx;
-      m11 -= Vj * wy * dy;
-      const double du = f.u_full[j] - f.u_full[i], dv = f.v_full[j] - f.v_full[i];
-      gu0 += Vj * du * wx;
-      gu1 += Vj * du * wy;
-      gv0 += Vj * dv * wx;
-      gv1 += Vj * dv * wy;
-      const double de = f.depth[j] + f.bed[j] - eta_i;
-      ge0 += Vj * de * wx;
-      ge1 += Vj * de * wy;
-    }
-    // Private wall ghosts: volume m_k / rho_i, the particle's own surface (no flux of eta).
-    for (std::size_t k = vghost_offsets_[i]; k < vghost_offsets_[i + 1]; ++k) {
-      const double dx = f.x[i] - vghosts_.x[k], dy = f.y[i] - vghosts_.y[k];
-      const double r = std::sqrt(dx * dx + dy * dy);
-      if (r >= support || r <= 0.0) continue;
-      const double Vk = vghosts_.mass[k] / f.rho[i];
-      const double w = K::derivative(r, h) / r;
-      const double wx = w * dx, wy = w * dy;
-      m00 -= Vk * wx * dx;
-      m01 -= Vk * wx * dy;
-      m10 -= Vk * wy * dx;
-      m11 -= Vk * wy * dy;
-      const double du = vghosts_.u[k] - f.u_full[i], dv = vghosts_.v[k] - f.v_full[i];
-      gu0 += Vk * du * wx;
-      gu1 += Vk * du * wy;
-      gv0 += Vk * dv * wx;
-      gv1 += Vk * dv * wy;
-    }
-    if (Dim == 1) {
-      const double L = std::abs(m00) > 1e-6 ? 1.0 / m00 : 1.0;
-      grad_u_[i] = L * gu0;
-      grad_eta_[i] = L * ge0;
-    } else {
-      const double det = m00 * m11 - m01 * m10;
-      double l00 = 1, l01 = 0, l10 = 0, l11 = 1;
-      if (std::abs(det) > 1e-6) {
-        l00 = m11 / det;
-        l01 = -m01 / det;
-        l10 = -m10 / det;
-        l11 = m00 / det;
+  const double* __restrict x = f.x.data();
+  const double* __restrict y = f.y.data();
+  const double* __restrict uf = f.u_full.data();
+  const double* __restrict vf = f.v_full.data();
+  const double* __restrict depth = f.depth.data();
+  const double* __restrict bed = f.bed.data();
+  const double* __restrict volume = volume_.data();
+#pragma omp parallel if (n_fluid_ > kParallelMin)
+  {
+    static thread_local std::vector<neighbors::Index> within;  // grows to the longest list, then stays
+#pragma omp for schedule(dynamic, 256)
+    for (std::size_t i = 0; i < n_fluid_; ++i) {
+      const double h = f.h[i], support = 2.0 * h, support2 = support * support;
+      const double inv_h = inv_h_[i], dw_scale = dw_scale_[i];
+      double m00 = 0, m01 = 0, m10 = 0, m11 = 0;
+      double gu0 = 0, gu1 = 0, gv0 = 0, gv1 = 0, ge0 = 0, ge1 = 0;
+      const double eta_i = depth[i] + bed[i];
+      // The candidates within i's support, found branch-free as in forces_impl.
+      const std::size_t nb = offsets_[i + 1] - offsets_[i];
+      if (within.size() < nb) within.resize(nb);
+      std::size_t count = 0;
+      for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
+        const std::size_t j = pairs_[o];
+        const double dx = x[i] - x[j], dy = Dim == 2 ? y[i] - y[j] : 0.0;
+        const double r2 = dx * dx + dy * dy;
+        within[count] = static_cast<neighbors::Index>(j);
+        count += static_cast<std::size_t>((r2 < support2) & (r2 > 0.0));
       }
-      grad_u_[2 * i] = l00 * gu0 + l01 * gu1;
-      grad_u_[2 * i + 1] = l10 * gu0 + l11 * gu1;
-      grad_v_[2 * i] = l00 * gv0 + l01 * gv1;
-      grad_v_[2 * i + 1] = l10 * gv0 + l11 * gv1;
-      grad_eta_[2 * i] = l00 * ge0 + l01 * ge1;
-      grad_eta_[2 * i + 1] = l10 * ge0 + l11 * ge1;
+      for (std::size_t c = 0; c < count; ++c) {
+        const std::size_t j = within[c];
+        const double dx = x[i] - x[j], dy = Dim == 2 ? y[i] - y[j] : 0.0;
+        const double r2 = dx * dx + dy * dy;
+        const double r = std::sqrt(r2);
+        const double Vj = volume[j];
+        // grad_i W_ij = w * x_ij with w = W'(r, h) / r
+        const double w = dw_scale * kernels::CubicSpline<Dim>::shape_derivative(r * inv_h) / r;
+        const double wx = w * dx, wy = w * dy;
+        m00 -= Vj * wx * dx;
+        m01 -= Vj * wx * dy;
+        m10 -= Vj * wy * dx;
+        m11 -= Vj * wy * dy;
+        const double du = uf[j] - uf[i], dv = vf[j] - vf[i];
+        gu0 += Vj * du * wx;
+        gu1 += Vj * du * wy;
+        gv0 += Vj * dv * wx;
+        gv1 += Vj * dv * wy;
+        const double de = depth[j] + bed[j] - eta_i;
+        ge0 += Vj * de * wx;
+        ge1 += Vj * de * wy;
+      }
+      // Private wall ghosts: volume m_k / rho_i, the particle's own surface (no flux of eta).
+      for (std::size_t k = vghost_offsets_[i]; k < vghost_offsets_[i + 1]; ++k) {
+        const double dx = f.x[i] - vghosts_.x[k], dy = f.y[i] - vghosts_.y[k];
+        const double r = std::sqrt(dx * dx + dy * dy);
+        if (r >= support || r <= 0.0) continue;
+        const double Vk = vghosts_.mass[k] / f.rho[i];
+        const double w = dw_scale * kernels::CubicSpline<Dim>::shape_derivative(r * inv_h) / r;
+        const double wx = w * dx, wy = w * dy;
+        m00 -= Vk * wx * dx;
+        m01 -= Vk * wx * dy;
+        m10 -= Vk * wy * dx;
+        m11 -= Vk * wy * dy;
+        const double du = vghosts_.u[k] - f.u_full[i], dv = vghosts_.v[k] - f.v_full[i];
+        gu0 += Vk * du * wx;
+        gu1 += Vk * du * wy;
+        gv0 += Vk * dv * wx;
+        gv1 += Vk * dv * wy;
+      }
+      if (Dim == 1) {
+        const double L = std::abs(m00) > 1e-6 ? 1.0 / m00 : 1.0;
+        grad_u_[i] = L * gu0;
+        grad_eta_[i] = L * ge0;
+      } else {
+        const double det = m00 * m11 - m01 * m10;
+        double l00 = 1, l01 = 0, l10 = 0, l11 = 1;
+        if (std::abs(det) > 1e-6) {
+          l00 = m11 / det;
+          l01 = -m01 / det;
+          l10 = -m10 / det;
+          l11 = m00 / det;
+        }
+        grad_u_[2 * i] = l00 * gu0 + l01 * gu1;
+        grad_u_[2 * i + 1] = l10 * gu0 + l11 * gu1;
+        grad_v_[2 * i] = l00 * gv0 + l01 * gv1;
+        grad_v_[2 * i + 1] = l10 * gv0 + l11 * gv1;
+        grad_eta_[2 * i] = l00 * ge0 + l01 * ge1;
+        grad_eta_[2 * i + 1] = l10 * ge0 + l11 * ge1;
+      }
     }
   }
 }
@@ -115,147 +142,209 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
 template <int Dim>
 void SweSolver::forces_impl(particles::FluidParticles& f) {
   using K = kernels::CubicSpline<Dim>;
-  constexpr double half_g = 0.5 * kGravity / kWaterDensity;
   const bool lf = p_.stabilisation == Stabilisation::kLaxFriedrichs;
   const bool monaghan = p_.stabilisation == Stabilisation::kMonaghan;
   const bool muscl = p_.muscl && p_.stabilisation != Stabilisation::kNone;
   const double eta2 = eta2_;
   const double alpha_m = p_.monaghan_alpha;
-#pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(dynamic, 256)
-  for (std::size_t i = 0; i < n_fluid_; ++i) {
-    const double hi = f.h[i], ui = f.u_full[i], vi = Dim == 2 ? f.v_full[i] : 0.0;
-    const double ci = std::sqrt(kGravity * f.depth[i]);
-    const double si = ci + std::sqrt(ui * ui + vi * vi);
-    // Balanced form: the pair sum carries only Pi_ij; g grad eta comes from the corrected
-    // gradient of the surface computed in gradients_impl.
-    const bool balanced = balanced_;
-    const bool classical = p_.bed_model == BedModel::kClassical;
-    const double pi_i = balanced ? 0.0 : half_g / f.omega[i];
-    double tx = 0.0, ty = 0.0, psi = 0.0;
-    for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
-      const std::size_t j = pairs_[o];
-      const double dx = f.x[i] - f.x[j], dy = Dim == 2 ? f.y[i] - f.y[j] : 0.0;
-      const double r = Dim == 1 ? std::abs(dx) : std::sqrt(dx * dx + dy * dy);
-      const double hj = f.h[j];
-      if (r <= 0.0 || (r >= 2.0 * hi && r >= 2.0 * hj)) continue;
-      const double dwi = r < 2.0 * hi ? K::derivative(r, hi) / r : 0.0;  // grad W = dw x_ij
-      const double dwj = r < 2.0 * hj ? K::derivative(r, hj) / r : 0.0;
-      const double uj = f.u_full[j], vj = Dim == 2 ? f.v_full[j] : 0.0;
-      const double du = ui - uj, dv = vi - vj;
+  const double* __restrict x = f.x.data();
+  const double* __restrict y = f.y.data();
+  const double* __restrict uf = f.u_full.data();
+  const double* __restrict vf = f.v_full.data();
+  const double* __restrict depth = f.depth.data();
+  const double* __restrict mass = f.mass.data();
+  const double* __restrict hh = f.h.data();
+  const double* __restrict volume = volume_.data();
+  const double* __restrict speed = speed_.data();
+  const double* __restrict pressure = pressure_.data();
+  const double* __restrict inv_h = inv_h_.data();
+  const double* __restrict dw_scale = dw_scale_.data();
+  const double* __restrict gu = grad_u_.data();
+  const double* __restrict gv = grad_v_.data();
+  const std::int32_t* __restrict source = row_source_.data();
+  const double guard = p_.clumping_guard;
+#pragma omp parallel if (n_fluid_ > kParallelMin)
+  {
+    static thread_local std::vector<neighbors::Index> within;  // grows to the longest list, then stays
+#pragma omp for schedule(dynamic, 256)
+    for (std::size_t i = 0; i < n_fluid_; ++i) {
+      const double hi = hh[i], ui = uf[i], vi = Dim == 2 ? vf[i] : 0.0;
+      const double ci = std::sqrt(kGravity * depth[i]);
+      const double si = speed[i];
+      // Balanced form: the pair sum carries only Pi_ij; g grad eta comes from the corrected
+      // gradient of the surface computed in gradients_impl.
+      const bool balanced = balanced_;
+      const bool classical = p_.bed_model == BedModel::kClassical;
+      const double pi_i = pressure[i];
+      const double support_i2 = 4.0 * hi * hi;
+      // The candidates within either support, found branch-free (about 40 % of the candidates
+      // lie beyond both, in no predictable pattern), so the pair loop below has no
+      // unpredictable branch on the distance.
+      const std::size_t nb = offsets_[i + 1] - offsets_[i];
+      if (within.size() < nb) within.resize(nb);
+      std::size_t count = 0;
+      for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
+        const std::size_t j = pairs_[o];
+        const double dx = x[i] - x[j], dy = Dim == 2 ? y[i] - y[j] : 0.0;
+        const double r2 = dx * dx + dy * dy, hj = hh[j];
+        within[count] = static_cast<neighbors::Index>(j);
+        count += static_cast<std::size_t>((r2 > 0.0) & ((r2 < support_i2) | (r2 < 4.0 * hj * hj)));
+      }
+      double tx = 0.0, ty = 0.0, psi = 0.0;
+      for (std::size_t c = 0; c < count; ++c) {
+        const std::size_t j = within[c];
+        const double dx = x[i] - x[j], dy = Dim == 2 ? y[i] - y[j] : 0.0;
+        const double r2 = dx * dx + dy * dy;
+        const double hj = hh[j], support_j2 = 4.0 * hj * hj;
+        const double r = std::sqrt(r2), inv_r = 1.0 / r;
+        // grad W = dw x_ij, dw = W'(r, h) / r, for either smoothing length
+        const double dwi = r2 < support_i2 ? dw_scale[i] * K::shape_derivative(r * inv_h[i]) * inv_r : 0.0;
+        const double dwj = r2 < support_j2 ? dw_scale[j] * K::shape_derivative(r * inv_h[j]) * inv_r : 0.0;
+        const double uj = uf[j], vj = Dim == 2 ? vf[j] : 0.0;
+        const double du = ui - uj, dv = vi - vj;
 
-      double pi_ij = 0.0;
-      if (lf || monaghan) {
-        double ju = du, jv = dv;
-        // Fluid neighbours and periodic images (the same water, translated) have gradients;
-        // mirror ghosts do not (row_source -1) and enter with the plain jump.
-        const std::int32_t sj = row_source_[j];
-        if (muscl && sj >= 0) {
-          const auto js = static_cast<std::size_t>(sj);
-          const double sui = Dim == 1 ? grad_u_[i] * dx : grad_u_[2 * i] * dx + grad_u_[2 * i + 1] * dy;
-          const double suj =
-              Dim == 1 ? grad_u_[js] * dx : grad_u_[2 * js] * dx + grad_u_[2 * js + 1] * dy;
-          ju = muscl_jump(ui, uj, sui, suj);
-          if (Dim == 2) {
-            const double svi = grad_v_[2 * i] * dx + grad_v_[2 * i + 1] * dy;
-            const double svj = grad_v_[2 * js] * dx + grad_v_[2 * js + 1] * dy;
-            jv = muscl_jump(vi, vj, svi, svj);
+        double pi_ij = 0.0;
+        if (lf || monaghan) {
+          double ju = du, jv = dv;
+          // Fluid neighbours and periodic images (the same water, translated) have gradients;
+          // mirror ghosts do not (row_source -1) and enter with the plain jump.
+          const std::int32_t sj = source[j];
+          if (muscl && sj >= 0) {
+            const auto js = static_cast<std::size_t>(sj);
+            const double sui = Dim == 1 ? gu[i] * dx : gu[2 * i] * dx + gu[2 * i + 1] * dy;
+            const double suj = Dim == 1 ? gu[js] * dx : gu[2 * js] * dx + gu[2 * js + 1] * dy;
+            ju = muscl_jump(ui, uj, sui, suj);
+            if (Dim == 2) {
+              const double svi = gv[2 * i] * dx + gv[2 * i + 1] * dy;
+              const double svj = gv[2 * js] * dx + gv[2 * js + 1] * dy;
+              jv = muscl_jump(vi, vj, svi, svj);
+            }
+          }
+          const double w = dx * ju + dy * jv;
+          const double c_bar = std::max(si, speed[j]);
+          const double rho_bar = 0.5 * kWaterDensity * (depth[i] + depth[j]);
+          if (lf) {
+            pi_ij = -c_bar * w / (rho_bar * std::sqrt(r2 + eta2));
+          } else if (w < 0.0) {
+            const double mu = 0.5 * (hi + hj) * w / (r2 + eta2);
+            pi_ij = -alpha_m * c_bar * mu / rho_bar;
           }
         }
-        const double w = dx * ju + dy * jv;
-        const double cj = std::sqrt(kGravity * f.depth[j]);
-        const double c_bar = std::max(si, cj + std::sqrt(uj * uj + vj * vj));
-        const double rho_bar = 0.5 * kWaterDensity * (f.depth[i] + f.depth[j]);
-        if (lf) {
-          pi_ij = -c_bar * w / (rho_bar * std::sqrt(r * r + eta2));
-        } else if (w < 0.0) {
-          const double mu = 0.5 * (hi + hj) * w / (r * r + eta2);
-          pi_ij = -alpha_m * c_bar * mu / rho_bar;
+        const double pi_j = pressure[j];
+        double coef = mass[j] * ((pi_i + 0.5 * pi_ij) * dwi + (pi_j + 0.5 * pi_ij) * dwj);
+        // Clumping guard: a pair closer than r_c = 0.4 h_bar (half the spacing of an undisturbed
+        // lattice, h = 1.2 dx) repels with g d_bar (1 - r / r_c)^2 / r_c, mass-weighted so that
+        // momentum is conserved. The balanced form's difference gradient exerts no force on a
+        // pair at equal surface level however close, and at dam-break fronts on real terrain
+        // particles then collapse onto each other until h -> 0 (measured on the sample
+        // reservoir: a 3000 m "depth" and a time step of 1e-5 s after 68 s). Undisturbed lattices
+        // never come this close, so lakes at rest and the regular validation cases are unchanged.
+        const double rc = guard * 0.5 * (hi + hj);
+        if (r < rc) {
+          const double q = 1.0 - r / rc;
+          const double d_bar = 0.5 * (depth[i] + depth[j]);
+          coef -= 2.0 * mass[j] / (mass[i] + mass[j]) * kGravity * d_bar * q * q / (rc * r);
         }
+        tx += coef * dx;
+        ty += coef * dy;
+        psi += volume[j] * dwi * (du * dx + dv * dy);
       }
-      const double pi_j = balanced ? 0.0 : half_g / f.omega[j];
-      double coef = f.mass[j] * ((pi_i + 0.5 * pi_ij) * dwi + (pi_j + 0.5 * pi_ij) * dwj);
-      // Clumping guard: a pair closer than r_c = 0.4 h_bar (half the spacing of an undisturbed
-      // lattice, h = 1.2 dx) repels with g d_bar (1 - r / r_c)^2 / r_c, mass-weighted so that
-      // momentum is conserved. The balanced form's difference gradient exerts no force on a
-      // pair at equal surface level however close, and at dam-break fronts on real terrain
-      // particles then collapse onto each other until h -> 0 (measured on the sample
-      // reservoir: a 3000 m "depth" and a time step of 1e-5 s after 68 s). Undisturbed lattices
-      // never come this close, so lakes at rest and the regular validation cases are unchanged.
-      const double rc = p_.clumping_guard * 0.5 * (hi + hj);
-      if (r < rc) {
-        const double q = 1.0 - r / rc;
-        const double d_bar = 0.5 * (f.depth[i] + f.depth[j]);
-        coef -= 2.0 * f.mass[j] / (f.mass[i] + f.mass[j]) * kGravity * d_bar * q * q / (rc * r);
-      }
-      tx += coef * dx;
-      ty += coef * dy;
-      psi += f.mass[j] / f.rho[j] * dwi * (du * dx + dv * dy);
-    }
-    // Private wall ghosts [formulation §4.1, §2.2]: m_k [g / (rho_w Omega_i) + Pi_ik] grad W(h_i)
-    // with full weights; Pi_ik uses rho_bar = rho_i and no MUSCL (the wall is a jump).
-    for (std::size_t k = vghost_offsets_[i]; k < vghost_offsets_[i + 1]; ++k) {
-      const double dx = f.x[i] - vghosts_.x[k], dy = f.y[i] - vghosts_.y[k];
-      const double r = std::sqrt(dx * dx + dy * dy);
-      if (r <= 0.0 || r >= 2.0 * hi) continue;
-      const double dwi = K::derivative(r, hi) / r;
-      const double du = ui - vghosts_.u[k], dv = vi - vghosts_.v[k];
-      double pi_ik = 0.0;
-      if (lf || monaghan) {
-        const double w = dx * du + dy * dv;
-        const double uk = vghosts_.u[k], vk = vghosts_.v[k];
-        const double c_bar = std::max(si, ci + std::sqrt(uk * uk + vk * vk));
-        const double rho_bar = kWaterDensity * f.depth[i];
-        if (lf) {
-          pi_ik = -c_bar * w / (rho_bar * std::sqrt(r * r + eta2));
-        } else if (w < 0.0) {
-          pi_ik = -alpha_m * c_bar * hi * w / ((r * r + eta2) * rho_bar);
+      // Private wall ghosts [formulation §4.1, §2.2]: m_k [g / (rho_w Omega_i) + Pi_ik] grad W(h_i)
+      // with full weights; Pi_ik uses rho_bar = rho_i and no MUSCL (the wall is a jump).
+      for (std::size_t k = vghost_offsets_[i]; k < vghost_offsets_[i + 1]; ++k) {
+        const double dx = f.x[i] - vghosts_.x[k], dy = f.y[i] - vghosts_.y[k];
+        const double r = std::sqrt(dx * dx + dy * dy);
+        if (r <= 0.0 || r >= 2.0 * hi) continue;
+        const double dwi = K::derivative(r, hi) / r;
+        const double du = ui - vghosts_.u[k], dv = vi - vghosts_.v[k];
+        double pi_ik = 0.0;
+        if (lf || monaghan) {
+          const double w = dx * du + dy * dv;
+          const double uk = vghosts_.u[k], vk = vghosts_.v[k];
+          const double c_bar = std::max(si, ci + std::sqrt(uk * uk + vk * vk));
+          const double rho_bar = kWaterDensity * f.depth[i];
+          if (lf) {
+            pi_ik = -c_bar * w / (rho_bar * std::sqrt(r * r + eta2));
+          } else if (w < 0.0) {
+            pi_ik = -alpha_m * c_bar * hi * w / ((r * r + eta2) * rho_bar);
+          }
         }
+        double coef = vghosts_.mass[k] * (2.0 * pi_i + pi_ik) * dwi;
+        // The clumping guard against the wall too: in the balanced form the ghosts carry the
+        // particle's own surface and exert no pressure, so without it nothing stops a particle
+        // pressed into a corner (measured on the sample reservoir: h -> 0.1 m at the DEM edge).
+        const double rc = p_.clumping_guard * hi;
+        if (r < rc) {
+          const double q = 1.0 - r / rc;
+          coef -= 2.0 * vghosts_.mass[k] / (f.mass[i] + vghosts_.mass[k]) * kGravity * f.depth[i] * q * q / (rc * r);
+        }
+        tx += coef * dx;
+        ty += coef * dy;
+        psi += vghosts_.mass[k] / f.rho[i] * dwi * (du * dx + dv * dy);
       }
-      double coef = vghosts_.mass[k] * (2.0 * pi_i + pi_ik) * dwi;
-      // The clumping guard against the wall too: in the balanced form the ghosts carry the
-      // particle's own surface and exert no pressure, so without it nothing stops a particle
-      // pressed into a corner (measured on the sample reservoir: h -> 0.1 m at the DEM edge).
-      const double rc = p_.clumping_guard * hi;
-      if (r < rc) {
-        const double q = 1.0 - r / rc;
-        coef -= 2.0 * vghosts_.mass[k] / (f.mass[i] + vghosts_.mass[k]) * kGravity * f.depth[i] * q * q / (rc * r);
+      if (balanced) {
+        tx += kGravity * (Dim == 1 ? grad_eta_[i] : grad_eta_[2 * i]);
+        if (Dim == 2) ty += kGravity * grad_eta_[2 * i + 1];
       }
-      tx += coef * dx;
-      ty += coef * dy;
-      psi += vghosts_.mass[k] / f.rho[i] * dwi * (du * dx + dv * dy);
-    }
-    if (balanced) {
-      tx += kGravity * (Dim == 1 ? grad_eta_[i] : grad_eta_[2 * i]);
-      if (Dim == 2) ty += kGravity * grad_eta_[2 * i + 1];
-    }
-    double ax = -tx, ay = -ty;
-    if (!flat_bed_ && classical) {
-      // Classical depth-averaged SWE: a = -g grad(d + b) - t_Pi. The balanced form already
-      // holds g grad b inside g grad eta.
-      if (!balanced) {
-        ax -= kGravity * f.bed_dx[i];
-        if (Dim == 2) ay -= kGravity * f.bed_dy[i];
+      double ax = -tx, ay = -ty;
+      if (!flat_bed_ && classical) {
+        // Classical depth-averaged SWE: a = -g grad(d + b) - t_Pi. The balanced form already
+        // holds g grad b inside g grad eta.
+        if (!balanced) {
+          ax -= kGravity * f.bed_dx[i];
+          if (Dim == 2) ay -= kGravity * f.bed_dy[i];
+        }
+      } else if (!flat_bed_) {
+        // Bed-following (Rodriguez-Paz & Bonet), variational: a = -t - [(g + v.K.v - t.grad b) / (1 + |grad b|^2)] grad b.
+        // Balanced, with t = g grad eta + t_Pi = (g grad d + t_Pi) + g grad b substituted:
+        //   a = -t - [(v.K.v - t.grad b) / (1 + |grad b|^2)] grad b.
+        const double bx = f.bed_dx[i], by = Dim == 2 ? f.bed_dy[i] : 0.0;
+        const double vkv = f.bed_kxx[i] * ui * ui + 2.0 * f.bed_kxy[i] * ui * vi + f.bed_kyy[i] * vi * vi;
+        const double g_term = balanced ? 0.0 : kGravity;
+        const double lambda = (g_term + vkv - (tx * bx + ty * by)) / (1.0 + bx * bx + by * by);
+        ax -= lambda * bx;
+        ay -= lambda * by;
       }
-    } else if (!flat_bed_) {
-      // Bed-following (Rodriguez-Paz & Bonet), variational: a = -t - [(g + v.K.v - t.grad b) / (1 + |grad b|^2)] grad b.
-      // Balanced, with t = g grad eta + t_Pi = (g grad d + t_Pi) + g grad b substituted:
-      //   a = -t - [(v.K.v - t.grad b) / (1 + |grad b|^2)] grad b.
-      const double bx = f.bed_dx[i], by = Dim == 2 ? f.bed_dy[i] : 0.0;
-      const double vkv = f.bed_kxx[i] * ui * ui + 2.0 * f.bed_kxy[i] * ui * vi + f.bed_kyy[i] * vi * vi;
-      const double g_term = balanced ? 0.0 : kGravity;
-      const double lambda = (g_term + vkv - (tx * bx + ty * by)) / (1.0 + bx * bx + by * by);
-      ax -= lambda * bx;
-      ay -= lambda * by;
+      f.ax[i] = ax;
+      f.ay[i] = Dim == 2 ? ay : 0.0;
+      f.psi[i] = psi;
     }
-    f.ax[i] = ax;
-    f.ay[i] = Dim == 2 ? ay : 0.0;
-    f.psi[i] = psi;
+  }
+}
+
+// Per-row quantities the pair loops read for every neighbour, computed once per row rather
+// than once per pair: 1/h, the kernel-gradient scale sigma / h^(d+1), the volume m/rho and the
+// signal speed sqrt(g d) + |v| of Pi_ij and the pressure factor g / (2 rho_w Omega) of the
+// variational form (0 in the balanced form), for fluid rows and ghosts alike.
+template <int Dim>
+void SweSolver::row_terms_impl(const particles::FluidParticles& f) {
+  using K = kernels::CubicSpline<Dim>;
+  const std::size_t rows = f.size();
+  inv_h_.resize(rows);
+  dw_scale_.resize(rows);
+  volume_.resize(rows);
+  speed_.resize(rows);
+  pressure_.resize(rows);
+  constexpr double half_g = 0.5 * kGravity / kWaterDensity;
+#pragma omp parallel for if (rows > kParallelMin) schedule(static)
+  for (std::size_t r = 0; r < rows; ++r) {
+    const typename K::AtH kernel(f.h[r]);
+    inv_h_[r] = kernel.inv_h;
+    dw_scale_[r] = kernel.dw_scale;
+    volume_[r] = f.mass[r] / f.rho[r];
+    const double u = f.u_full[r], v = Dim == 2 ? f.v_full[r] : 0.0;
+    speed_[r] = std::sqrt(kGravity * f.depth[r]) + std::sqrt(u * u + v * v);
+    pressure_[r] = balanced_ ? 0.0 : half_g / f.omega[r];
   }
 }
 
 void SweSolver::compute_accelerations(particles::FluidParticles& f) {
   const PhaseTimer timer(times_.forces);
   generate_virtual_ghosts(f);  // ghost velocities follow the current v_i
+  if (p_.dim == 1)
+    row_terms_impl<1>(f);
+  else
+    row_terms_impl<2>(f);
   const bool need_gradients = balanced_ || (p_.muscl && p_.stabilisation != Stabilisation::kNone);
   if (p_.dim == 1) {
     if (need_gradients) gradients_impl<1>(f);

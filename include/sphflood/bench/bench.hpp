@@ -41,6 +41,7 @@ DamBreak make_dam_break(const DamBreakOptions& options);
 // (getrusage ru_maxrss).
 std::size_t resident_bytes();
 std::size_t peak_resident_bytes();
+double process_cpu_seconds();  // user + system, all threads (getrusage)
 
 // Shares of the loop's wall time by phase (integrate::PhaseTimes / wall seconds).
 struct PhaseShares {
@@ -53,6 +54,11 @@ struct StepTiming {
   long steps = 0;
   double wall_s = 0.0;
   double particle_steps_per_s = 0.0;  // sum over the timed steps of the fluid count, / wall_s
+  // CPU seconds of the process over the same steps (all threads) and the rate per CPU second:
+  // on a shared machine the wall time also counts the time other processes held the cores.
+  double cpu_s = 0.0;
+  double particle_steps_per_cpu_s = 0.0;
+  double load_average = 0.0;  // 1-minute load average at the end (getloadavg)
   PhaseShares shares;
 };
 

@@ -1,6 +1,7 @@
 // Cubic B-spline (M4) smoothing kernel in 1-D and 2-D, support 2h [formulation §1.1].
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "sphflood/core/types.hpp"
@@ -39,6 +40,33 @@ struct CubicSpline {
     const Real s = 2.0 - q;
     return scale * (-0.75 * s * s);
   }
+
+  // The dimensionless shapes f(q) and f'(q): W = norm(h) f(r/h), W' = norm(h) / h f'(r/h).
+  // Branch-free (both pieces are evaluated and one is selected; (2 - q) is clamped at 0, so
+  // q >= 2 gives exactly 0): in the pair loops q falls on either side of 1 and 2 in no
+  // predictable pattern. The values are those of value() and derivative() bit for bit apart
+  // from the normalisation.
+  static Real shape(Real q) {
+    const Real s = std::max(Real(2.0) - q, Real(0.0));
+    const Real inner = 1.0 - 1.5 * q * q + 0.75 * q * q * q, outer = 0.25 * s * s * s;
+    return q < 1.0 ? inner : outer;
+  }
+  static Real shape_derivative(Real q) {
+    const Real s = std::max(Real(2.0) - q, Real(0.0));
+    const Real inner = -3.0 * q + 2.25 * q * q, outer = -0.75 * s * s;
+    return q < 1.0 ? inner : outer;
+  }
+
+  // W and W' at one fixed h with 1/h and both normalisations computed once: the pair loops
+  // evaluate many r at the same h, and value()/derivative() spend three divisions per call.
+  // Equal to them up to round-off (a multiplication by 1/h instead of a division by h).
+  struct AtH {
+    Real inv_h, w_scale, dw_scale;
+    explicit AtH(Real h)
+        : inv_h(1.0 / h), w_scale(kSigma * (Dim == 1 ? inv_h : inv_h * inv_h)), dw_scale(w_scale * inv_h) {}
+    Real value(Real r) const { return w_scale * shape(r * inv_h); }
+    Real derivative(Real r) const { return dw_scale * shape_derivative(r * inv_h); }
+  };
 };
 
 // Lattice sum S_d(kappa) = sum over the unit lattice Z^d of W(|k|, kappa): the SPH density of

@@ -48,9 +48,10 @@ inline double pair_radius(NeighborCriterion criterion, double h_i, double h_j) {
 // outside their adjacent cells, keeping a pair only if i's scan did not already visit j's
 // cell. So no pair is missed or counted twice, with no global h_max anywhere.
 //
-// Build. OpenMP, two passes over the particles (count, then fill at offsets from an
-// exclusive prefix sum), then each list is sorted ascending; the result is identical for
-// any thread count. Storage is kept across rebuilds: when neither the particle count, the
+// Build. OpenMP: the reverse counts of the wide particles, then one forward pass over the
+// particles in chunks, each scanned into a per-thread buffer and appended in chunk order, then
+// the reverse entries, then each list is sorted ascending; the result is identical for any
+// thread count. Storage is kept across rebuilds: when neither the particle count, the
 // number of entries nor the number of wide particles grows past an earlier build, nothing is
 // allocated (entry storage grows with 1/8 headroom for that reason). Lists are meant to be
 // built once per time step and reused across the Newton-Raphson iterations of §1.4; pass
@@ -86,6 +87,7 @@ class NeighborList {
   std::vector<Index> forward_count_;  // per particle: entries found by its own scan
   std::vector<Index> reverse_count_;  // per particle: entries added by the reverse search
   std::vector<Index> wide_;           // cell-order positions of the wide particles
+  std::vector<Index> position_;       // per particle: its cell-order position
 };
 
 }  // namespace sphflood::neighbors

@@ -208,6 +208,7 @@ class SweSolver {
   template <int Dim> void alpha_impl(particles::FluidParticles& f);
   template <int Dim> void gradients_impl(const particles::FluidParticles& f);
   template <int Dim> void forces_impl(particles::FluidParticles& f);
+  template <int Dim> void row_terms_impl(const particles::FluidParticles& f);
   void add_ghosts(particles::FluidParticles& f);
   void add_buffer_rows(particles::FluidParticles& f);
   void refresh_buffer_rows(particles::FluidParticles& f);
@@ -247,9 +248,13 @@ class SweSolver {
 
   std::vector<double> grad_u_, grad_v_;     // MUSCL velocity gradients, Dim components each
   std::vector<double> grad_eta_;            // g-free surface gradient (balanced form)
+  // Per row (fluid and ghosts), from row_terms_impl: 1/h, sigma / h^(d+1), m / rho,
+  // sqrt(g d) + |v|, g / (2 rho_w Omega) (0 when balanced).
+  std::vector<double> inv_h_, dw_scale_, volume_, speed_, pressure_;
   bool balanced_ = false;
   std::vector<std::uint8_t> outside_bed_;
   std::vector<double> scratch_;
+  std::size_t unconverged_ = 0;  // particles of the last Newton-Raphson solve that did not converge
   SolverTimes times_;
 };
 

@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# The benchmark matrix of issue 9: `sphflood bench --json` for N = 1e4, 1e5, 1e6 on 1 and 2
+# threads, the transport variants at N = 1e5 and the bundled reservoir scene, each run REPS
+# times (default 3); the JSON records go to bench/results.jsonl under the output folder and
+# docs/performance.md is generated from them (scripts/bench_report.py; nothing typed by hand).
+#
+#   scripts/run_bench.sh [--exe PATH] [--reps N] [--out DIR] [--quick | --baseline]
+#                        [--profile FILE] [--compare BASELINE.jsonl]
+#
+# --quick: N = 1e4 and 1e5 only (a few minutes). --baseline: only the runs that docs compare
+# before and after (N = 1e5, both thread counts, Elder, the reservoir), no report; run it with
+# --exe of an older build and pass its results.jsonl to a later run as --compare. --profile FILE: also record a perf profile of
+# the N = 1e5 single-thread hydrodynamics run and write its top entries to FILE (needs
+# linux-perf; perf is not a project dependency); PROFILE_BEFORE=FILE in the environment adds
+# an earlier profile (written the same way with --baseline --profile) to the report. Timings on a shared machine are noisy: the
+# records carry the CPU seconds and the load average as well as the wall time.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+EXE=build/release/sphflood
+REPS=3
+OUT=build/release/bench
+QUICK=0
+PROFILE=""
+BASELINE=0
+COMPARE=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --exe) EXE="$2"; shift 2 ;;
+    --reps) REPS="$2"; shift 2 ;;
+    --out) OUT="$2"; shift 2 ;;
+    --quick) QUICK=1; shift ;;
+    --profile) PROFILE="$2"; shift 2 ;;
+    --baseline) BASELINE=1; shift ;;
+    --compare) COMPARE="$2"; shift 2 ;;
+    *) echo "run_bench.sh: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+[ -x "$EXE" ] || { echo "run_bench.sh: no executable $EXE (build first: bash scripts/build.sh)" >&2; exit 2; }
+export OMP_WAIT_POLICY=PASSIVE
+mkdir -p "$OUT"
+RESULTS="$OUT/results.jsonl"
+: > "$RESULTS.partial"
+
+# One configuration: label, then the bench arguments.
+bench() {
+  local label="$1"; shift
+  for rep in $(seq 1 "$REPS"); do
+    echo "run_bench: $label (run $rep of $REPS): sphflood bench $*" >&2
+    "$EXE" --quiet bench "$@" --json | python3 -c 'import json,sys; r=json.loads(sys.stdin.read()); r["label"]=sys.argv[1]; print(json.dumps(r))' "$label" >> "$RESULTS.partial"
+  done
+}
+
+if [ "$BASELINE" = 1 ]; then
+  for t in 1 2; do bench "hydro" --particles 100000 --steps 30 --threads "$t" --transport none; done
+  bench "elder" --particles 100000 --steps 30 --threads 1 --transport elder
+  bench "reservoir" --scene data_samples/reservoir/scene.toml --steps 200 --threads 1
+else
+  SIZES="10000:200 100000:30"
+  [ "$QUICK" = 1 ] || SIZES="$SIZES 1000000:8"
+  for entry in $SIZES; do
+    n="${entry%%:*}"; k="${entry##*:}"
+    for t in 1 2; do
+      bench "hydro" --particles "$n" --steps "$k" --threads "$t" --transport none
+    done
+  done
+  bench "isotropic" --particles 100000 --steps 30 --threads 1 --transport isotropic --diffusivity 0.1
+  bench "isotropic_d0" --particles 100000 --steps 30 --threads 1 --transport isotropic --diffusivity 0
+  bench "elder" --particles 100000 --steps 30 --threads 1 --transport elder
+  for t in 1 2; do
+    bench "reservoir" --scene data_samples/reservoir/scene.toml --steps 200 --threads "$t"
+  done
+fi
+mv "$RESULTS.partial" "$RESULTS"
+
+if [ -n "$PROFILE" ]; then
+  perf record -q -o "$OUT/perf.data" -F 999 "$EXE" --quiet bench --particles 100000 --steps 30 --threads 1 >/dev/null 2>&1
+  perf report -i "$OUT/perf.data" --no-children --sort symbol --stdio 2>/dev/null |
+    grep -v '^#' | grep -v '^$' | head -15 | sed -E 's/ +- +- *$//; s/ +$//' > "$PROFILE"
+fi
+if [ "$BASELINE" = 1 ]; then
+  echo "run_bench: wrote $RESULTS" >&2
+  exit 0
+fi
+python3 scripts/bench_report.py "$RESULTS" docs/performance.md ${COMPARE:+--compare "$COMPARE"} \
+  ${PROFILE_BEFORE:+--profile-before "$PROFILE_BEFORE"} ${PROFILE:+--profile-after "$PROFILE"}
+echo "run_bench: wrote $RESULTS and docs/performance.md" >&2
