@@ -75,7 +75,7 @@ mv "$RESULTS.partial" "$RESULTS"
 if [ -n "$PROFILE" ]; then
   perf record -q -o "$OUT/perf.data" -F 999 "$EXE" --quiet bench --particles 100000 --steps 30 --threads 1 >/dev/null 2>&1
   perf report -i "$OUT/perf.data" --no-children --sort symbol --stdio 2>/dev/null |
-    grep -v '^#' | grep -v '^$' | head -15 | sed -E 's/ +- +- *$//; s/ +$//' > "$PROFILE"
+    grep -v '^#' | grep -v '^$' | sed -n '1,15p' | sed -E 's/ +- +- *$//; s/ +$//' > "$PROFILE"
 fi
 if [ "$BASELINE" = 1 ]; then
   echo "run_bench: wrote $RESULTS" >&2
