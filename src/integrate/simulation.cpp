@@ -113,6 +113,19 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
   }
   dt_initial_ = stable_dt();
   dt_prev_ = dt_initial_;
+  reset_phase_times();
+}
+
+PhaseTimes Simulation::phase_times() const {
+  const swe::SolverTimes& s = solver_.times();
+  PhaseTimes t{s.neighbours, s.density, s.forces, transport_seconds_, 0.0};
+  t.bookkeeping = std::max(0.0, step_seconds_ - s.neighbours - s.density - s.forces - transport_seconds_);
+  return t;
+}
+
+void Simulation::reset_phase_times() {
+  solver_.reset_times();
+  step_seconds_ = transport_seconds_ = 0.0;
 }
 
 namespace {
@@ -316,6 +329,7 @@ void Simulation::step(double t_end) {
   // The solver holds a pointer to the zones: re-bound here because a Simulation may have been
   // moved since (restore() returns one by value, std::optional::emplace moves it).
   if (!zones_.empty()) solver_.set_buffer_zones(&zones_);
+  const swe::PhaseTimer step_timer(step_seconds_);
   const std::size_t n = solver_.fluid_count();
   if (!zones_.empty() && t_end > covered_until_) {
     // A hydrograph that ends before the run does is refused before the run goes past it.
@@ -403,10 +417,13 @@ void Simulation::step(double t_end) {
   solver_.compute_accelerations(f_);
   // Pollutant diffusion over this step on the new positions (operator splitting; advection is
   // the particle motion itself). Nothing at all is done when D = 0.
-  if (config_.diffusivity.active()) diffuse(dt);
-  if (!sources_.empty()) {
-    sources_.apply(f_, solver_.fluid_count(), config_.swe.dim, t_ - dt, t_);
-    solver_.refresh_ghosts(f_);
+  {
+    const swe::PhaseTimer transport_timer(transport_seconds_);
+    if (config_.diffusivity.active()) diffuse(dt);
+    if (!sources_.empty()) {
+      sources_.apply(f_, solver_.fluid_count(), config_.swe.dim, t_ - dt, t_);
+      solver_.refresh_ghosts(f_);
+    }
   }
   check_state();
 }

@@ -93,6 +93,14 @@ struct Removals {
   std::size_t count() const { return outside_domain + outside_bed + h_too_large; }
 };
 
+// Wall-clock seconds of the time loop by phase, from the solver's timers and the loop's own
+// (`sphflood bench`). Transport is the pollutant diffusion and the sources; bookkeeping the rest
+// of step(): kick and drift with friction, walls, removals with bed sampling, stability check.
+struct PhaseTimes {
+  double neighbours = 0.0, density = 0.0, forces = 0.0, transport = 0.0, bookkeeping = 0.0;
+  double total() const { return neighbours + density + forces + transport + bookkeeping; }
+};
+
 class Simulation {
  public:
   // `particles` holds fluid particles only, with x, y, mass, rho0 (= rho initial guess), h0,
@@ -138,6 +146,9 @@ class Simulation {
   // take_refinement_counts() (which resets that second count: one call per output interval).
   const refine::RefinementCounts& refinement_totals() const { return refine_total_; }
   refine::RefinementCounts take_refinement_counts() { return std::exchange(refine_pending_, {}); }
+  // Phase times of the steps since construction or the last reset_phase_times().
+  PhaseTimes phase_times() const;
+  void reset_phase_times();
 
  private:
   struct RestoreTag {};
@@ -176,6 +187,7 @@ class Simulation {
   double covered_until_ = -1.0;                // open-boundary data checked up to this time
   std::optional<refine::Refiner> refiner_;     // only when config.refinement.enabled
   refine::RefinementCounts refine_total_, refine_pending_;
+  double step_seconds_ = 0.0, transport_seconds_ = 0.0;  // phase_times()
 };
 
 }  // namespace sphflood::integrate

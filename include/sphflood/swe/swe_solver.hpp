@@ -1,6 +1,7 @@
 // SPH shallow-water operators: ghosts and neighbours, density/h by Newton-Raphson, accelerations.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -86,6 +87,27 @@ struct SweParameters {
   bool scatter_density = false;
 };
 
+// Wall-clock seconds the solver has spent in each phase since construction or reset_times()
+// (steady_clock around every public call; `sphflood bench` reports them as shares).
+struct SolverTimes {
+  double neighbours = 0.0;  // prepare(): ghosts, reordering, cell grid, neighbour lists; rebuilds
+  double density = 0.0;     // predictor, Newton-Raphson, alpha/Omega, ghost states
+  double forces = 0.0;      // MUSCL and surface gradients, accelerations
+};
+
+// Adds the seconds between its construction and destruction to `sink`.
+class PhaseTimer {
+ public:
+  explicit PhaseTimer(double& sink) : sink_(sink), start_(std::chrono::steady_clock::now()) {}
+  ~PhaseTimer() { sink_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  PhaseTimer(const PhaseTimer&) = delete;
+  PhaseTimer& operator=(const PhaseTimer&) = delete;
+
+ private:
+  double& sink_;
+  std::chrono::steady_clock::time_point start_;
+};
+
 struct DensityStats {
   int iterations = 0;        // largest number of Newton-Raphson passes of any particle
   std::size_t fallbacks = 0; // particles that switched to the fixed-point safeguard
@@ -167,6 +189,9 @@ class SweSolver {
   // The fluid particle that sets cfl_time_scale (for diagnoses).
   std::size_t cfl_limiting_particle(const particles::FluidParticles& f) const;
 
+  const SolverTimes& times() const { return times_; }
+  void reset_times() { times_ = {}; }
+
   // The current neighbour candidates (CSR over all rows, fluid first), for other operators
   // that work on the same pairs (pollutant diffusion).
   std::span<const std::size_t> neighbour_offsets() const { return offsets_; }
@@ -188,6 +213,7 @@ class SweSolver {
   template <int Dim> void alpha_impl(particles::FluidParticles& f);
   template <int Dim> void gradients_impl(const particles::FluidParticles& f);
   template <int Dim> void forces_impl(particles::FluidParticles& f);
+  template <int Dim> void row_terms_impl(const particles::FluidParticles& f);
   void add_ghosts(particles::FluidParticles& f);
   void add_buffer_rows(particles::FluidParticles& f);
   void refresh_buffer_rows(particles::FluidParticles& f);
@@ -227,9 +253,14 @@ class SweSolver {
 
   std::vector<double> grad_u_, grad_v_;     // MUSCL velocity gradients, Dim components each
   std::vector<double> grad_eta_;            // g-free surface gradient (balanced form)
+  // Per row (fluid and ghosts), from row_terms_impl: 1/h, sigma / h^(d+1), m / rho,
+  // sqrt(g d) + |v|, g / (2 rho_w Omega) (0 when balanced).
+  std::vector<double> inv_h_, dw_scale_, volume_, speed_, pressure_;
   bool balanced_ = false;
   std::vector<std::uint8_t> outside_bed_;
   std::vector<double> scratch_;
+  std::size_t unconverged_ = 0;  // particles of the last Newton-Raphson solve that did not converge
+  SolverTimes times_;
 };
 
 }  // namespace sphflood::swe
