@@ -39,7 +39,8 @@ configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/sphflood/core/
 # sphflood_core: everything that builds without GDAL or HDF5 (physics, terrain lattice, scene).
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS
   src/core/*.cpp src/kernels/*.cpp src/terrain/*.cpp src/particles/*.cpp src/neighbors/*.cpp
-  src/swe/*.cpp src/transport/*.cpp src/boundaries/*.cpp src/setup/*.cpp src/integrate/*.cpp src/verify/*.cpp src/scene/*.cpp)
+  src/swe/*.cpp src/transport/*.cpp src/boundaries/*.cpp src/setup/*.cpp src/integrate/*.cpp src/verify/*.cpp src/scene/*.cpp
+  src/verify/cases/*.cpp)
 add_library(sphflood_core STATIC ${CORE_SOURCES})
 target_include_directories(sphflood_core PUBLIC
   ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
@@ -59,6 +60,8 @@ target_link_libraries(sphflood_io PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_C_LIBRARI
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(sphflood ${CLI_SOURCES})
 target_link_libraries(sphflood PRIVATE sphflood_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+# `sphflood verify` finds scripts/plot_verification.py in the source tree by default.
+target_compile_definitions(sphflood PRIVATE SPHFLOOD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 if(SPHFLOOD_BUILD_TESTS)
   enable_testing()

@@ -15,7 +15,8 @@ namespace {
 
 constexpr const char* kExitCodes =
     "Exit codes: 0 success; 2 bad input or usage (nothing computed, nothing written);\n"
-    "            3 numerical failure (diagnosis printed); 1 unexpected internal error.\n"
+    "            3 numerical failure (diagnosis printed); 1 unexpected internal error;\n"
+    "            4 `sphflood verify`: a case missed its tolerance.\n"
     "Scene keys and units: docs/scene_format.md (or `sphflood schema`).";
 
 }  // namespace
@@ -78,6 +79,21 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--quiet,-q", quiet, "Only print errors");
   run_cmd->footer(kExitCodes);
 
+  cli::VerifyOptions verify;
+  CLI::App* verify_cmd = app.add_subcommand(
+      "verify", "Run the validation cases at several resolutions against exact solutions; write "
+                "verification.json, verification.csv and error_vs_runtime.png");
+  auto* quick_flag = verify_cmd->add_flag("--quick", verify.quick, "Only the coarsest two spacings of each case (CI)");
+  verify_cmd->add_flag("--full", verify.full, "Every spacing, the finer ones included (~20 min on 2 cores)")
+      ->excludes(quick_flag);
+  verify_cmd->add_option("--case", verify.cases, "Run only this case (repeatable; an unknown name lists them)");
+  verify_cmd->add_option("--out", verify.out, "Output folder (default ./sphflood_verify)");
+  verify_cmd->add_option("--plot-script", verify.plot_script,
+                         "The matplotlib script (default $SPHFLOOD_PLOT_SCRIPT, else scripts/plot_verification.py)");
+  verify_cmd->add_flag("--no-plot", verify.no_plot, "Do not draw error_vs_runtime.png");
+  verify_cmd->add_flag("--quiet,-q", quiet, "Only print errors");
+  verify_cmd->footer(kExitCodes);
+
   // `run` is the default subcommand: `sphflood --dem ...` means `sphflood run --dem ...`.
   std::vector<std::string> args(argv + 1, argv + argc);
   {
@@ -104,6 +120,7 @@ int main(int argc, char** argv) {
   try {
     if (info_cmd->parsed()) return cli::run_info(info);
     if (schema_cmd->parsed()) return cli::run_schema();
+    if (verify_cmd->parsed()) return cli::run_verify(verify);
     if (run_cmd->parsed()) {
       run.quiet = quiet;
       return cli::run_run(run);

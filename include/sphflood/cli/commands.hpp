@@ -25,6 +25,20 @@ struct RunOptions {
   bool quiet = false;
 };
 
+struct VerifyOptions {
+  bool quick = false, full = false;  // the level: coarsest two spacings, or every spacing
+  std::vector<std::string> cases;    // --case NAME (repeatable); empty: every case
+  std::string out;                   // default ./sphflood_verify
+  std::string plot_script;           // default $SPHFLOOD_PLOT_SCRIPT or the source tree's scripts/
+  bool no_plot = false;
+};
+
+// Exit code of `sphflood verify` when a case misses one of its targets.
+inline constexpr int kVerifyFailed = 4;
+
+// `sphflood verify`: the validation cases against exact solutions. Returns 0 or kVerifyFailed.
+int run_verify(const VerifyOptions& options);
+
 // `sphflood run` (the default): the forecast. Returns the exit code.
 int run_run(const RunOptions& options);
 

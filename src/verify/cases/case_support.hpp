@@ -1,0 +1,64 @@
+// Shared pieces of the validation case drivers (private to src/verify/cases).
+#pragma once
+
+#include <chrono>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "sphflood/verify/cases.hpp"
+
+namespace sphflood::verify::detail {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Wall-clock seconds since construction.
+class Stopwatch {
+ public:
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+// Collects a case's targets at one spacing: each check adds its target to the record's
+// tolerance text and, when missed, a line to its failures. A NaN value misses every target.
+class Checks {
+ public:
+  explicit Checks(CaseRecord& record) : record_(record) {}
+  Checks(const Checks&) = delete;
+  Checks& operator=(const Checks&) = delete;
+
+  void at_most(const std::string& what, double value, double bound);
+  void below(const std::string& what, double value, double bound);  // strictly
+  void at_least(const std::string& what, double value, double bound);
+  void above(const std::string& what, double value, double bound);  // strictly
+  void near(const std::string& what, double value, double target, double tolerance);
+  void equal(const std::string& what, double value, double target);
+  void holds(const std::string& what, bool condition);
+  // Writes the targets into the record's tolerance and sets passed; call once, last.
+  void finish();
+
+ private:
+  void add(const std::string& target, bool ok, const std::string& measured);
+  CaseRecord& record_;
+  std::vector<std::string> targets_;
+};
+
+// A record with the case's identity filled in and every optional field NaN.
+CaseRecord make_record(const std::string& name, int dimension, const std::string& field, double spacing);
+
+// %g-style short text of a number for messages.
+std::string num(double value);
+
+// The registries of the case files, appended in order by cases().
+void add_dam_break_cases(std::vector<CaseInfo>& out);
+void add_still_water_cases(std::vector<CaseInfo>& out);
+void add_thacker_cases(std::vector<CaseInfo>& out);
+void add_transport_cases(std::vector<CaseInfo>& out);
+void add_open_boundary_cases(std::vector<CaseInfo>& out);
+void add_wall_cases(std::vector<CaseInfo>& out);
+
+}  // namespace sphflood::verify::detail

@@ -1,0 +1,239 @@
+// Open boundaries (inflow/outflow buffer zones, formulation §4.2) in 1-D: uniform flow through
+// a channel, the subcritical inflow invariant against the original code's, and the inflow
+// source of pollutant against Ogata-Banks.
+#include <algorithm>
+#include <cmath>
+
+#include "case_support.hpp"
+#include "sphflood/integrate/simulation.hpp"
+#include "sphflood/kernels/cubic_spline.hpp"
+#include "sphflood/verify/advection_diffusion_1d.hpp"
+#include "sphflood/verify/error_norms.hpp"
+
+namespace sphflood::verify::detail {
+namespace {
+
+using boundaries::OpenBoundary;
+using boundaries::OpenBoundaryKind;
+using boundaries::TimeSeries;
+
+// A 1-D channel [0, length] of depth d and velocity u, spacing dx, h = 1.2 dx, flat and
+// frictionless, inflow at x = 0 imposing (d, u) and a depth-imposed outflow at x = length.
+integrate::SimulationConfig channel_config(double length, double d, double u, double dx) {
+  integrate::SimulationConfig config;
+  config.swe.dim = 1;
+  config.cfl = 0.4;
+  config.calibrate_masses = false;  // lattice-sum masses; the buffers complete the lattice
+  OpenBoundary in = OpenBoundary::point_1d(0.0, +1);
+  in.name = "upstream";
+  in.velocity = TimeSeries::constant(u);
+  in.depth = TimeSeries::constant(d);
+  in.concentration = TimeSeries::constant(1.0);
+  OpenBoundary out = OpenBoundary::point_1d(length, -1);
+  out.name = "downstream";
+  out.kind = OpenBoundaryKind::kOutflow;
+  out.depth = TimeSeries::constant(d);
+  config.open_boundaries = {in, out};
+  config.open_boundary_spacing = dx;
+  return config;
+}
+
+particles::FluidParticles lattice(double length, double dx, double d, double u) {
+  particles::FluidParticles f;
+  const double s = kernels::lattice_sum<1>(1.2);
+  for (double x = 0.5 * dx; x < length; x += dx) {
+    f.add(x, 0.0, kWaterDensity * d * dx / s, kWaterDensity * d, 1.2 * dx, 0.0);
+    f.u.back() = u;
+  }
+  return f;
+}
+
+// The seed's §3.1 channel (u = 2 m/s, d = 1 m, Fr = 0.64) on a 1 km domain instead of 10 km
+// (CI time): after 2600 s (five transits) depth and velocity stay within 0.5 %.
+CaseRecord uniform_channel(double dx) {
+  const Stopwatch clock;
+  const double L = 1000.0, d = 1.0, u = 2.0, t_end = 2600.0;
+  integrate::Simulation sim(lattice(L, dx, d, u), channel_config(L, d, u, dx));
+  const double m0 = sim.water_mass();
+  double worst_d = 0.0, worst_u = 0.0;
+  while (sim.time() < t_end) {
+    sim.advance_step(t_end);
+    const auto& p = sim.particles();
+    for (std::size_t i = 0; i < sim.fluid_count(); ++i) {
+      worst_d = std::max(worst_d, std::abs(p.depth[i] - d) / d);
+      worst_u = std::max(worst_u, std::abs(p.u_full[i] - u) / u);
+    }
+    if (!(worst_d < 0.05)) break;  // far off already: stop, the check below reports it
+  }
+  const auto& zin = sim.open_boundaries()[0].ledger();
+  const auto& zout = sim.open_boundaries()[1].ledger();
+  const double net = (zin.volume_in - zin.volume_out + zout.volume_in - zout.volume_out) * kWaterDensity;
+  const double balance = std::abs(sim.water_mass() - m0 - net) / m0;
+  const auto& p = sim.particles();
+  std::vector<double> num, ex;
+  for (std::size_t i = 0; i < sim.fluid_count(); ++i) num.push_back(p.depth[i]), ex.push_back(d);
+  const ErrorNorms n = error_norms(num, ex);
+  CaseRecord rec = make_record("open-channel-1d", 1, "d on the particles at 2600 s against 1 m", dx);
+  rec.particles = sim.fluid_count();
+  rec.steps = sim.steps();
+  rec.e1 = n.e1;
+  rec.e2 = n.e2;
+  rec.einf = n.einf;
+  rec.mass_error = balance;
+  const double pollutant_residual = sim.pollutant_balance().relative_residual();
+  rec.metrics = {{"max_rel_depth_error", worst_d},
+                 {"max_rel_velocity_error", worst_u},
+                 {"particles_in", static_cast<double>(zin.particles_in)},
+                 {"particles_out", static_cast<double>(zout.particles_out)},
+                 {"subcritical_inflow", zin.regime == boundaries::FlowRegime::kSubcritical ? 1.0 : 0.0},
+                 {"pollutant_balance_residual", pollutant_residual}};
+  rec.wall_s = clock.seconds();
+  Checks c(rec);
+  c.below("max |d - 1| / 1 over every step (stops the run)", worst_d, 0.05);
+  c.at_most("max |d - 1| / 1 over every step", worst_d, 5e-3);  // issue 5
+  c.at_most("max |u - 2| / 2 over every step", worst_u, 5e-3);
+  c.at_most("water volume balance with the boundary terms", balance, 1e-9);
+  c.holds("inflow regime subcritical", zin.regime == boundaries::FlowRegime::kSubcritical);
+  c.near("particles in through the inflow", static_cast<double>(zin.particles_in), u * t_end / dx, 2.0);
+  // The inflow carries C = 1 (D = 0): the pollutant balance closes through the boundary terms.
+  c.at_most("|pollutant balance residual|", std::abs(pollutant_residual), 1e-12);
+  c.finish();
+  return rec;
+}
+
+// Formulation §4.2: the subcritical inflow keeps the outgoing invariant u - 2c. A velocity
+// u_p = 0.5 m/s imposed (no depth) on a still pool of 1 m acts as a piston: a bore runs into the
+// pool with the state behind it given by Rankine-Hugoniot, u_p = (d1 - d0) sqrt(g (d1 + d0) /
+// (2 d1 d0)), d1 = 1.1656 m. The correct invariant gives that depth at the boundary from the
+// first step (the simple-wave value 1.1659 m, equal to second order in the bore strength);
+// SWE-SPHysics' sign (u_I - u_bc) first lowers the surface while pushing water in (0.92 m).
+// Once the water next to the line moves at u_p the two forms coincide (the jump u_bc - u_I
+// vanishes), which is why the mistake is transient here and invisible in steady inflows.
+double bore_depth(double d0, double u_p) {
+  double lo = d0, hi = 4.0 * d0;
+  for (int it = 0; it < 200; ++it) {
+    const double d1 = 0.5 * (lo + hi);
+    const double up = (d1 - d0) * std::sqrt(kGravity * (d1 + d0) / (2.0 * d1 * d0));
+    (up < u_p ? lo : hi) = d1;
+  }
+  return 0.5 * (lo + hi);
+}
+
+struct PistonResult {
+  double worst_early = 0.0;  // max |d_buffer - d1| / d1 over the first 2 s
+  double behind = 0.0;       // mean fluid depth on 10-60 m at 40 s
+  double mass_error = 0.0;   // water balance with the boundary terms
+  long steps = 0;
+  std::size_t n = 0;
+};
+
+PistonResult piston(boundaries::SubcriticalInvariant invariant, double d1, double dx) {
+  const double L = 400.0, d0 = 1.0, u_p = 0.5;
+  auto config = channel_config(L, d0, u_p, dx);
+  config.open_boundaries[0].depth.reset();  // only the velocity is imposed
+  config.open_boundary_invariant = invariant;
+  integrate::Simulation sim(lattice(L, dx, d0, 0.0), config);
+  const double m0 = sim.water_mass();
+  PistonResult r;
+  while (sim.time() < 2.0) {
+    sim.advance_step(2.0);
+    const auto& b = sim.open_boundaries()[0].particles();
+    for (std::size_t o = 0; o < b.size(); ++o) r.worst_early = std::max(r.worst_early, std::abs(b.depth[o] - d1) / d1);
+  }
+  sim.advance(40.0);  // the bore is near x = 150 m; the outflow at 400 m is untouched
+  double sum = 0.0;
+  int count = 0;
+  for (std::size_t i = 0; i < sim.fluid_count(); ++i)
+    if (sim.particles().x[i] > 10.0 && sim.particles().x[i] < 60.0) sum += sim.particles().depth[i], ++count;
+  r.behind = sum / count;
+  const auto& zin = sim.open_boundaries()[0].ledger();
+  const auto& zout = sim.open_boundaries()[1].ledger();
+  const double net = (zin.volume_in - zin.volume_out + zout.volume_in - zout.volume_out) * kWaterDensity;
+  r.mass_error = std::abs(sim.water_mass() - m0 - net) / m0;
+  r.steps = sim.steps();
+  r.n = sim.fluid_count();
+  return r;
+}
+
+CaseRecord piston_inflow(double dx) {
+  const Stopwatch clock;
+  const double d1 = bore_depth(1.0, 0.5);
+  const PistonResult right = piston(boundaries::SubcriticalInvariant::kCharacteristic, d1, dx);
+  const PistonResult wrong = piston(boundaries::SubcriticalInvariant::kOriginalCode, d1, dx);
+  const double e_right = std::abs(right.behind - d1) / d1, e_wrong = std::abs(wrong.behind - d1) / d1;
+  CaseRecord rec = make_record("piston-inflow-1d", 1, "mean d on 10-60 m at 40 s against the bore state d1", dx);
+  rec.particles = right.n;
+  rec.steps = right.steps + wrong.steps;  // both runs
+  // One sample: the three relative norms coincide.
+  rec.e1 = rec.e2 = rec.einf = e_right;
+  rec.mass_error = right.mass_error;
+  rec.metrics = {{"bore_depth_exact_m", d1},
+                 {"early_boundary_error_correct", right.worst_early},
+                 {"early_boundary_error_original", wrong.worst_early},
+                 {"behind_bore_error_correct", e_right},
+                 {"behind_bore_error_original", e_wrong}};
+  rec.wall_s = clock.seconds();
+  Checks c(rec);
+  c.at_most("water volume balance with the boundary terms", right.mass_error, 1e-9);
+  // At 1 m the correct form's early error is 4.7 % (at the rear layer while the water next to
+  // the line is still accelerating) against 22 % for the original sign; other spacings put the
+  // rear layer elsewhere, so those two bounds are for 1 m and finer.
+  if (dx <= 1.0) {
+    c.at_most("early boundary depth error, correct invariant", right.worst_early, 0.06);
+    c.at_least("early boundary depth error, original invariant", wrong.worst_early, 0.15);
+  }
+  c.at_most("depth error behind the bore, correct invariant", e_right, 0.01);
+  c.at_most("depth error behind the bore, original invariant", e_wrong, 0.01);  // transient leaves no trace
+  c.finish();
+  return rec;
+}
+
+// Formulation §9.2: the time-continuous inflow source (C = 1 carried in from t = 0) against
+// Ogata-Banks, D = 5 m^2/s at t = 1300 s, on a 3.2 km channel (the front is at 2.6 km).
+// The buffers carry no diffusive flux (row_source -1): C enters by advection only.
+CaseRecord ogata_banks(double dx) {
+  const Stopwatch clock;
+  const double L = 3200.0, D = 5.0, t = 1300.0;
+  auto config = channel_config(L, 1.0, 2.0, dx);
+  config.diffusivity = transport::DiffusivityParameters::isotropic_constant(D);
+  integrate::Simulation sim(lattice(L, dx, 1.0, 2.0), config);
+  sim.advance(t);
+  const OgataBanks1D exact{1.0, 2.0, D};
+  std::vector<double> num, ex;
+  double min_c = 1e300, max_c = -1e300;
+  for (std::size_t i = 0; i < sim.fluid_count(); ++i) {
+    num.push_back(sim.particles().conc[i]);
+    ex.push_back(exact.concentration(sim.particles().x[i], t));
+    min_c = std::min(min_c, num.back());
+    max_c = std::max(max_c, num.back());
+  }
+  const ErrorNorms n = error_norms(num, ex);
+  CaseRecord rec = make_record("ogata-banks-1d", 1, "C on the particles at 1300 s", dx);
+  rec.particles = sim.fluid_count();
+  rec.steps = sim.steps();
+  rec.e1 = n.e1;
+  rec.e2 = n.e2;
+  rec.einf = n.einf;
+  rec.mass_error = std::abs(sim.pollutant_balance().relative_residual());
+  rec.min_c = min_c;
+  rec.max_c = max_c;
+  rec.wall_s = clock.seconds();
+  Checks c(rec);
+  c.at_most("E1(C)", n.e1, 0.02);  // issue 5; measured 9.6e-4 at 1 m
+  c.at_most("|pollutant balance residual| with the boundary terms", rec.mass_error, 1e-10);
+  c.finish();
+  return rec;
+}
+
+}  // namespace
+
+void add_open_boundary_cases(std::vector<CaseInfo>& out) {
+  out.push_back({"open-channel-1d", "uniform flow through inflow and outflow (1 km, u 2 m/s, d 1 m, 2600 s)", 1,
+                 {4.0, 2.0, 1.0}, 2, false, uniform_channel});
+  out.push_back({"piston-inflow-1d", "velocity inflow on still water: bore state, correct vs original invariant", 1,
+                 {4.0, 2.0, 1.0, 0.5}, 2, false, piston_inflow});
+  out.push_back({"ogata-banks-1d", "inflow source against Ogata-Banks, D 5 m2/s, t 1300 s", 1, {4.0, 2.0, 1.0}, 2,
+                 false, ogata_banks});
+}
+
+}  // namespace sphflood::verify::detail
