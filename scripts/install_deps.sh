@@ -10,6 +10,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   python3-qgis qgis-providers   # headless QGIS: the test that outputs open in QGIS as they are
+  python3-matplotlib            # the work-precision plot of `sphflood verify`
 )
 
 missing=()

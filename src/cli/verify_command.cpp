@@ -77,11 +77,11 @@ CaseRecord run_one(const verify::CaseInfo& info, double spacing) {
   }
 }
 
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+nlohmann::ordered_json number_or_null(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); }
 
-nlohmann::json record_json(const CaseRun& run, std::size_t k) {
+nlohmann::ordered_json record_json(const CaseRun& run, std::size_t k) {
   const CaseRecord& r = run.records[k];
-  nlohmann::json metrics = nlohmann::json::object();
+  nlohmann::ordered_json metrics = nlohmann::ordered_json::object();
   for (const auto& [name, value] : r.metrics) metrics[name] = number_or_null(value);
   return {{"case", r.case_name},
           {"title", run.info->title},
@@ -189,6 +189,15 @@ fs::path plot_script(const std::string& option) {
 #endif
 }
 
+// The interpreter: $SPHFLOOD_PYTHON, else Debian's /usr/bin/python3 (where python3-matplotlib
+// installs, even when another python3 comes first on PATH), else python3 from PATH.
+std::string python() {
+  if (const char* env = std::getenv("SPHFLOOD_PYTHON"); env && *env) return shell_quote(env);
+  std::error_code ec;
+  if (fs::exists("/usr/bin/python3", ec)) return "/usr/bin/python3";
+  return "python3";
+}
+
 // Draws error_vs_runtime.png with the matplotlib script; a missing python3, matplotlib or
 // script is reported and skipped (the verification itself does not depend on it).
 void draw_plot(const VerifyOptions& options, const fs::path& json, const fs::path& png) {
@@ -200,7 +209,7 @@ void draw_plot(const VerifyOptions& options, const fs::path& json, const fs::pat
               << "' (give it with --plot-script or SPHFLOOD_PLOT_SCRIPT)\n";
     return;
   }
-  const std::string cmd = "python3 " + shell_quote(script.string()) + " " + shell_quote(json.string()) + " " +
+  const std::string cmd = python() + " " + shell_quote(script.string()) + " " + shell_quote(json.string()) + " " +
                           shell_quote(png.string());
   const int status = std::system(cmd.c_str());
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -272,7 +281,7 @@ int run_verify(const VerifyOptions& options) {
     runs.push_back(std::move(run));
   }
 
-  nlohmann::json records = nlohmann::json::array();
+  nlohmann::ordered_json records = nlohmann::ordered_json::array();
   std::size_t failed = 0, total = 0;
   for (const auto& run : runs)
     for (std::size_t k = 0; k < run.records.size(); ++k) {
@@ -280,7 +289,7 @@ int run_verify(const VerifyOptions& options) {
       ++total;
       failed += run.records[k].passed ? 0 : 1;
     }
-  const nlohmann::json doc = {{"sphflood_version", kVersion},
+  const nlohmann::ordered_json doc = {{"sphflood_version", kVersion},
                               {"level", level_name(level)},
                               {"created_utc", utc_now()},
                               {"cores", std::thread::hardware_concurrency()},

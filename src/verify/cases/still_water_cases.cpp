@@ -246,10 +246,14 @@ void add_still_water_cases(std::vector<CaseInfo>& out) {
                  [](double dx) { return lake("lake-immersed-2d", 2, 0.5, dx); }});
   out.push_back({"lake-emerged-2d", "lake at rest, emerged bump extruded over 1 m, 100 s", 2, s2, 2, false,
                  [](double dx) { return lake("lake-emerged-2d", 2, 0.1, dx); }});
-  out.push_back({"box-still-1d-d5", "1-D box in still water, D 5 m2/s, t 1300 s", 1, {8.0, 4.0, 2.0, 1.0}, 2, false,
+  // Spacings that divide 250 m, so that the lattice holds the box [1750, 2250] exactly (its
+  // edges fall midway between particles); at 4 or 8 m a particle sits on an edge or the box
+  // loses one, and the 0.8 % wrong initial mass alone gives E1 = 0.008 (measured).
+  const std::vector<double> box = {10.0, 5.0, 2.0, 1.0};
+  out.push_back({"box-still-1d-d5", "1-D box in still water, D 5 m2/s, t 1300 s", 1, box, 2, false,
                  [](double dx) { return box_still(5.0, dx); }});
-  out.push_back({"box-still-1d-d50", "1-D box in still water, D 50 m2/s, t 1300 s", 1, {8.0, 4.0, 2.0, 1.0}, 2,
-                 false, [](double dx) { return box_still(50.0, dx); }});
+  out.push_back({"box-still-1d-d50", "1-D box in still water, D 50 m2/s, t 1300 s", 1, box, 2, false,
+                 [](double dx) { return box_still(50.0, dx); }});
   out.push_back({"disc-still-2d", "2-D disc R 15 m in still water, D 1 m2/s, t 50 s", 2, {4.0, 2.0, 1.0}, 2, false,
                  disc_still});
 }
