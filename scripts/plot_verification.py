@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Work-precision plot of a `sphflood verify` run: E1 against wall seconds, log-log, one line per
-case, the observed convergence order (least-squares slope of log E1 against log spacing) in the
-legend.
+case, the observed convergence order (least-squares slope of log E1 against log spacing over the
+case's spacings) in the legend. Records without a positive E1 (no exact field, or an error of
+exactly zero) cannot sit on log axes and are left out.
 
 Usage: plot_verification.py verification.json error_vs_runtime.png
 Exit codes: 0 written; 2 bad arguments or unreadable JSON; 3 matplotlib is not installed.
@@ -39,7 +40,8 @@ def main(argv):
         return 3
     try:
         with open(source, encoding="utf-8") as f:
-            records = json.load(f)["records"]
+            doc = json.load(f)
+        records, level = doc["records"], doc.get("level", "?")
     except (OSError, ValueError, KeyError) as e:
         print(f"plot_verification.py: cannot read the records of {source}: {e}", file=sys.stderr)
         return 2
@@ -52,15 +54,19 @@ def main(argv):
 
     fig, ax = plt.subplots(figsize=(13, 7))
     markers = "os^vD<>pP*Xh"
+    styles = ["-", "--", "-.", ":"]
+    colours = plt.get_cmap("tab20").colors  # twenty distinct colours, one per case
     for k, (name, points) in enumerate(by_case.items()):
         points.sort(key=lambda p: -p["spacing_m"])
         order = fitted_order(points)
         label = f"{name} (order {order:.2f})" if order is not None else f"{name} (one resolution)"
         ax.loglog([p["wall_s"] for p in points], [p["e1"] for p in points],
-                  marker=markers[k % len(markers)], label=label)
+                  marker=markers[k % len(markers)], linestyle=styles[(k // len(colours)) % len(styles)],
+                  color=colours[k % len(colours)], label=label)
     ax.set_xlabel("wall time (s)")
     ax.set_ylabel("E1 (relative L1 error)")
-    ax.set_title("sphflood verify: error against run time (coarse to fine along each line)")
+    ax.set_title(f"sphflood verify ({level} level): E1 against run time, coarse to fine along each line; "
+                 "order = fitted slope of log E1 against log spacing", fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     if by_case:
         # Beside the axes: with twenty cases a legend inside would hide the lines.
