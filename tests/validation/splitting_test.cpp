@@ -15,7 +15,6 @@
 #include "sphflood/terrain/dem.hpp"
 #include "sphflood/verify/dam_break.hpp"
 #include "sphflood/verify/error_norms.hpp"
-#include "record.hpp"
 
 namespace {
 
@@ -107,12 +106,6 @@ TEST(SplittingRitter, SplittingSharpensTheFrontAndMovesItTowardsTheExactOne) {
     std::printf("ritter 2-D channel dx 10 m %s: E1(h) [1500, 2000] m %.4f, E1(h) all %.4f, front %.1f m (exact 1990.5), "
                 "%ld splits, %ld merges, %zu particles, %ld steps, %.1f s\n",
                 label, r->e1_front, r->e1_all, r->front, r->splits, r->merges, r->particles, r->steps, r->wall_s);
-    validation::record(std::string("Ritter dry dam break, 2-D channel 100 m wide, ") +
-                           (r == &plain ? "without splitting" : "splitting at h_eq > 1.5 h0"),
-                       2, 10.0, r->particles, r->steps, r->wall_s,
-                       "E1(h) near the front (1500-2000 m) " + validation::fmt("%.4f", r->e1_front) + ", front " +
-                           validation::fmt("%.1f", r->front) + " m (exact 1990.5)",
-                       "splitting: lower E1 near the front, front closer to 1990.5 m");
     EXPECT_NEAR(r->mass, r->mass0, 1e-12 * r->mass0);
   }
   EXPECT_GT(split.splits, 0);
@@ -201,11 +194,6 @@ TEST(SplittingCylindrical, KeepsRadialSymmetryMassAndMomentum) {
               "|sum m v| / sum m|v| %.1e, mass error %.1e, %ld splits, %zu particles, %ld steps, %.1f s\n",
               sym.sector_spread, sym.front_spread, worst_momentum, std::abs(sim.water_mass() - mass0) / mass0, splits,
               sim.fluid_count(), sim.steps(), wall_s);
-  validation::record("cylindrical dam break with splitting (10|1 m, r 20 m, t 3 s)", 2, dx, sim.fluid_count(),
-                     sim.steps(), wall_s,
-                     "sector spread of the depth " + validation::fmt("%.4f", sym.sector_spread) + ", bore radius spread " +
-                         validation::fmt("%.4f", sym.front_spread) + ", momentum " + validation::fmt("%.1e", worst_momentum),
-                     "symmetric, mass and momentum to round-off");
   EXPECT_GT(splits, 0);
   EXPECT_NEAR(sim.water_mass(), mass0, 1e-12 * mass0);
   EXPECT_LT(worst_momentum, 1e-10);
@@ -266,11 +254,6 @@ LakeResult run_split_lake(int nx, int ny, bool bump, double zone_x0, double zone
   std::printf("lake at rest with split particles, %s: max|u| %.2e m/s (%.2e over 15-20 s), max|eta - eta0| %.2e m, "
               "%ld splits, %zu particles, %ld steps, %.1f s\n",
               label.c_str(), r.max_u, r.max_u_end, r.max_eta, r.splits, sim.fluid_count(), sim.steps(), wall_s);
-  validation::record("lake at rest with split particles, " + label + " (t 20 s)", 2, dx, sim.fluid_count(), sim.steps(),
-                     wall_s,
-                     "max|u| " + validation::fmt("%.2e", r.max_u) + " m/s (" + validation::fmt("%.2e", r.max_u_end) +
-                         " over 15-20 s), max|eta - eta0| " + validation::fmt("%.2e", r.max_eta) + " m",
-                     "max|u| <= 1e-3 m/s (not met: see splitting_test.cpp)");
   return r;
 }
 
@@ -346,12 +329,6 @@ TEST(SplittingPollutantDisc, CrossesARefinementZoneConservingMassAndPositivity) 
               "water mass error %.1e, %ld splits, %ld merges, up to %zu particles (%zu at the end), %ld steps, %.1f s\n",
               worst_mass, c_min, c_max, std::abs(sim.water_mass() - water0) / water0, t.splits, t.merges, most,
               sim.fluid_count(), sim.steps(), wall_s);
-  validation::record("pollutant disc through a refinement zone (split in, merged out, D 1 m2/s, t 60 s)", 2, dx,
-                     sim.fluid_count(), sim.steps(), wall_s,
-                     "pollutant mass error " + validation::fmt("%.1e", worst_mass) + " (every step), min C " +
-                         validation::fmt("%.1e", c_min) + ", " + std::to_string(t.splits) + " splits, " +
-                         std::to_string(t.merges) + " merges",
-                     "mass 1e-12, min C >= 0");
   EXPECT_GT(t.splits, 0);
   EXPECT_GT(t.merges, 0);
   EXPECT_LE(worst_mass, 1e-12);
