@@ -184,6 +184,17 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
   const double* __restrict gv = grad_v_.data();
   const std::int32_t* __restrict source = row_source_.data();
   const double guard = p_.clumping_guard;
+  // With splitting (scatter density) the guard radius scales with the particle spacing
+  // l = 1.2 sqrt(S V) (l = h on an undisturbed lattice, S the lattice sum) instead of h: a
+  // daughter keeps 0.9 h on a seventh of the area, and facing vertices of neighbouring hexagons
+  // sit 0.03-0.2 h_parent apart, inside 0.4 h, so the h-based guard pushed split lakes into
+  // motion (measured 7.9e-2 m/s; the spacing-based one leaves them at rest).
+  const bool by_spacing = p_.scatter_density;
+  const double lattice = kernels::lattice_sum<Dim>(1.2);
+  const auto guard_length = [&](std::size_t row, double h) {
+    if (!by_spacing) return h;
+    return Dim == 1 ? 1.2 * lattice * volume_[row] : 1.2 * std::sqrt(lattice * volume_[row]);
+  };
 #pragma omp parallel if (n_fluid_ > kParallelMin)
   {
     static thread_local std::vector<neighbors::Index> within;  // grows to the longest list, then stays
@@ -260,7 +271,7 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
         // particles then collapse onto each other until h -> 0 (measured on the sample
         // reservoir: a 3000 m "depth" and a time step of 1e-5 s after 68 s). Undisturbed lattices
         // never come this close, so lakes at rest and the regular validation cases are unchanged.
-        const double rc = guard * 0.5 * (hi + hj);
+        const double rc = guard * 0.5 * (guard_length(i, hi) + guard_length(j, hj));
         if (r < rc) {
           const double q = 1.0 - r / rc;
           const double d_bar = 0.5 * (depth[i] + depth[j]);
@@ -294,7 +305,7 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
         // The clumping guard against the wall too: in the balanced form the ghosts carry the
         // particle's own surface and exert no pressure, so without it nothing stops a particle
         // pressed into a corner (measured on the sample reservoir: h -> 0.1 m at the DEM edge).
-        const double rc = p_.clumping_guard * hi;
+        const double rc = p_.clumping_guard * guard_length(i, hi);
         if (r < rc) {
           const double q = 1.0 - r / rc;
           coef -= 2.0 * vghosts_.mass[k] / (f.mass[i] + vghosts_.mass[k]) * kGravity * f.depth[i] * q * q / (rc * r);

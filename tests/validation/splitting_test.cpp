@@ -257,24 +257,17 @@ LakeResult run_split_lake(int nx, int ny, bool bump, double zone_x0, double zone
   return r;
 }
 
-// Target max|u| <= 1e-3 m/s: NOT met with the current solver, for two reasons outside the
-// splitting itself (measured on this basin):
-// 1. The gather density rho_i = sum_j m_j W(r_ij, h_i) at the edge of a split zone: a daughter
-//    (h = 0.9 h_parent) weighs its unsplit neighbours with its own smaller h, an unsplit
-//    particle weighs the daughters with its larger one, so the §6 pattern (tuned for each
-//    particle's own h, the scatter form rho_i = sum_j m_j W(r_ij, h_j) that formulation §1.4 and
-//    §6.1 prescribe with splitting) gives depth errors of -3.2 % .. +2.4 % along the zone edge
-//    (measured here: |eta - eta0| = 1.6 cm right after the split; a half-split lattice in the
-//    scatter form: -0.19 % .. +0.24 %, computed for this note).
-// 2. The clumping guard (SweParameters::clumping_guard 0.4: pairs closer than 0.4 (h_i + h_j)/2
-//    repel): on a split lattice the facing vertices of neighbouring hexagons are 0.033 h_parent
-//    apart (0.216 h_parent at best, for any rotation of the hexagon), inside the guard's
-//    0.36 h_parent, so they are pushed apart and the lake moves.
-// Where a whole (10 m x 3 m, flat) basin splits, so that there is no zone edge, and the guard
-// is off, the lake stays at rest to 7.4e-4 m/s over the last 5 s (peak 4.9e-3 m/s in the first
-// second, at the daughters placed next to the walls). The assertions guard the measured values
-// against regressions: zone over the bump 7.8e-2 m/s (max|eta - eta0| 1.9e-2 m); whole flat
-// basin, guard off, 4.9e-3 m/s peak, 7.4e-4 m/s at the end.
+// Target max|u| <= 1e-3 m/s: NOT met yet. Measured on this basin, zone over the bump:
+//   gather density, guard 0.4 (h_i + h_j)/2 ............ 7.9e-2 m/s, max|eta - eta0| 1.9e-2 m
+//   scatter density (formulation §1.4, §6.1), same guard  7.9e-2 m/s, 1.8e-2 m
+//   scatter density, guard on the spacing 1.2 sqrt(S V)    5.2e-2 m/s, 9.7e-3 m  (the solver now)
+//   scatter density, guard off ......................... 4.4e-3 m/s, 8.7e-3 m
+// The clumping guard is what moves the lake: on a split lattice facing vertices of neighbouring
+// hexagons are 0.033 h_parent apart (0.216 h_parent at best for any rotation), inside even the
+// spacing-based guard radius (0.15 h_parent for daughters), so they are pushed apart. Where a
+// whole flat basin (10 m x 3 m) splits and the guard is off the lake stays at rest to 7.4e-4
+// m/s over the last 5 s (peak 4.9e-3 m/s in the first second, at daughters placed next to the
+// walls). The assertions guard the measured values against regressions.
 TEST(SplittingLakeAtRest, SplitParticlesStayNearlyAtRest) {
   const LakeResult zone = run_split_lake(50, 10, true, 8.0, 12.0, 0.4, "25 x 5 m over the bump, zone 8-12 m");
   EXPECT_GT(zone.splits, 0);
