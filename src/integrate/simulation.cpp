@@ -345,7 +345,11 @@ void Simulation::step(double t_end) {
       << dt_initial_ << " s): the flow is unstable or a particle is isolated at a front; the step is "
       << "set by particle " << i << " at local (" << f_.x[i] << ", " << f_.y[i] << ") m with speed "
       << std::hypot(f_.u_full[i], f_.v_full[i]) << " m/s, depth " << f_.depth[i] << " m, h " << f_.h[i]
-      << " m (h0 " << f_.h0[i] << " m)";
+      << " m (h0 " << f_.h0[i] << " m); term: the CFL limit h / (|v| + sqrt(g d)), "
+      << (std::hypot(f_.u_full[i], f_.v_full[i]) > std::sqrt(kGravity * std::max(f_.depth[i], 0.0))
+              ? "dominated by the flow speed |v| (the acceleration blew up)"
+              : (f_.h[i] < 0.5 * f_.h0[i] ? "dominated by a collapsed smoothing length h"
+                                           : "dominated by the wave celerity sqrt(g d) (a depth spike)"));
     throw NumericalError(m.str());
   }
   // Land exactly on t_end; avoid a sliver of a step just before it.
@@ -569,10 +573,12 @@ void Simulation::remove_particles() {
 void Simulation::check_state() const {
   for (std::size_t i = 0; i < solver_.fluid_count(); ++i) {
     const char* what = nullptr;
-    if (!std::isfinite(f_.x[i]) || !std::isfinite(f_.y[i])) what = "position";
-    else if (!std::isfinite(f_.u[i]) || !std::isfinite(f_.v[i])) what = "velocity";
-    else if (!std::isfinite(f_.ax[i]) || !std::isfinite(f_.ay[i])) what = "acceleration";
-    else if (!(f_.depth[i] > 0.0) || !std::isfinite(f_.depth[i])) what = "depth";
+    // The term: the first quantity of the step's chain (density/h solve -> accelerations ->
+    // kick -> drift) that is broken.
+    if (!(f_.depth[i] > 0.0) || !std::isfinite(f_.depth[i])) what = "depth (term: the density/h solve)";
+    else if (!std::isfinite(f_.ax[i]) || !std::isfinite(f_.ay[i])) what = "acceleration (term: the pressure, stabilisation and bed forces)";
+    else if (!std::isfinite(f_.u[i]) || !std::isfinite(f_.v[i])) what = "velocity (term: the kick with friction)";
+    else if (!std::isfinite(f_.x[i]) || !std::isfinite(f_.y[i])) what = "position (term: the drift)";
     if (what) {
       std::ostringstream m;
       m << "non-finite or negative " << what << " of particle " << i << " at (" << f_.x[i]

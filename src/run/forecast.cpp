@@ -324,6 +324,8 @@ class Forecast {
  private:
   io::ParticleFields fields() const;
   void observe(double t);
+  void keep_last_good();
+  std::string write_last_good() const;
   void write_outputs(double t);
   void write_envelopes();
   void quicklook(const fs::path& png, const io::RasterGrid& field, const std::string& title,
@@ -338,6 +340,13 @@ class Forecast {
   fs::path out_;
   Inputs in_;
   std::optional<integrate::Simulation> sim_;
+  // The particles after the last step that passed the stability watch, written as
+  // last_good_particles.h5 when a later step fails (copied every step: nine arrays, reusing
+  // their capacity).
+  struct LastGood {
+    double t = -1.0;
+    std::vector<double> x, y, bed, depth, conc, u, v, mass, h;
+  } last_good_;
   std::optional<io::GridSampler> grid_;
   std::optional<io::Envelopes> envelopes_;
   std::optional<GaugeRecorder> gauges_;
@@ -617,6 +626,43 @@ void Forecast::restore() {
   initial_particles_ = static_cast<std::size_t>(r.integers.at("run/initial_particles").at(0));
 }
 
+void Forecast::keep_last_good() {
+  const auto& p = sim_->particles();
+  const auto n = static_cast<std::ptrdiff_t>(sim_->fluid_count());
+  auto& g = last_good_;
+  g.t = sim_->time();
+  const std::pair<std::vector<double>*, const std::vector<double>*> arrays[] = {
+      {&g.x, &p.x},       {&g.y, &p.y},       {&g.bed, &p.bed},   {&g.depth, &p.depth}, {&g.conc, &p.conc},
+      {&g.u, &p.u_full},  {&g.v, &p.v_full},  {&g.mass, &p.mass}, {&g.h, &p.h}};
+  for (const auto& [to, from] : arrays) to->assign(from->begin(), from->begin() + n);
+}
+
+// The state before the failing step as a particle snapshot; returns the sentence for the
+// diagnosis ("" when there is none).
+std::string Forecast::write_last_good() const {
+  const auto& g = last_good_;
+  if (g.t < 0.0) return "";
+  io::ParticleSnapshot snap;
+  snap.time = g.t;
+  snap.origin = in_.dem.geo.origin;
+  snap.x = g.x;
+  snap.y = g.y;
+  snap.bed = g.bed;
+  snap.depth = g.depth;
+  snap.crs_wkt = in_.dem.geo.crs_wkt;
+  snap.fields = {{"depth", "m", g.depth}, {"concentration", "kg m-3", g.conc}, {"u", "m s-1", g.u},
+                 {"v", "m s-1", g.v},     {"bed", "m", g.bed},                {"mass", "kg", g.mass},
+                 {"h", "m", g.h}};
+  const fs::path file = out_ / "last_good_particles.h5";
+  try {
+    io::write_particle_snapshot(file, snap);
+  } catch (const std::exception& e) {
+    return "; the last good state could not be written (" + std::string(e.what()) + ")";
+  }
+  return "; the last good state (t = " + format_number(g.t, 10) + " s, " + std::to_string(g.x.size()) +
+         " particles) is in " + file.string() + " (+ .xdmf for ParaView)";
+}
+
 int Forecast::run(bool resume) {
   start_ = std::chrono::steady_clock::now();
   const int threads = static_cast<int>(sc_.integer("run.threads"));
@@ -664,6 +710,7 @@ int Forecast::run(bool resume) {
     while (sim_->time() < in_.duration) {
       const double t_out = std::min(in_.duration, next_output_ * in_.every);
       while (sim_->time() < t_out) {
+        keep_last_good();
         sim_->advance_step(t_out);
         dt_min_ = std::min(dt_min_, sim_->last_dt());
         dt_max_ = std::max(dt_max_, sim_->last_dt());
@@ -687,6 +734,11 @@ int Forecast::run(bool resume) {
       write_outputs(t_out);
       ++next_output_;
     }
+  } catch (const NumericalError& e) {
+    progress.finish();
+    const std::string snapshot = write_last_good();
+    write_summary("failed", std::string(e.what()) + snapshot);
+    throw NumericalError(std::string(e.what()) + snapshot);
   } catch (const Error& e) {
     progress.finish();
     write_summary("failed", e.what());

@@ -186,6 +186,11 @@ TEST(StressCli, CflFiveStopsWithADiagnosis) {
   const std::string reason = j["reason"].get<std::string>();
   EXPECT_NE(reason.find("particle "), std::string::npos) << reason;
   EXPECT_NE(reason.find("t = "), std::string::npos) << reason;
+  EXPECT_NE(reason.find("term: "), std::string::npos) << reason;  // which term broke
+  // The state before the failing step, for a look in ParaView.
+  EXPECT_NE(reason.find("last good state"), std::string::npos) << reason;
+  EXPECT_TRUE(fs::exists(out / "last_good_particles.h5"));
+  EXPECT_TRUE(fs::exists(out / "last_good_particles.xdmf"));
   std::size_t rasters = 0;
   ASSERT_NO_FATAL_FAILURE(expect_finite_rasters(out, rasters));
   EXPECT_GE(rasters, 3u);  // at least the t = 0 maps
