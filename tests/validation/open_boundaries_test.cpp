@@ -50,4 +50,17 @@ TEST(OpenBoundaries, InflowSourceMatchesOgataBanks) {
   EXPECT_LE(r.mass_error, 1e-10);  // |pollutant balance residual|
 }
 
+// The rest of the Ogata-Banks checks at 2 m (CI time): D = 5 at 2600 s, D = 50 at 1300
+// and 2600 s, each E1(C) <= 0.02 with the pollutant balance closed through the boundaries.
+TEST(OpenBoundaries, InflowSourceMatchesOgataBanksLaterAndFaster) {
+  for (const char* name : {"ogata-banks-1d-d5-t2600", "ogata-banks-1d-d50-t1300", "ogata-banks-1d-d50-t2600"}) {
+    const verify::CaseRecord r = validation::run_case(name);
+    validation::expect_passed(r);
+    EXPECT_LE(r.e1, 0.02) << name;
+    EXPECT_LE(r.mass_error, 1e-10) << name;
+    EXPECT_GE(r.min_c, 0.0) << name;
+    EXPECT_LE(r.max_c, 1.0 + 1e-12) << name;
+  }
+}
+
 }  // namespace

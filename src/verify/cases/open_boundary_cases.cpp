@@ -194,9 +194,8 @@ CaseRecord piston_inflow(double dx) {
 // Formulation §9.2: the time-continuous inflow source (C = 1 carried in from t = 0) against
 // Ogata-Banks, D = 5 m^2/s at t = 1300 s, on a 3.2 km channel (the front is at 2.6 km).
 // The buffers carry no diffusive flux (row_source -1): C enters by advection only.
-CaseRecord ogata_banks(double dx) {
+CaseRecord ogata_banks_at(const char* name, double D, double t, double L, double dx) {
   const Stopwatch clock;
-  const double L = 3200.0, D = 5.0, t = 1300.0;
   auto config = channel_config(L, 1.0, 2.0, dx);
   config.diffusivity = transport::DiffusivityParameters::isotropic_constant(D);
   integrate::Simulation sim(lattice(L, dx, 1.0, 2.0), config);
@@ -211,7 +210,7 @@ CaseRecord ogata_banks(double dx) {
     max_c = std::max(max_c, num.back());
   }
   const ErrorNorms n = error_norms(num, ex);
-  CaseRecord rec = make_record("ogata-banks-1d", 1, "C on the particles at 1300 s", dx);
+  CaseRecord rec = make_record(name, 1, "C on the particles at " + detail::num(t) + " s", dx);
   rec.particles = sim.fluid_count();
   rec.steps = sim.steps();
   rec.e1 = n.e1;
@@ -222,10 +221,19 @@ CaseRecord ogata_banks(double dx) {
   rec.max_c = max_c;
   rec.wall_s = clock.seconds();
   Checks c(rec);
-  c.at_most("E1(C)", n.e1, 0.02);  // issue 5; measured 9.6e-4 at 1 m
+  c.at_most("E1(C)", n.e1, 0.02);  // issue 5; measured 9.6e-4 at 1 m (D 5, 1300 s)
   c.at_most("|pollutant balance residual| with the boundary terms", rec.mass_error, 1e-10);
   c.finish();
   return rec;
+}
+
+// The issue's four Ogata-Banks checks: D = 5 and 50 m^2/s at 1300 and 2600 s, each on a channel
+// long enough that the front (u t) and its spread (a few sqrt(2 D t)) stay inside.
+CaseRecord ogata_banks(double dx) { return ogata_banks_at("ogata-banks-1d", 5.0, 1300.0, 3200.0, dx); }
+CaseRecord ogata_banks_d5_late(double dx) { return ogata_banks_at("ogata-banks-1d-d5-t2600", 5.0, 2600.0, 6000.0, dx); }
+CaseRecord ogata_banks_d50(double dx) { return ogata_banks_at("ogata-banks-1d-d50-t1300", 50.0, 1300.0, 4000.0, dx); }
+CaseRecord ogata_banks_d50_late(double dx) {
+  return ogata_banks_at("ogata-banks-1d-d50-t2600", 50.0, 2600.0, 7000.0, dx);
 }
 
 // Issue 5, 2-D: the seed's inclined channel, 1200 m x 400 m, bed slope 0.001 along x, depth
@@ -323,6 +331,12 @@ void add_open_boundary_cases(std::vector<CaseInfo>& out) {
                  {4.0, 2.0, 1.0, 0.5}, 2, false, piston_inflow});
   out.push_back({"ogata-banks-1d", "inflow source against Ogata-Banks, D 5 m2/s, t 1300 s", 1, {4.0, 2.0, 1.0}, 2,
                  false, ogata_banks});
+  out.push_back({"ogata-banks-1d-d5-t2600", "inflow source against Ogata-Banks, D 5 m2/s, t 2600 s", 1,
+                 {8.0, 4.0, 2.0, 1.0}, 2, false, ogata_banks_d5_late});
+  out.push_back({"ogata-banks-1d-d50-t1300", "inflow source against Ogata-Banks, D 50 m2/s, t 1300 s", 1,
+                 {8.0, 4.0, 2.0, 1.0}, 2, false, ogata_banks_d50});
+  out.push_back({"ogata-banks-1d-d50-t2600", "inflow source against Ogata-Banks, D 50 m2/s, t 2600 s", 1,
+                 {8.0, 4.0, 2.0, 1.0}, 2, false, ogata_banks_d50_late});
 }
 
 }  // namespace sphflood::verify::detail
