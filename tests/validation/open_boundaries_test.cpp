@@ -63,4 +63,16 @@ TEST(OpenBoundaries, InflowSourceMatchesOgataBanksLaterAndFaster) {
   }
 }
 
+// The seed's box source with the real set-up (inflow and outflow, 8 km, 2 m): D = 0 keeps every
+// C exactly 0 or 1 with no diffusion work; D = 5 and 50 within E1 0.01 at 1300 and 2600 s.
+TEST(OpenBoundaries, BoxSourceThroughInflowAndOutflow) {
+  for (const char* name : {"box-open-1d-d0", "box-open-1d-d5", "box-open-1d-d50"}) {
+    const verify::CaseRecord r = validation::run_case(name);
+    validation::expect_passed(r);
+    EXPECT_GE(r.min_c, 0.0) << name;
+    EXPECT_LE(r.max_c, 1.0) << name;
+    EXPECT_LE(r.mass_error, 1e-10) << name;
+  }
+}
+
 }  // namespace

@@ -227,6 +227,75 @@ CaseRecord ogata_banks_at(const char* name, double D, double t, double L, double
   return rec;
 }
 
+// Issue 5: the seed's 1-D box source [formulation §9.1] with the real set-up - inflow (C = 0) at
+// x = 0 and outflow at x = 8 km instead of a periodic domain: u = 2 m/s, d = 1 m, C = 1 on
+// [1000, 2000] m, against the free-space erf solution at 1300 and 2600 s (the box is then at
+// [6200, 7200] m, 800 m from the outflow). C stays in [0, 1] at every step and the pollutant
+// balance closes through the boundary terms; with D = 0 no diffusion work is done and every
+// particle keeps C exactly 0 or 1.
+CaseRecord box_open_at(const char* name, double D, double dx) {
+  const Stopwatch clock;
+  const double L = 8000.0, a = 1000.0, b = 2000.0, u = 2.0;
+  auto config = channel_config(L, 1.0, u, dx);
+  config.open_boundaries[0].concentration = TimeSeries::constant(0.0);
+  config.diffusivity = D > 0.0 ? transport::DiffusivityParameters::isotropic_constant(D) : transport::DiffusivityParameters{};
+  particles::FluidParticles f = lattice(L, dx, 1.0, u);
+  for (std::size_t i = 0; i < f.size(); ++i) f.conc[i] = f.x[i] >= a && f.x[i] <= b ? 1.0 : 0.0;
+  integrate::Simulation sim(std::move(f), config);
+  const BoxSource1D exact{a, b, 1.0, u, D};
+  double min_c = 1e300, max_c = -1e300, worst_balance = 0.0;
+  bool exact_values = true;
+  std::vector<ErrorNorms> norms;
+  for (double t : {1300.0, 2600.0}) {
+    while (sim.time() < t) {
+      sim.advance_step(t);
+      const auto& c = sim.particles().conc;
+      for (std::size_t i = 0; i < sim.fluid_count(); ++i) {
+        min_c = std::min(min_c, c[i]);
+        max_c = std::max(max_c, c[i]);
+        exact_values = exact_values && (c[i] == 0.0 || c[i] == 1.0);
+      }
+      worst_balance = std::max(worst_balance, std::abs(sim.pollutant_balance().relative_residual()));
+    }
+    std::vector<double> num, ex;
+    for (std::size_t i = 0; i < sim.fluid_count(); ++i) {
+      num.push_back(sim.particles().conc[i]);
+      ex.push_back(exact.concentration(sim.particles().x[i], t));
+    }
+    norms.push_back(error_norms(num, ex));
+  }
+  CaseRecord rec = make_record(name, 1, "C on the particles at 1300 s", dx);
+  rec.particles = sim.fluid_count();
+  rec.steps = sim.steps();
+  rec.e1 = norms[0].e1;
+  rec.e2 = norms[0].e2;
+  rec.einf = norms[0].einf;
+  rec.mass_error = worst_balance;
+  rec.min_c = min_c;
+  rec.max_c = max_c;
+  rec.metrics = {{"e1_t2600", norms[1].e1},
+                 {"diffusion_calls", static_cast<double>(sim.transport_totals().calls)},
+                 {"c_exactly_0_or_1", exact_values ? 1.0 : 0.0}};
+  rec.wall_s = clock.seconds();
+  Checks c(rec);
+  c.at_least("min C over every step", min_c, 0.0);
+  c.at_most("max C over every step", max_c, 1.0);
+  c.at_most("|pollutant balance residual| with the boundary terms, every step", worst_balance, 1e-10);
+  if (D == 0.0) {
+    c.equal("flow steps with diffusion work", static_cast<double>(sim.transport_totals().calls), 0.0);
+    c.holds("every C still 0 or 1", exact_values);
+  } else {
+    c.at_most("E1(C) at 1300 s", norms[0].e1, 0.01);  // the issue's target for D = 5 and 50
+    c.at_most("E1(C) at 2600 s", norms[1].e1, 0.01);
+  }
+  c.finish();
+  return rec;
+}
+
+CaseRecord box_open_d0(double dx) { return box_open_at("box-open-1d-d0", 0.0, dx); }
+CaseRecord box_open_d5(double dx) { return box_open_at("box-open-1d-d5", 5.0, dx); }
+CaseRecord box_open_d50(double dx) { return box_open_at("box-open-1d-d50", 50.0, dx); }
+
 // The issue's four Ogata-Banks checks: D = 5 and 50 m^2/s at 1300 and 2600 s, each on a channel
 // long enough that the front (u t) and its spread (a few sqrt(2 D t)) stay inside.
 CaseRecord ogata_banks(double dx) { return ogata_banks_at("ogata-banks-1d", 5.0, 1300.0, 3200.0, dx); }
@@ -331,6 +400,12 @@ void add_open_boundary_cases(std::vector<CaseInfo>& out) {
                  {4.0, 2.0, 1.0, 0.5}, 2, false, piston_inflow});
   out.push_back({"ogata-banks-1d", "inflow source against Ogata-Banks, D 5 m2/s, t 1300 s", 1, {4.0, 2.0, 1.0}, 2,
                  false, ogata_banks});
+  out.push_back({"box-open-1d-d0", "1-D box through inflow/outflow (8 km), u 2 m/s, D 0, t 1300 and 2600 s", 1,
+                 {8.0, 4.0, 2.0}, 2, false, box_open_d0});
+  out.push_back({"box-open-1d-d5", "1-D box through inflow/outflow (8 km), u 2 m/s, D 5 m2/s, t 1300 and 2600 s", 1,
+                 {8.0, 4.0, 2.0}, 2, false, box_open_d5});
+  out.push_back({"box-open-1d-d50", "1-D box through inflow/outflow (8 km), u 2 m/s, D 50 m2/s, t 1300 and 2600 s", 1,
+                 {8.0, 4.0, 2.0}, 2, false, box_open_d50});
   out.push_back({"ogata-banks-1d-d5-t2600", "inflow source against Ogata-Banks, D 5 m2/s, t 2600 s", 1,
                  {8.0, 4.0, 2.0, 1.0}, 2, false, ogata_banks_d5_late});
   out.push_back({"ogata-banks-1d-d50-t1300", "inflow source against Ogata-Banks, D 50 m2/s, t 1300 s", 1,
