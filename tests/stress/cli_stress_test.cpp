@@ -11,6 +11,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "../unit/cli/cli_run.hpp"
 #include "../unit/io/test_rasters.hpp"
 
 namespace {
@@ -20,54 +21,12 @@ using sphflood::testing::fresh_dir;
 using sphflood::testing::RasterSpec;
 using sphflood::testing::write_raster;
 
-struct Result {
-  int code = -1;
-  std::string output;
-};
-
-// Runs the executable under `timeout` so that a hang fails the test instead of the suite.
-Result run(const std::string& args, int timeout_s = 120) {
-  Result r;
-  const fs::path err = fs::temp_directory_path() /
-                       (std::string("sphflood_stress_stderr_") +
-                        ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt");
-  const std::string cmd = "timeout " + std::to_string(timeout_s) + " " + std::string(SPHFLOOD_EXE) + " " + args +
-                          " >" + err.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err);
-  std::string line;
-  while (std::getline(in, line)) r.output += line + "\n";
-  return r;
-}
-
-struct Raster {
-  int width = 0, height = 0;
-  double nodata = 0.0;
-  std::vector<float> values;
-};
-
-Raster read(const fs::path& path) {
-  GDALAllRegister();
-  Raster r;
-  GDALDataset* ds = static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly));
-  if (!ds) return r;
-  r.width = ds->GetRasterXSize();
-  r.height = ds->GetRasterYSize();
-  GDALRasterBand* band = ds->GetRasterBand(1);
-  r.nodata = band->GetNoDataValue();
-  r.values.resize(static_cast<std::size_t>(r.width) * r.height);
-  if (band->RasterIO(GF_Read, 0, 0, r.width, r.height, r.values.data(), r.width, r.height, GDT_Float32, 0, 0) !=
-      CE_None)
-    r.values.clear();
-  GDALClose(ds);
-  return r;
-}
-
-nlohmann::json summary(const fs::path& out) {
-  std::ifstream in(out / "summary.json");
-  return nlohmann::json::parse(in);
-}
+using Result = sphflood::testing::CliResult;
+using Raster = sphflood::testing::RasterData;
+// Under `timeout`, so that a hang fails the test instead of the suite.
+Result run(const std::string& args, int timeout_s = 120) { return sphflood::testing::run_cli(args, timeout_s); }
+Raster read(const fs::path& path) { return sphflood::testing::read_raster(path); }
+nlohmann::json summary(const fs::path& out) { return sphflood::testing::read_summary(out); }
 
 // Every GeoTIFF in `out` holds finite values only (nodata is -9999, never NaN or inf).
 void expect_finite_rasters(const fs::path& out, std::size_t& count) {

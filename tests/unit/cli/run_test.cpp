@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "../io/test_rasters.hpp"
+#include "cli_run.hpp"
 
 namespace {
 
@@ -21,57 +22,11 @@ using sphflood::testing::fresh_dir;
 using sphflood::testing::RasterSpec;
 using sphflood::testing::write_raster;
 
-struct Result {
-  int code = -1;
-  std::string output;
-};
-
-Result run(const std::string& args) {
-  Result r;
-  const fs::path err = fs::temp_directory_path() /
-                       (std::string("sphflood_run_stderr_") +
-                        ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt");
-  const std::string cmd = std::string(SPHFLOOD_EXE) + " " + args + " >" + err.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err);
-  std::string line;
-  while (std::getline(in, line)) r.output += line + "\n";
-  return r;
-}
-
-struct Raster {
-  int width = 0, height = 0;
-  std::array<double, 6> gt{};
-  std::string epsg;
-  double nodata = 0.0;
-  std::vector<float> values;
-};
-
-Raster read(const fs::path& path) {
-  GDALAllRegister();
-  Raster r;
-  GDALDataset* ds = static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly));
-  if (!ds) return r;
-  r.width = ds->GetRasterXSize();
-  r.height = ds->GetRasterYSize();
-  ds->GetGeoTransform(r.gt.data());
-  if (const OGRSpatialReference* srs = ds->GetSpatialRef())
-    if (const char* code = srs->GetAuthorityCode(nullptr)) r.epsg = code;
-  GDALRasterBand* band = ds->GetRasterBand(1);
-  r.nodata = band->GetNoDataValue();
-  r.values.resize(static_cast<std::size_t>(r.width) * r.height);
-  if (band->RasterIO(GF_Read, 0, 0, r.width, r.height, r.values.data(), r.width, r.height, GDT_Float32, 0, 0) !=
-      CE_None)
-    r.values.clear();
-  GDALClose(ds);
-  return r;
-}
-
-nlohmann::json summary(const fs::path& out) {
-  std::ifstream in(out / "summary.json");
-  return nlohmann::json::parse(in);
-}
+using Result = sphflood::testing::CliResult;
+using Raster = sphflood::testing::RasterData;
+Result run(const std::string& args) { return sphflood::testing::run_cli(args); }
+Raster read(const fs::path& path) { return sphflood::testing::read_raster(path); }
+nlohmann::json summary(const fs::path& out) { return sphflood::testing::read_summary(out); }
 
 // A valley of 5 m cells falling to the east (x) with parabolic sides, a nodata block on the
 // floodplain; a reservoir filled to 100.5 m behind a dam across the valley at x = 500150 m.

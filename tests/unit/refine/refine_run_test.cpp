@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "../cli/cli_run.hpp"
 #include "../io/test_rasters.hpp"
 
 namespace {
@@ -16,21 +17,8 @@ using sphflood::testing::fresh_dir;
 using sphflood::testing::RasterSpec;
 using sphflood::testing::write_raster;
 
-struct Result {
-  int code = -1;
-  std::string output;
-};
-
-Result run(const std::string& args, const fs::path& log) {
-  const std::string cmd = std::string(SPHFLOOD_EXE) + " " + args + " >" + log.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(log);
-  std::string line;
-  while (std::getline(in, line)) r.output += line + "\n";
-  return r;
-}
+using Result = sphflood::testing::CliResult;
+Result run(const std::string& args, const fs::path& log) { return sphflood::testing::run_cli(args, 0, log); }
 
 // A dam break down a valley of 5 m cells (the valley of tests/unit/cli/run_test.cpp, without
 // its building): 100.5 m of water behind a dam at x = 500150 m that fails at t = 0.
