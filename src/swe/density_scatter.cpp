@@ -23,7 +23,8 @@ template <int Dim>
 DensityStats SweSolver::solve_density_scatter_impl(particles::FluidParticles& f) {
   using K = kernels::CubicSpline<Dim>;
   DensityStats stats;
-  std::vector<double> next(n_fluid_);
+  std::vector<double>& next = scatter_next_;
+  next.resize(n_fluid_);
   for (int pass = 0; pass <= p_.nr_max_iterations; ++pass) {
     double change = 0.0;
     bool outgrown = false;

@@ -260,6 +260,7 @@ class SweSolver {
   std::vector<std::uint8_t> outside_bed_;
   std::vector<double> scratch_;
   std::size_t unconverged_ = 0;  // particles of the last Newton-Raphson solve that did not converge
+  std::vector<double> scatter_next_;  // the scatter density's next iterate (kept: no allocation per step)
   SolverTimes times_;
 };
 

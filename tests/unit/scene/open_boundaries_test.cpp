@@ -5,6 +5,7 @@
 #include <fstream>
 #include <functional>
 
+#include "scene_files.hpp"
 #include "sphflood/core/error.hpp"
 #include "sphflood/scene/open_boundaries.hpp"
 #include "sphflood/scene/scene.hpp"
@@ -16,21 +17,10 @@ using namespace sphflood;
 using boundaries::OpenBoundaryKind;
 
 fs::path write_file(const std::string& name, const std::string& body) {
-  const fs::path dir = fs::temp_directory_path() / "sphflood_scene_open_boundaries_test";
-  fs::create_directories(dir);
-  const fs::path p = dir / name;
-  std::ofstream(p) << body;
-  return p;
+  return sphflood::testing::write_scene_file("sphflood_scene_open_boundaries_test", name, body);
 }
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string message_of(const std::function<void()>& f) { return sphflood::testing::input_error_of(f); }
 
 // A 1000 m x 200 m DEM of 10 m cells, upper-left corner (500000, 4400200): local = map - (500000, 4400000).
 terrain::GeoReference dem_geo() {

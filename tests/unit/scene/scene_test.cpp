@@ -6,6 +6,7 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "scene_files.hpp"
 #include "sphflood/core/error.hpp"
 #include "sphflood/scene/scene.hpp"
 
@@ -16,21 +17,10 @@ using sphflood::InputError;
 using sphflood::scene::Scene;
 
 fs::path write_scene(const std::string& name, const std::string& body) {
-  const fs::path dir = fs::temp_directory_path() / "sphflood_scene_test";
-  fs::create_directories(dir);
-  const fs::path p = dir / name;
-  std::ofstream(p) << body;
-  return p;
+  return sphflood::testing::write_scene_file("sphflood_scene_test", name, body);
 }
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string message_of(const std::function<void()>& f) { return sphflood::testing::input_error_of(f); }
 
 TEST(Scene, DefaultsForEveryKey) {
   const Scene s;

@@ -7,6 +7,7 @@
 #include <functional>
 #include <sstream>
 
+#include "scene_files.hpp"
 #include "sphflood/core/error.hpp"
 #include "sphflood/scene/scene.hpp"
 #include "sphflood/scene/sources.hpp"
@@ -19,21 +20,10 @@ using scene::SourceShape;
 using scene::SourceSpec;
 
 fs::path write_scene(const std::string& name, const std::string& body) {
-  const fs::path dir = fs::temp_directory_path() / "sphflood_scene_sources_test";
-  fs::create_directories(dir);
-  const fs::path p = dir / name;
-  std::ofstream(p) << body;
-  return p;
+  return sphflood::testing::write_scene_file("sphflood_scene_sources_test", name, body);
 }
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string message_of(const std::function<void()>& f) { return sphflood::testing::input_error_of(f); }
 
 // A 100 m x 50 m DEM of 10 m cells with its upper-left corner at (500000, 4400050).
 terrain::GeoReference dem_geo() {
