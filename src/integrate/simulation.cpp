@@ -159,8 +159,9 @@ void Simulation::save(StateRecord& r) const {
   r.scalars["simulation/clamp_mass"] = t.clamp_mass;
   if (refiner_) {
     r.scalars["simulation/refine_reference_h"] = refiner_->reference_h();
-    r.integers["simulation/refinement"] = {refine_total_.splits, refine_total_.merges, refine_total_.refused,
-                                           refine_pending_.splits, refine_pending_.merges, refine_pending_.refused};
+    r.integers["simulation/refinement"] = {refine_total_.splits,   refine_total_.merges,   refine_total_.refused,
+                                           refine_total_.joined,   refine_pending_.splits, refine_pending_.merges,
+                                           refine_pending_.refused, refine_pending_.joined};
   }
   sources_.save(r, "sources/");
   if (!zones_.empty()) {
@@ -214,8 +215,8 @@ Simulation::Simulation(RestoreTag, const StateRecord& r, SimulationConfig config
   if (config_.refinement.enabled) {
     refiner_.emplace(config_.refinement, config_.swe.dim, state_entry(r.scalars, "simulation/refine_reference_h"));
     const auto& c = state_entry(r.integers, "simulation/refinement");
-    refine_total_ = {c.at(0), c.at(1), c.at(2)};
-    refine_pending_ = {c.at(3), c.at(4), c.at(5)};
+    refine_total_ = {c.at(0), c.at(1), c.at(2), c.at(3)};
+    refine_pending_ = {c.at(4), c.at(5), c.at(6), c.at(7)};
   }
   for (auto& source : config_.sources) sources_.add(std::move(source));
   config_.sources.clear();
@@ -507,12 +508,23 @@ bool Simulation::refine_particles() {
   solver_.strip_ghosts(f_);
   const std::size_t before = f_.size();
   const refine::RefinementCounts c =
-      refiner_->apply(f_, [this](double x, double y, double r) { return can_place_daughters(x, y, r); });
+      refiner_->apply(f_, [this](double x, double y, double r) { return can_place_daughters(x, y, r); },
+                      [this](double x, double y) { return mirror_wall_gap(x, y); });
   refine_total_ += c;
   refine_pending_ += c;
   // Daughters across a periodic side re-enter through the other one, as moving particles do.
   if (c.splits > 0) boundaries::wrap(config_.periodic, f_, f_.size(), config_.swe.dim);
   return f_.size() != before || c.merges > 0;
+}
+
+// Distance from (x, y) to the nearest side of the wall box, whose mirror ghosts image the
+// particles (sides not set are NaN and skipped).
+double Simulation::mirror_wall_gap(double x, double y) const {
+  const auto& w = config_.walls;
+  double gap = std::numeric_limits<double>::infinity();
+  for (const double d : {x - w.x_min, w.x_max - x, y - w.y_min, w.y_max - y})
+    if (d == d) gap = std::min(gap, d);
+  return gap;
 }
 
 // Daughters on a hexagon of radius r around (x, y) must land inside the walls and the domain

@@ -172,15 +172,40 @@ std::size_t Refiner::merge_step(particles::FluidParticles& f) {
   return merges;
 }
 
-RefinementCounts Refiner::apply(particles::FluidParticles& f, const PlacementCheck& can_place) {
+RefinementCounts Refiner::apply(particles::FluidParticles& f, const PlacementCheck& can_place, const WallGap& wall_gap) {
   RefinementCounts counts;
   if (s_.merge) counts.merges = static_cast<long>(merge_step(f));
   const std::size_t n = f.size();  // daughters appended below are not candidates again
+  split_rows_.clear();
   for (std::size_t i = 0; i < n; ++i) {
     if (!(f.depth[i] > s_.depth_min)) continue;
     const Vec2 p(f.x[i], f.y[i]);
     if (!(equivalent_h(f, i) > split_threshold(p))) continue;
     if (!can_place(p.x(), p.y(), s_.epsilon * f.h[i])) continue;
+    split_rows_.push_back(i);
+  }
+  if (split_rows_.empty()) return counts;
+
+  // The particles near the candidates in cells of the largest hexagon reach (radius plus joining
+  // distance): the 3 x 3 cells round a vertex hold every particle it could join. Daughters are
+  // added as they are placed.
+  double cell = 0.0;
+  for (const std::size_t i : split_rows_) cell = std::max(cell, (1.0 + kCoincidence) * s_.epsilon * f.h[i]);
+  const auto key = [cell](double x, double y, int di = 0, int dj = 0) {
+    const auto cx = static_cast<std::int64_t>(std::floor(x / cell)) + di;
+    const auto cy = static_cast<std::int64_t>(std::floor(y / cell)) + dj;
+    return (cx << 32) ^ (cy & 0xffffffffLL);
+  };
+  for (auto& [k, rows] : cells_) rows.clear();
+  for (const std::size_t i : split_rows_)
+    for (int di = -1; di <= 1; ++di)
+      for (int dj = -1; dj <= 1; ++dj) cells_[key(f.x[i], f.y[i], di, dj)];
+  for (std::size_t j = 0; j < n; ++j) {
+    const auto it = cells_.find(key(f.x[j], f.y[j]));
+    if (it != cells_.end()) it->second.push_back(j);
+  }
+  keep_.assign(n, 1);
+  for (const std::size_t i : split_rows_) {
     if (f.size() + kDaughters - 1 > s_.max_particles) {
       ++counts.refused;
       if (!warned_) {
@@ -190,9 +215,37 @@ RefinementCounts Refiner::apply(particles::FluidParticles& f, const PlacementChe
       }
       continue;
     }
+    const double join = kCoincidence * s_.epsilon * f.h[i];
+    const std::size_t first = f.size();
     split_particle(f, i, s_.epsilon, s_.alpha);
     ++counts.splits;
+    keep_.resize(f.size(), 1);
+    for (std::size_t d = first; d < f.size(); ++d) {
+      std::size_t onto = d;
+      if (wall_gap && 2.0 * wall_gap(f.x[d], f.y[d]) < s_.epsilon * f.h[i]) {
+        onto = i;
+      } else {
+        double nearest = join;
+        for (int di = -1; di <= 1; ++di)
+          for (int dj = -1; dj <= 1; ++dj) {
+            const auto it = cells_.find(key(f.x[d], f.y[d], di, dj));
+            if (it == cells_.end()) continue;
+            for (const std::size_t j : it->second) {
+              const double r = std::hypot(f.x[j] - f.x[d], f.y[j] - f.y[d]);
+              if (keep_[j] && j != i && r < nearest) nearest = r, onto = j;
+            }
+          }
+      }
+      if (onto == d) {
+        cells_[key(f.x[d], f.y[d])].push_back(d);
+        continue;
+      }
+      merge_particles(f, onto, d);
+      keep_[d] = 0;
+      ++counts.joined;
+    }
   }
+  if (counts.joined > 0) f.compact(keep_);
   return counts;
 }
 

@@ -583,7 +583,8 @@ void Forecast::write_summary(const std::string& status, const std::string& reaso
       for (std::size_t k = 0; k + 1 < refine_per_output_.size(); k += 2)
         per.push_back({{"t_s", outputs_written_.at(k / 2)}, {"splits", refine_per_output_[k]}, {"merges", refine_per_output_[k + 1]}});
       j["refinement"] = {{"splits", s.refinement_totals().splits}, {"merges", s.refinement_totals().merges},
-                         {"refused_at_max_particles", s.refinement_totals().refused}, {"per_output", per}};
+                         {"refused_at_max_particles", s.refinement_totals().refused},
+                         {"vertices_joined", s.refinement_totals().joined}, {"per_output", per}};
     }
   }
   write_text_atomic(out_ / "summary.json", j.dump(2) + "\n");

@@ -163,6 +163,7 @@ class Simulation {
   void reflect_through_virtual_walls(std::size_t n);
   bool refine_particles();
   bool can_place_daughters(double x, double y, double r) const;
+  double mirror_wall_gap(double x, double y) const;
   void check_state() const;
 
   particles::FluidParticles f_;

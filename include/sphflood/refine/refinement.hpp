@@ -2,10 +2,12 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <span>
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -35,6 +37,14 @@ double equivalent_h(const particles::FluidParticles& f, std::size_t i);
 // mass is conserved to round-off (the centre fraction becomes 0.178706274296086).
 inline constexpr double kVertexMassFraction = 0.136882287617319;
 inline constexpr int kDaughters = 7;
+// A vertex daughter that would land closer than this fraction of the hexagon radius to another
+// particle joins that particle instead (merge_particles), so that water, momentum and pollutant
+// stay exact; one whose mirror image across a wall would be nearer than the radius itself (the
+// vertex nearer its image than its own centre) joins the centre daughter. Two particles that close sit inside the clumping guard's reach (0.37 of
+// the radius between daughters at epsilon 0.4 and the default guard) and would be pushed apart
+// from rest: on a square lattice the hexagons of neighbouring parents put facing vertices 0.033 h
+// apart, and a split lake at rest over a bump moved at 5.2e-2 m/s; with joining, 3.2e-3 m/s.
+inline constexpr double kCoincidence = 0.35;
 
 // A zone where the water must be resolved at least as finely as `h_target` (m): inside
 // `region` (local coordinates), particles with h_eq > h_target split.
@@ -84,8 +94,9 @@ struct RefinementCounts {
   long splits = 0;
   long merges = 0;
   long refused = 0;  // splits not done because of max_particles
+  long joined = 0;   // vertex daughters that joined a particle they would have landed on
   RefinementCounts& operator+=(const RefinementCounts& o) {
-    splits += o.splits, merges += o.merges, refused += o.refused;
+    splits += o.splits, merges += o.merges, refused += o.refused, joined += o.joined;
     return *this;
   }
 };
@@ -116,6 +127,8 @@ void merge_particles(particles::FluidParticles& f, std::size_t a, std::size_t b)
 // Whether the seven daughters of a particle at (x, y) may be placed on a hexagon of radius r
 // (false near walls, outside the domain, near open boundaries).
 using PlacementCheck = std::function<bool(double x, double y, double r)>;
+// Distance from (x, y) to the nearest mirror wall (infinity where there is none).
+using WallGap = std::function<double(double x, double y)>;
 
 // Chooses and performs the splits and merges of one step on the fluid set `f` (every row is a
 // fluid particle: ghosts stripped).
@@ -137,7 +150,10 @@ class Refiner {
   // index, the other removed), then the splits (every particle with h_eq above the threshold,
   // depth > depth_min and a placement that `can_place` accepts, in index order, until
   // max_particles). Deterministic: the same state gives the same result.
-  RefinementCounts apply(particles::FluidParticles& f, const PlacementCheck& can_place);
+  // A vertex daughter within kCoincidence of the hexagon radius of a particle already there (one
+  // not split this step, or a daughter placed before it) joins that particle, and one whose
+  // image across a mirror wall (`wall_gap`) would be nearer than the radius joins its centre.
+  RefinementCounts apply(particles::FluidParticles& f, const PlacementCheck& can_place, const WallGap& wall_gap = {});
 
  private:
   std::size_t merge_step(particles::FluidParticles& f);
@@ -151,6 +167,9 @@ class Refiner {
   neighbors::CellGrid grid_;
   neighbors::NeighborList list_;
   std::vector<std::uint8_t> keep_;
+  // Split candidates, and a cell hash of the particles near them for the joining test.
+  std::vector<std::size_t> split_rows_;
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> cells_;
 };
 
 }  // namespace sphflood::refine
