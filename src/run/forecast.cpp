@@ -35,6 +35,7 @@
 #include "sphflood/run/gauges.hpp"
 #include "sphflood/run/progress.hpp"
 #include "sphflood/scene/open_boundaries.hpp"
+#include "sphflood/scene/refine_zones.hpp"
 #include "sphflood/scene/solver_settings.hpp"
 #include "sphflood/setup/initial_water.hpp"
 #include "sphflood/setup/seeding.hpp"
@@ -68,7 +69,9 @@ std::vector<double> numbers_in(const std::string& text, std::size_t count, const
 }
 
 // The refine.* keys; zones are boxes "X0,Y0,X1,Y1,H;..." in map units, made local here.
-refine::RefinementSettings refinement_settings(const scene::Scene& sc, const terrain::GeoReference& geo) {
+// The [[refine_zone]] tables (`tables`, already local) come after the boxes.
+refine::RefinementSettings refinement_settings(const scene::Scene& sc, const terrain::GeoReference& geo,
+                                               const std::vector<refine::RefinementZone>& tables) {
   refine::RefinementSettings r;
   r.enabled = sc.boolean("refine.enabled");
   r.criterion = refine::split_criterion_from_name(sc.string("refine.criterion"));
@@ -87,6 +90,7 @@ refine::RefinementSettings refinement_settings(const scene::Scene& sc, const ter
     const Vec2 b = geo.to_local(Vec2(std::max(v[0], v[2]), std::max(v[1], v[3])));
     r.zones.push_back({transport::Polygon{{a, Vec2(b.x(), a.y()), b, Vec2(a.x(), b.y())}}, v[4]});
   }
+  r.zones.insert(r.zones.end(), tables.begin(), tables.end());
   if (r.enabled) r.validate();
   return r;
 }
@@ -117,6 +121,7 @@ struct Inputs {
   std::vector<scene::SourceSpec> source_specs;
   std::vector<transport::Source> sources;
   std::vector<scene::OpenBoundarySpec> boundary_specs;
+  std::vector<scene::RefineZoneSpec> zone_specs;
   std::vector<Gauge> gauges;
   integrate::SimulationConfig config;
   double spacing = 0.0, duration = 0.0, every = 0.0;
@@ -268,7 +273,11 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file, const For
   in.config.open_boundaries = open_boundaries;
   in.config.open_boundary_spacing = in.spacing;
   in.config.virtual_walls = &*in.walls;
-  in.config.refinement = refinement_settings(sc, geo);
+  if (!scene_file.empty()) in.zone_specs = scene::load_refine_zones(scene_file);
+  in.config.refinement = refinement_settings(
+      sc, geo, scene::resolve_refine_zones(in.zone_specs, geo, [&geo](const fs::path& file) {
+        return io::read_source_mask(file, geo);
+      }));
   in.config.sources = in.sources;
   return in;
 }
@@ -693,6 +702,7 @@ int Forecast::run(bool resume) {
       std::ofstream app(out_ / "resolved_scene.toml", std::ios::app);
       app << scene::sources_to_toml(in_.source_specs);
       app << scene::open_boundaries_to_toml(in_.boundary_specs);
+      app << scene::refine_zones_to_toml(in_.zone_specs);
     }
     sim_.emplace(std::move(in_.water), in_.config, &*in_.sampler);
     initial_particles_ = sim_->fluid_count();

@@ -178,9 +178,10 @@ void Scene::load_file(const fs::path& path) {
   // Walk the tables depth-first, joining keys with dots.
   const auto walk = [&](auto&& self, const toml::table& t, const std::string& prefix) -> void {
     for (const auto& [k, node] : t) {
-      // [[source]] and [[open_boundary]] tables are read by scene::load_sources and
-      // scene::load_open_boundaries (src/scene/sources.cpp, open_boundaries.cpp).
-      if (prefix.empty() && (k.str() == "source" || k.str() == "open_boundary")) continue;
+      // [[source]], [[open_boundary]] and [[refine_zone]] tables are read by scene::load_sources,
+      // load_open_boundaries and load_refine_zones (src/scene/sources.cpp, open_boundaries.cpp,
+      // refine_zones.cpp).
+      if (prefix.empty() && (k.str() == "source" || k.str() == "open_boundary" || k.str() == "refine_zone")) continue;
       const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
       const std::string where =
           "scene '" + file + "' line " + std::to_string(node.source().begin.line) + ": ";

@@ -36,10 +36,10 @@ class RefineRun : public ::testing::Test {
       return 100.0 - 0.01 * x + 0.002 * (y - 100.0) * (y - 100.0);
     });
   }
-  std::string base() const {
+  std::string base(const std::string& times = "--duration 30 --output-every 10") const {
     return "--dem " + (dir_ / "dem.tif").string() +
            " --water-level 100.5 --water-seed 500100,4400100 --dam 500150,4400000,500150,4400200"
-           " --source 500120,4400100,20,2 --duration 30 --output-every 10 --quiet"
+           " --source 500120,4400100,20,2 " + times + " --quiet"
            " --set output.particles=false --set output.quicklooks=false";
   }
   fs::path dir_;
@@ -66,6 +66,31 @@ TEST_F(RefineRun, ReportsSplitsPerOutputIntervalWithClosedBalances) {
   // The same tolerances as the run without refinement (tests/unit/cli/run_test.cpp).
   EXPECT_LT(std::abs(j["water_mass_kg"]["relative_residual"].get<double>()), 1e-12);
   EXPECT_LT(std::abs(j["pollutant_mass_kg"]["relative_residual"].get<double>()), 1e-10);
+}
+
+// A [[refine_zone]] polygon over the reservoir (x 500000-500100 m, map coordinates) asking for
+// h 4 m < h0 = 6 m splits the water inside it at the first step; the same polygon moved to the
+// dry end of the valley splits nothing. The resolved scene carries the table.
+TEST_F(RefineRun, SplitsInsideARefineZonePolygonOnly) {
+  const auto run_with = [&](const std::string& name, double x0, double x1) {
+    const fs::path scene = dir_ / (name + ".toml");
+    std::ofstream(scene) << "[refine]\nenabled = true\ncriterion = \"none\"\n\n[[refine_zone]]\nname = \"" << name
+                         << "\"\npolygon = [[" << x0 << ", 4400050.0], [" << x1 << ", 4400050.0], [" << x1
+                         << ", 4400150.0], [" << x0 << ", 4400150.0]]\nh_m = 4.0\n";
+    const fs::path out = dir_ / name;
+    const Result r = run(base("--duration 2 --output-every 1") + " --scene " + scene.string() + " --out " + out.string(),
+                         dir_ / "log.txt");
+    EXPECT_EQ(r.code, 0) << r.output;
+    std::ifstream in(out / "summary.json");
+    const auto j = nlohmann::json::parse(in);
+    std::ifstream resolved(out / "resolved_scene.toml");
+    const std::string text((std::istreambuf_iterator<char>(resolved)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("[[refine_zone]]"), std::string::npos);
+    EXPECT_NE(text.find("name = '" + name + "'"), std::string::npos);
+    return j.at("refinement").at("splits").get<long>();
+  };
+  EXPECT_GT(run_with("reservoir", 500010.0, 500090.0), 0);
+  EXPECT_EQ(run_with("dry_end", 500300.0, 500390.0), 0);
 }
 
 TEST_F(RefineRun, RefusesBadRefineValuesBeforeWritingAnything) {
