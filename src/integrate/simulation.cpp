@@ -389,11 +389,14 @@ void Simulation::step(double t_end) {
   }
   // A particle that crossed a wall despite the ghosts' repulsion is reflected back.
   const auto& w = config_.walls;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (w.x_min == w.x_min && f_.x[i] < w.x_min) f_.x[i] = 2 * w.x_min - f_.x[i], f_.u[i] = -f_.u[i], f_.u_full[i] = -f_.u_full[i];
-    if (w.x_max == w.x_max && f_.x[i] > w.x_max) f_.x[i] = 2 * w.x_max - f_.x[i], f_.u[i] = -f_.u[i], f_.u_full[i] = -f_.u_full[i];
-    if (two_d && w.y_min == w.y_min && f_.y[i] < w.y_min) f_.y[i] = 2 * w.y_min - f_.y[i], f_.v[i] = -f_.v[i], f_.v_full[i] = -f_.v_full[i];
-    if (two_d && w.y_max == w.y_max && f_.y[i] > w.y_max) f_.y[i] = 2 * w.y_max - f_.y[i], f_.v[i] = -f_.v[i], f_.v_full[i] = -f_.v_full[i];
+  if (w.any()) {
+#pragma omp parallel for if (n > swe::kParallelMin) schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      if (w.x_min == w.x_min && f_.x[i] < w.x_min) f_.x[i] = 2 * w.x_min - f_.x[i], f_.u[i] = -f_.u[i], f_.u_full[i] = -f_.u_full[i];
+      if (w.x_max == w.x_max && f_.x[i] > w.x_max) f_.x[i] = 2 * w.x_max - f_.x[i], f_.u[i] = -f_.u[i], f_.u_full[i] = -f_.u_full[i];
+      if (two_d && w.y_min == w.y_min && f_.y[i] < w.y_min) f_.y[i] = 2 * w.y_min - f_.y[i], f_.v[i] = -f_.v[i], f_.v_full[i] = -f_.v_full[i];
+      if (two_d && w.y_max == w.y_max && f_.y[i] > w.y_max) f_.y[i] = 2 * w.y_max - f_.y[i], f_.v[i] = -f_.v[i], f_.v_full[i] = -f_.v_full[i];
+    }
   }
   if (config_.virtual_walls) reflect_through_virtual_walls(n);
   boundaries::wrap(config_.periodic, f_, n, config_.swe.dim);  // re-enter through the far side
@@ -546,24 +549,30 @@ void Simulation::remove_particles() {
   solver_.sample_bed(f_);
   const auto& off = solver_.outside_bed();
   const std::size_t n = f_.size();
-  keep_.assign(n, 1);
+  keep_.resize(n);
   const auto& c = config_;
+  const auto outside = [&](std::size_t i) {
+    return f_.x[i] < c.x_lo || f_.x[i] > c.x_hi || (c.swe.dim == 2 && (f_.y[i] < c.y_lo || f_.y[i] > c.y_hi));
+  };
+  const auto too_big = [&](std::size_t i) { return f_.h[i] > c.swe.h_removal_factor * f_.h0[i]; };
+  // The flags in parallel; the tallies (sums in particle order, so the same for any thread
+  // count) only over the few particles that go, and only in a step where some do.
   bool any = false;
+#pragma omp parallel for if (n > swe::kParallelMin) schedule(static) reduction(|| : any)
   for (std::size_t i = 0; i < n; ++i) {
-    const bool outside = f_.x[i] < c.x_lo || f_.x[i] > c.x_hi ||
-                         (c.swe.dim == 2 && (f_.y[i] < c.y_lo || f_.y[i] > c.y_hi));
-    const bool too_big = f_.h[i] > c.swe.h_removal_factor * f_.h0[i];
-    const bool off_bed = off[i] != 0;
-    if (outside || too_big || off_bed) {
-      keep_[i] = 0;
-      any = true;
+    const bool go = outside(i) || too_big(i) || off[i] != 0;
+    keep_[i] = go ? 0 : 1;
+    any = any || go;
+  }
+  if (any)
+    for (std::size_t i = 0; i < n; ++i) {
+      if (keep_[i]) continue;
       removed_.mass += f_.mass[i];
       removed_.pollutant += f_.mass[i] / kWaterDensity * f_.conc[i];
-      if (outside) ++removed_.outside_domain;
-      else if (off_bed) ++removed_.outside_bed;
+      if (outside(i)) ++removed_.outside_domain;
+      else if (off[i] != 0) ++removed_.outside_bed;
       else ++removed_.h_too_large;
     }
-  }
   if (any) f_.compact(keep_);
   if (f_.size() == 0 && zones_.empty()) throw NumericalError("every water particle has left the domain");
 }
@@ -571,22 +580,27 @@ void Simulation::remove_particles() {
 // The per-step stability watch: the first non-finite or negative quantity stops the run with
 // the particle, its position and the term that broke.
 void Simulation::check_state() const {
-  for (std::size_t i = 0; i < solver_.fluid_count(); ++i) {
-    const char* what = nullptr;
-    // The term: the first quantity of the step's chain (density/h solve -> accelerations ->
-    // kick -> drift) that is broken.
-    if (!(f_.depth[i] > 0.0) || !std::isfinite(f_.depth[i])) what = "depth (term: the density/h solve)";
-    else if (!std::isfinite(f_.ax[i]) || !std::isfinite(f_.ay[i])) what = "acceleration (term: the pressure, stabilisation and bed forces)";
-    else if (!std::isfinite(f_.u[i]) || !std::isfinite(f_.v[i])) what = "velocity (term: the kick with friction)";
-    else if (!std::isfinite(f_.x[i]) || !std::isfinite(f_.y[i])) what = "position (term: the drift)";
-    if (what) {
-      std::ostringstream m;
-      m << "non-finite or negative " << what << " of particle " << i << " at (" << f_.x[i]
-        << ", " << f_.y[i] << ") m, t = " << t_ << " s, step " << steps_ << " (depth "
-        << f_.depth[i] << " m, h " << f_.h[i] << " m)";
-      throw NumericalError(m.str());
-    }
-  }
+  // The term: the first quantity of the step's chain (density/h solve -> accelerations ->
+  // kick -> drift) that is broken.
+  const auto broken = [this](std::size_t i) -> const char* {
+    if (!(f_.depth[i] > 0.0) || !std::isfinite(f_.depth[i])) return "depth (term: the density/h solve)";
+    if (!std::isfinite(f_.ax[i]) || !std::isfinite(f_.ay[i])) return "acceleration (term: the pressure, stabilisation and bed forces)";
+    if (!std::isfinite(f_.u[i]) || !std::isfinite(f_.v[i])) return "velocity (term: the kick with friction)";
+    if (!std::isfinite(f_.x[i]) || !std::isfinite(f_.y[i])) return "position (term: the drift)";
+    return nullptr;
+  };
+  // The first broken particle by index (a min reduction: the same one for any thread count).
+  const std::size_t n = solver_.fluid_count();
+  std::size_t first = n;
+#pragma omp parallel for if (n > swe::kParallelMin) schedule(static) reduction(min : first)
+  for (std::size_t i = 0; i < n; ++i)
+    if (broken(i)) first = std::min(first, i);
+  if (first == n) return;
+  const std::size_t i = first;
+  std::ostringstream m;
+  m << "non-finite or negative " << broken(i) << " of particle " << i << " at (" << f_.x[i] << ", " << f_.y[i]
+    << ") m, t = " << t_ << " s, step " << steps_ << " (depth " << f_.depth[i] << " m, h " << f_.h[i] << " m)";
+  throw NumericalError(m.str());
 }
 
 }  // namespace sphflood::integrate
