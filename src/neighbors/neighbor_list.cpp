@@ -187,10 +187,16 @@ void NeighborList::build_impl(const CellGrid& grid) {
   offsets_.resize(n + 1);
 
   // Wide particles (symmetric mode only), in cell order so the list is deterministic.
+  // The box tests run in parallel into one flag per particle; the flags are then collected
+  // in order (a byte scan, far cheaper than the tests).
   wide_.clear();
-  if (criterion_ == NeighborCriterion::kSymmetric)
+  if (criterion_ == NeighborCriterion::kSymmetric) {
+    is_wide_.resize(n);
+#pragma omp parallel for schedule(static) if (n >= kMinParallel)
+    for (std::size_t k = 0; k < n; ++k) is_wide_[k] = search.wide(k) ? 1 : 0;
     for (std::size_t k = 0; k < n; ++k)
-      if (search.wide(k)) wide_.push_back(static_cast<Index>(k));
+      if (is_wide_[k]) wide_.push_back(static_cast<Index>(k));
+  }
   const std::size_t wide_count = wide_.size();
 
   // Reverse counts first (few wide particles), so that every row's length is known as soon

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
@@ -87,6 +88,7 @@ class NeighborList {
   std::vector<Index> forward_count_;  // per particle: entries found by its own scan
   std::vector<Index> reverse_count_;  // per particle: entries added by the reverse search
   std::vector<Index> wide_;           // cell-order positions of the wide particles
+  std::vector<std::uint8_t> is_wide_;  // per cell-order position: 1 if wide (build scratch)
   std::vector<Index> position_;       // per particle: its cell-order position
 };
 
