@@ -1,6 +1,8 @@
 // SweSolver: wall ghosts, neighbour candidates, bed sampling, time-scale; the names of options.
 #include "sphflood/swe/swe_solver.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -124,11 +126,14 @@ void check_inside(const char* axis, std::size_t i, double c, double lo, double h
 }  // namespace
 
 void SweSolver::add_ghosts(particles::FluidParticles& f) {
+  const bool parallel = n_fluid_ > kParallelMin;
   row_source_.resize(n_fluid_);
+#pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n_fluid_; ++i) row_source_[i] = static_cast<std::int32_t>(i);
   const bool px = periodic_.x, py = periodic_.y && p_.dim == 2;
   if (!walls_.any() && !px && !py) return;
   double h_max = 0.0;
+#pragma omp parallel for if (parallel) schedule(static) reduction(max : h_max)
   for (std::size_t i = 0; i < n_fluid_; ++i) h_max = std::max(h_max, f.h[i]);
   // A ghost matters to every fluid particle whose (or whose source's) support reaches it, so
   // the reach uses the largest h: 2 margin h_max from the wall or periodic side.
@@ -146,33 +151,80 @@ void SweSolver::add_ghosts(particles::FluidParticles& f) {
   };
   if (px) check_period("x", pb.length_x());
   if (py) check_period("y", pb.length_y());
-  const auto add = [&](std::uint32_t i, double ax, double sx, double ay, double sy) {
-    ghost_source_.push_back(i);
-    ghost_ax_.push_back(ax);
-    ghost_ay_.push_back(ay);
-    ghost_sx_.push_back(static_cast<signed char>(sx));
-    ghost_sy_.push_back(static_cast<signed char>(sy));
-  };
-  for (std::size_t i = 0; i < n_fluid_; ++i) {
-    const auto s = static_cast<std::uint32_t>(i);
-    if (px) check_inside("x", i, f.x[i], pb.x_lo, pb.x_hi);
-    if (py) check_inside("y", i, f.y[i], pb.y_lo, pb.y_hi);
-    // Every combination of {identity, the images of x} x {identity, the images of y} except
-    // identity x identity: mirrors across walls (x' = 2 x_w - x), periodic translations
-    // (x' = x +- L), and both near a corner (mirror-mirror, periodic-mirror, periodic-periodic).
-    AxisImage ix[2], iy[2];
-    const int nx = axis_images(f.x[i], walls_.x_min, walls_.x_max, px, pb.x_lo, pb.x_hi, reach, ix);
-    const int ny = p_.dim == 2 ? axis_images(f.y[i], walls_.y_min, walls_.y_max, py, pb.y_lo,
-                                             pb.y_hi, reach, iy)
-                               : 0;
-    for (int a = 0; a < nx; ++a) add(s, ix[a].a, ix[a].s, 0.0, 1.0);
-    for (int b = 0; b < ny; ++b) add(s, 0.0, 1.0, iy[b].a, iy[b].s);
-    for (int a = 0; a < nx; ++a)
-      for (int b = 0; b < ny; ++b) add(s, ix[a].a, ix[a].s, iy[b].a, iy[b].s);
+  if (px || py) {
+    // Found in parallel; the first offender is named by a serial pass (no throw inside a
+    // parallel region).
+    bool outside = false;
+#pragma omp parallel for if (parallel) schedule(static) reduction(|| : outside)
+    for (std::size_t i = 0; i < n_fluid_; ++i)
+      outside = outside || (px && !(f.x[i] >= pb.x_lo && f.x[i] < pb.x_hi)) ||
+                (py && !(f.y[i] >= pb.y_lo && f.y[i] < pb.y_hi));
+    if (outside)
+      for (std::size_t i = 0; i < n_fluid_; ++i) {
+        if (px) check_inside("x", i, f.x[i], pb.x_lo, pb.x_hi);
+        if (py) check_inside("y", i, f.y[i], pb.y_lo, pb.y_hi);
+      }
   }
-  f.resize(n_fluid_ + ghost_source_.size());
+  // Every combination of {identity, the images of x} x {identity, the images of y} except
+  // identity x identity: mirrors across walls (x' = 2 x_w - x), periodic translations
+  // (x' = x +- L), and both near a corner (mirror-mirror, periodic-mirror, periodic-periodic).
+  struct Images {
+    AxisImage x[2], y[2];
+    int nx = 0, ny = 0;
+    std::size_t count() const { return static_cast<std::size_t>(nx + ny + nx * ny); }
+  };
+  const auto images_of = [&](std::size_t i) {
+    Images im;
+    im.nx = axis_images(f.x[i], walls_.x_min, walls_.x_max, px, pb.x_lo, pb.x_hi, reach, im.x);
+    if (p_.dim == 2) im.ny = axis_images(f.y[i], walls_.y_min, walls_.y_max, py, pb.y_lo, pb.y_hi, reach, im.y);
+    return im;
+  };
+  // Ghosts in particle order whatever the thread count: each thread takes one contiguous block
+  // of particles, counts its ghosts, and fills them in after the blocks before it.
+  std::size_t total = 0;
+#pragma omp parallel if (parallel)
+  {
+    const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t lo = n_fluid_ * t / threads, hi = n_fluid_ * (t + 1) / threads;
+    std::size_t mine = 0;
+    for (std::size_t i = lo; i < hi; ++i) mine += images_of(i).count();
+#pragma omp single
+    block_start_.assign(threads + 1, 0);
+    block_start_[t + 1] = mine;
+#pragma omp barrier
+#pragma omp single
+    {
+      for (std::size_t b = 0; b < threads; ++b) block_start_[b + 1] += block_start_[b];
+      total = block_start_[threads];
+      ghost_source_.resize(total);
+      ghost_ax_.resize(total);
+      ghost_ay_.resize(total);
+      ghost_sx_.resize(total);
+      ghost_sy_.resize(total);
+    }
+    std::size_t k = block_start_[t];
+    const auto add = [&](std::size_t i, double ax, double sx, double ay, double sy) {
+      ghost_source_[k] = static_cast<std::uint32_t>(i);
+      ghost_ax_[k] = ax;
+      ghost_ay_[k] = ay;
+      ghost_sx_[k] = static_cast<signed char>(sx);
+      ghost_sy_[k] = static_cast<signed char>(sy);
+      ++k;
+    };
+    for (std::size_t i = lo; i < hi; ++i) {
+      const Images im = images_of(i);
+      if (im.count() == 0) continue;
+      for (int a = 0; a < im.nx; ++a) add(i, im.x[a].a, im.x[a].s, 0.0, 1.0);
+      for (int b = 0; b < im.ny; ++b) add(i, 0.0, 1.0, im.y[b].a, im.y[b].s);
+      for (int a = 0; a < im.nx; ++a)
+        for (int b = 0; b < im.ny; ++b) add(i, im.x[a].a, im.x[a].s, im.y[b].a, im.y[b].s);
+    }
+  }
+  f.resize(n_fluid_ + total);
   row_source_.resize(f.size());
-  for (std::size_t k = 0; k < ghost_source_.size(); ++k) {
+#pragma omp parallel for if (total > kParallelMin) schedule(static)
+  for (std::size_t k = 0; k < total; ++k) {
     const std::size_t g = n_fluid_ + k, i = ghost_source_[k];
     f.x[g] = ghost_ax_[k] + ghost_sx_[k] * f.x[i];
     f.y[g] = ghost_ay_[k] + ghost_sy_[k] * f.y[i];
@@ -252,7 +304,9 @@ void SweSolver::refresh_buffer_rows(particles::FluidParticles& f) {
 void SweSolver::refresh_ghosts(particles::FluidParticles& f) {
   refresh_buffer_rows(f);
   const bool no_slip = walls_.slip == boundaries::WallSlip::kNoSlip;
-  for (std::size_t k = 0; k < ghost_source_.size(); ++k) {
+  const std::size_t ghosts = ghost_source_.size();
+#pragma omp parallel for if (ghosts > kParallelMin) schedule(static)
+  for (std::size_t k = 0; k < ghosts; ++k) {
     // No slip reverses the whole velocity of a mirror image; a periodic translation is the
     // same water, so its velocity is copied unchanged (sx = sy = +1).
     const bool mirrored = ghost_sx_[k] < 0 || ghost_sy_[k] < 0;
@@ -275,6 +329,7 @@ void SweSolver::refresh_ghosts(particles::FluidParticles& f) {
 void SweSolver::build_neighbours(const particles::FluidParticles& f) {
   const std::size_t n = f.size();
   search_h_.resize(n);
+#pragma omp parallel for if (n > kParallelMin) schedule(static)
   for (std::size_t i = 0; i < n; ++i) search_h_[i] = p_.search_margin * f.h[i];
   grid_.build(f.x, p_.dim == 2 ? std::span<const double>(f.y) : std::span<const double>(),
               search_h_, p_.dim);
@@ -317,9 +372,11 @@ void SweSolver::predict_density(particles::FluidParticles& f, double dt) {
 std::size_t SweSolver::sample_bed(particles::FluidParticles& f) {
   // Works before or after prepare(): the fluid rows are the ones that are not ghosts.
   const std::size_t n_fluid = f.size() - ghost_source_.size() - n_buffer_rows_;
-  outside_bed_.assign(n_fluid, 0);
+  outside_bed_.resize(n_fluid);  // every entry is written below
   if (!bed_ && !line_) {
+#pragma omp parallel for if (n_fluid > kParallelMin) schedule(static)
     for (std::size_t i = 0; i < n_fluid; ++i) {
+      outside_bed_[i] = 0;
       f.bed[i] = f.bed_dx[i] = f.bed_dy[i] = 0.0;
       f.bed_kxx[i] = f.bed_kxy[i] = f.bed_kyy[i] = 0.0;
     }
@@ -329,8 +386,8 @@ std::size_t SweSolver::sample_bed(particles::FluidParticles& f) {
 #pragma omp parallel for if (n_fluid > kParallelMin) schedule(static) reduction(+ : outside)
   for (std::size_t i = 0; i < n_fluid; ++i) {
     const terrain::BedSample s = bed_ ? bed_->sample(Vec2(f.x[i], f.y[i])) : line_->sample(f.x[i]);
+    outside_bed_[i] = s.inside() ? 0 : 1;
     if (!s.inside()) {
-      outside_bed_[i] = 1;
       ++outside;
       continue;
     }

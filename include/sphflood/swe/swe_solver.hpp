@@ -237,6 +237,7 @@ class SweSolver {
   std::vector<double> ghost_ax_, ghost_ay_;
   std::vector<signed char> ghost_sx_, ghost_sy_;
   std::vector<std::int32_t> row_source_;  // see row_source()
+  std::vector<std::size_t> block_start_;   // add_ghosts: first ghost of each thread's block
   const std::vector<boundaries::BufferZone>* buffer_zones_ = nullptr;
   std::size_t n_buffer_rows_ = 0;  // rows after the ghosts: the buffer particles, zone by zone
 
