@@ -38,6 +38,7 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
   const double* __restrict x = f.x.data();
   const double* __restrict y = f.y.data();
   const double* __restrict mass = f.mass.data();
+  alpha_current_.resize(n_fluid_);
 #pragma omp parallel if (n_fluid_ > kParallelMin)
   {
     static thread_local std::vector<double> buffer;  // grows to the longest list, then stays
@@ -107,6 +108,7 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
       }
       f.rho[i] = rho;
       f.h[i] = h;
+      alpha_current_[i] = converged && nv == 0 ? 1 : 0;
       if (converged) {
         // As alpha_impl: an isolated particle (alpha = 0) gets Omega = 1.
         f.omega[i] = alpha > 0.0 ? alpha / (Dim * rho) : 1.0;
@@ -127,14 +129,18 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
 }
 
 // alpha_i with the final h_i, Omega_i = alpha_i / (d rho_i) [§1.5]; depth d_i = rho_i / rho_w.
+// With `only_stale`, particles whose Newton-Raphson solve already left Omega and the depth at
+// the final h are skipped: those that converged with no private wall ghosts then and have none
+// now (the same neighbours, h and order of summation, so the same sums bit for bit).
 template <int Dim>
-void SweSolver::alpha_impl(particles::FluidParticles& f) {
+void SweSolver::alpha_impl(particles::FluidParticles& f, bool only_stale) {
   using K = kernels::CubicSpline<Dim>;
   const double* __restrict x = f.x.data();
   const double* __restrict y = f.y.data();
   const double* __restrict mass = f.mass.data();
 #pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(dynamic, 256)
   for (std::size_t i = 0; i < n_fluid_; ++i) {
+    if (only_stale && alpha_current_[i] && vghost_offsets_[i + 1] == vghost_offsets_[i]) continue;
     const double h = f.h[i], support = 2.0 * h;
     const typename K::AtH kernel(h);
     double alpha = 0.0;
@@ -197,7 +203,15 @@ DensityStats SweSolver::solve_density(particles::FluidParticles& f) {
     refresh_ghosts(f);
     return stats;
   }
-  finish_density(f);
+  // Otherwise only the particles near a virtual wall (their ghosts scale with h) or that did
+  // not converge need alpha again, with the ghosts of the final h.
+  const PhaseTimer timer(times_.density);
+  generate_virtual_ghosts(f);
+  if (p_.dim == 1)
+    alpha_impl<1>(f, true);
+  else
+    alpha_impl<2>(f, true);
+  refresh_ghosts(f);
   return stats;
 }
 
@@ -205,9 +219,9 @@ void SweSolver::finish_density(particles::FluidParticles& f) {
   const PhaseTimer timer(times_.density);
   generate_virtual_ghosts(f);  // with the final h (the ghost cap scales with h_i / h0_i)
   if (p_.dim == 1)
-    alpha_impl<1>(f);
+    alpha_impl<1>(f, false);
   else
-    alpha_impl<2>(f);
+    alpha_impl<2>(f, false);
   refresh_ghosts(f);
 }
 

@@ -210,7 +210,7 @@ class SweSolver {
  private:
   template <int Dim> DensityStats solve_density_impl(particles::FluidParticles& f);
   template <int Dim> DensityStats solve_density_scatter_impl(particles::FluidParticles& f);
-  template <int Dim> void alpha_impl(particles::FluidParticles& f);
+  template <int Dim> void alpha_impl(particles::FluidParticles& f, bool only_stale);
   template <int Dim> void gradients_impl(const particles::FluidParticles& f);
   template <int Dim> void forces_impl(particles::FluidParticles& f);
   template <int Dim> void row_terms_impl(const particles::FluidParticles& f);
@@ -261,6 +261,9 @@ class SweSolver {
   std::vector<std::uint8_t> outside_bed_;
   std::vector<double> scratch_;
   std::size_t unconverged_ = 0;  // particles of the last Newton-Raphson solve that did not converge
+  // Per fluid particle: the last Newton-Raphson solve converged with no private wall ghosts,
+  // so it set Omega and the depth from alpha at the final h (alpha_impl may skip it).
+  std::vector<std::uint8_t> alpha_current_;
   std::vector<double> scatter_next_;  // the scatter density's next iterate (kept: no allocation per step)
   SolverTimes times_;
 };
