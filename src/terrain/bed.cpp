@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "sphflood/core/error.hpp"
 #include "sphflood/kernels/cubic_spline.hpp"
@@ -78,7 +79,15 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
   int col0, col1, row0, row1;
   bed_.cell_range(p, radius, col0, col1, row0, row1);
 
-  // First pass: Shepard sums, the weighted centroid and a reference elevation.
+  // First pass: Shepard sums, the weighted centroid and a reference elevation. The bed
+  // particles in the support are kept (offset, weight, elevation), so the second pass does
+  // not find them, and their distances and weights, again.
+  struct Neighbour {
+    Vec2 r;
+    double w, b;
+  };
+  static thread_local std::vector<Neighbour> near;  // grows to the largest support, then stays
+  near.clear();
   BedSample s;
   double weighted_n = 0.0, weighted_b = 0.0;
   Vec2 centroid = Vec2::Zero();
@@ -95,6 +104,7 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
       weighted_b += w * (bed_.elevation(col, row) - b_ref);
       centroid += w * r;
       ++s.neighbours;
+      near.push_back({r, w, bed_.elevation(col, row)});
     }
   if (s.neighbours == 0) return s;
   s.manning = weighted_n / s.shepard_sum;
@@ -102,21 +112,37 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
 
   // Second pass: normal equations of the fit in offsets from the centroid, scaled by h_b.
   // Centring keeps the system well conditioned beside holes and edges, where p is far from
-  // the middle of its bed particles.
-  Mat6 A = Mat6::Zero();
-  Vec6 rhs = Vec6::Zero();
-  for (int row = row0; row <= row1; ++row)
-    for (int col = col0; col <= col1; ++col) {
-      if (!bed_.valid(col, row)) continue;
-      const Vec2 r = bed_.position(col, row) - p;
-      const double w = bed_.area() * Kernel::value(r.norm(), h);
-      if (w <= 0.0) continue;
-      const Vec2 q = (r - centroid) / h;
-      Vec6 phi;
-      phi << 1.0, q.x(), q.y(), 0.5 * q.x() * q.x(), q.x() * q.y(), 0.5 * q.y() * q.y();
-      A.selfadjointView<Eigen::Lower>().rankUpdate(phi, w);
-      rhs += w * (bed_.elevation(col, row) - b_ref) * phi;
-    }
+  // the middle of its bed particles. The lower triangle of A = sum w phi phi^T is summed in
+  // scalars a_rc (r >= c), term for term as Eigen's rank update forms it, (w phi_c) phi_r, so
+  // the sums are the same bit for bit; scalars instead of the matrix and a phi array avoid the
+  // call and the stalls of storing phi element-wise and loading it in pairs.
+  Mat6 A;
+  Vec6 rhs;
+  double a00 = 0, a10 = 0, a20 = 0, a30 = 0, a40 = 0, a50 = 0, a11 = 0, a21 = 0, a31 = 0, a41 = 0, a51 = 0;
+  double a22 = 0, a32 = 0, a42 = 0, a52 = 0, a33 = 0, a43 = 0, a53 = 0, a44 = 0, a54 = 0, a55 = 0;
+  double b0 = 0, b1 = 0, b2 = 0, b3 = 0, b4 = 0, b5 = 0;
+  for (const Neighbour& e : near) {
+    const Vec2 q = (e.r - centroid) / h;
+    const double p0 = 1.0, p1 = q.x(), p2 = q.y(), p3 = 0.5 * q.x() * q.x(), p4 = q.x() * q.y(), p5 = 0.5 * q.y() * q.y();
+    const double w = e.w;
+    double c = w * p0;
+    a00 += c * p0, a10 += c * p1, a20 += c * p2, a30 += c * p3, a40 += c * p4, a50 += c * p5;
+    c = w * p1;
+    a11 += c * p1, a21 += c * p2, a31 += c * p3, a41 += c * p4, a51 += c * p5;
+    c = w * p2;
+    a22 += c * p2, a32 += c * p3, a42 += c * p4, a52 += c * p5;
+    c = w * p3;
+    a33 += c * p3, a43 += c * p4, a53 += c * p5;
+    c = w * p4;
+    a44 += c * p4, a54 += c * p5;
+    c = w * p5;
+    a55 += c * p5;
+    const double wb = w * (e.b - b_ref);
+    b0 += wb * p0, b1 += wb * p1, b2 += wb * p2, b3 += wb * p3, b4 += wb * p4, b5 += wb * p5;
+  }
+  A << a00, 0, 0, 0, 0, 0, a10, a11, 0, 0, 0, 0, a20, a21, a22, 0, 0, 0, a30, a31, a32, a33, 0, 0, a40, a41, a42, a43, a44, 0,
+      a50, a51, a52, a53, a54, a55;
+  rhs << b0, b1, b2, b3, b4, b5;
   A = A.selfadjointView<Eigen::Lower>();
   const Vec2 q0 = -centroid / h;  // p in the fit's coordinates
 
