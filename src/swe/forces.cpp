@@ -38,9 +38,13 @@ inline double muscl_jump(double phi_i, double phi_j, double slope_i, double slop
 // L_i = M_i^-1, M_i = -sum_j V_j grad_i W_ij (x) x_ij; L = I if |det M| <= 1e-6 [§2.4].
 template <int Dim>
 void SweSolver::gradients_impl(const particles::FluidParticles& f) {
-  grad_u_.assign(Dim * n_fluid_, 0.0);
-  grad_v_.assign(Dim * n_fluid_, 0.0);
-  grad_eta_.assign(Dim * n_fluid_, 0.0);
+  // Every entry is written by the loop below (grad_v only in 2-D), so no serial zeroing.
+  grad_u_.resize(Dim * n_fluid_);
+  grad_eta_.resize(Dim * n_fluid_);
+  if (Dim == 1)
+    grad_v_.assign(n_fluid_, 0.0);
+  else
+    grad_v_.resize(Dim * n_fluid_);
   const double* __restrict x = f.x.data();
   const double* __restrict y = f.y.data();
   const double* __restrict uf = f.u_full.data();
