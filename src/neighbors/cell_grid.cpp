@@ -1,6 +1,8 @@
 // Cell grid build: validation, cell size from an h quantile, stable counting sort by cell.
 #include "sphflood/neighbors/cell_grid.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -136,25 +138,53 @@ void CellGrid::build(std::span<const double> x, std::span<const double> y,
   ny_ = static_cast<int>(cells_y);
   const std::size_t cells = cell_count();
 
-#pragma omp parallel for schedule(static) if (n >= kMinParallel)
-  for (std::size_t i = 0; i < n; ++i) {
-    cell_of_[i] = static_cast<Index>(cell_index(cell_x(x[i]), dim == 2 ? cell_y(y[i]) : 0));
-  }
-
-  // Counting sort: count per cell, exclusive prefix sum, scatter in ascending i (stable).
-  // Serial: it is a few memory sweeps, far cheaper than the neighbour search that follows,
-  // and a parallel stable version would need one histogram per thread.
-  cursor_.assign(cells, 0);
-  for (std::size_t i = 0; i < n; ++i) ++cursor_[cell_of_[i]];
+  // Counting sort, stable: every thread counts a contiguous block of particles into its own
+  // histogram; the start of (cell c, thread t) is the number of particles in cells before c
+  // plus those of cell c in the blocks before t; each thread then scatters its block in
+  // ascending i. That is exactly the order of one serial pass, for any thread count. The
+  // prefix runs in parallel too: each thread sums, then numbers, one contiguous range of cells.
   cell_start_.resize(cells + 1);
-  Index running = 0;
-  for (std::size_t c = 0; c < cells; ++c) {
-    cell_start_[c] = running;
-    running += cursor_[c];
-    cursor_[c] = cell_start_[c];
+  cell_start_[cells] = static_cast<Index>(n);
+#pragma omp parallel if (n >= kMinParallel)
+  {
+    const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t lo = n * t / threads, hi = n * (t + 1) / threads;
+    const std::size_t c_lo = cells * t / threads, c_hi = cells * (t + 1) / threads;
+#pragma omp single
+    {
+      cursor_.resize(threads * cells);
+      range_total_.resize(threads + 1);
+    }
+    Index* const mine = cursor_.data() + t * cells;
+    std::fill(mine, mine + cells, Index{0});
+    for (std::size_t i = lo; i < hi; ++i) {
+      cell_of_[i] = static_cast<Index>(cell_index(cell_x(x[i]), dim == 2 ? cell_y(y[i]) : 0));
+      ++mine[cell_of_[i]];
+    }
+#pragma omp barrier
+    Index total = 0;
+    for (std::size_t c = c_lo; c < c_hi; ++c)
+      for (std::size_t b = 0; b < threads; ++b) total += cursor_[b * cells + c];
+    range_total_[t + 1] = total;
+#pragma omp barrier
+#pragma omp single
+    {
+      range_total_[0] = 0;
+      for (std::size_t b = 0; b < threads; ++b) range_total_[b + 1] += range_total_[b];
+    }
+    Index running = range_total_[t];
+    for (std::size_t c = c_lo; c < c_hi; ++c) {
+      cell_start_[c] = running;
+      for (std::size_t b = 0; b < threads; ++b) {
+        const Index count = cursor_[b * cells + c];
+        cursor_[b * cells + c] = running;
+        running += count;
+      }
+    }
+#pragma omp barrier
+    for (std::size_t i = lo; i < hi; ++i) order_[mine[cell_of_[i]]++] = static_cast<Index>(i);
   }
-  cell_start_[cells] = running;
-  for (std::size_t i = 0; i < n; ++i) order_[cursor_[cell_of_[i]]++] = static_cast<Index>(i);
 
 #pragma omp parallel for schedule(static) if (n >= kMinParallel)
   for (std::size_t k_sorted = 0; k_sorted < n; ++k_sorted) {

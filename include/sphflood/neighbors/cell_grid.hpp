@@ -96,7 +96,9 @@ class CellGrid {
   int nx_ = 1, ny_ = 1;  // an empty grid still has one (empty) cell
   double h_ref_ = 0.0, cell_size_ = 1.0, inv_cell_size_ = 1.0;
   double x0_ = 0.0, y0_ = 0.0;
-  std::vector<Index> order_, cell_start_{0, 0}, sorted_cell_, cell_of_, cursor_;
+  std::vector<Index> order_, cell_start_{0, 0}, sorted_cell_, cell_of_;
+  std::vector<Index> cursor_;       // build scratch: a histogram, then cursors, per thread and cell
+  std::vector<Index> range_total_;  // build scratch: particles per thread's range of cells, summed
   std::vector<double> sorted_x_, sorted_y_, sorted_h_, scratch_h_;
 };
 
