@@ -34,6 +34,19 @@ CHANGES = [
     "of 512 scanned into per-thread buffers and appended in chunk order, so the result does "
     "not depend on the thread count), and the distance test branch-free (every candidate is "
     "written, the write position advances only when it is accepted).",
+    "Bed sampling (MLS, every particle every step; a third of the reservoir scene's "
+    "hydrodynamics): the bed particles in the support found once and reused by the fit's second "
+    "pass, and the 6 x 6 normal matrix summed in scalars term for term as Eigen's rank update "
+    "forms it, without the call or the stalls of a packed phi; the same bits, about 35 % less "
+    "time per sample.",
+    "Density with virtual walls: alpha is recomputed only for particles that did not converge "
+    "or have private wall ghosts (whose ghosts change with the final h); every other particle "
+    "keeps the Omega and depth of its Newton-Raphson solve, the same sums bit for bit.",
+    "Serial bookkeeping made parallel (static schedules, results in particle order for any "
+    "thread count): the cell grid's counting sort (per-thread histograms), the wall and "
+    "periodic ghosts (per-thread blocks), h_max, search h, row sources, ghost states, the "
+    "wide-particle tests of the neighbour search, the flat-bed zeroing, the wall reflection, the "
+    "removal flags and the stability watch; the gradient arrays are no longer zeroed serially.",
     "Results: the lists are the same; the kernel, limiter and per-row terms change round-off "
     "only (a multiplication by 1/h for a division by h); every unit and validation test passes "
     "unchanged and 1 and 2 threads stay bit-identical (tests/unit/swe/threads_test.cpp).",
