@@ -60,5 +60,6 @@ void add_thacker_cases(std::vector<CaseInfo>& out);
 void add_transport_cases(std::vector<CaseInfo>& out);
 void add_open_boundary_cases(std::vector<CaseInfo>& out);
 void add_wall_cases(std::vector<CaseInfo>& out);
+void add_splitting_cases(std::vector<CaseInfo>& out);
 
 }  // namespace sphflood::verify::detail

@@ -23,6 +23,7 @@ const std::vector<CaseInfo>& cases() {
     detail::add_transport_cases(v);
     detail::add_open_boundary_cases(v);
     detail::add_wall_cases(v);
+    detail::add_splitting_cases(v);
     return v;
   }();
   return all;
