@@ -55,6 +55,13 @@ Diffusion::Diffusion(DiffusionSettings settings) : s_(settings) {
 //   a_ij = (m_i m_j / (rho_i rho_j)) K_ij F_ij,  F_ij = -(x_ij . grad_bar W_ij) / (r^2 + eta^2),
 // with K_ij the pair mean of rho D (isotropic), or for a tensor the Espanol-Revenga weight
 // (d + 2) e.K.e - tr K with K = (rho_i D_i + rho_j D_j) / 2, clipped at zero (§7.3).
+//
+// Two passes over the pairs. The first evaluates the geometry of every candidate once (r, the
+// kernel derivative, F_ij, g_ij), sums the per-particle lattice factors N_i and B_i over it, and
+// packs the flux pairs at the start of each row's CSR segment, branch-free (every candidate is
+// written, the write position advances only for a flux pair). The second needs N_j of the
+// neighbours, so it comes after: it turns the stored F_ij into the weights. The sub-steps then
+// read only the packed arrays.
 template <int Dim>
 void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
                             const DiffusivityField& d, bool tensor,
@@ -63,39 +70,43 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
                             std::span<const std::int32_t> row_source) {
   using K = kernels::CubicSpline<Dim>;
   const std::size_t entries = offsets[n];
-  partner_.assign(entries, -1);
-  weight_.assign(entries, 0.0);
+  const std::size_t rows = f.size();
+  const bool parallel = n > swe::kParallelMin;
+  partner_.resize(entries);
+  weight_.resize(entries);
+  row_end_.resize(n);
+  row_sum_.resize(n);
+  norm_.resize(n);
+  inv_mass_.resize(n);
+  inv_h_.resize(rows);
+  dw_scale_.resize(rows);
+  volume_.resize(rows);
   if (tensor) {
-    grad_.assign(entries, 0.0);
-    dx_.assign(entries, 0.0);
-    dy_.assign(entries, 0.0);
+    gdx_.resize(entries);
+    gdy_.resize(entries);
+    aniso_.resize(entries);
+    corr_xx_.resize(n);
+    corr_xy_.resize(n);
+    corr_yy_.resize(n);
+    iso_.resize(n);
+    rxx_.resize(n);
+    rxy_.resize(n);
+    ryy_.resize(n);
   }
-  row_sum_.assign(n, 0.0);
-  // Lattice normalisation of the isotropic operator: on any particle arrangement the pair sum
-  // N_i = (1/d) sum_j V_j r_ij^2 F_ij approximates 1 (it is 1 for the continuous kernel with
-  // eta = 0), but with h = 1.2 dx it is 1.008 in 1-D: a resolution-independent bias of D that
-  // keeps the error from converging. Scaling each pair by the mean of 1 / N_i and 1 / N_j removes
-  // it while keeping the pair weights symmetric and non-negative. Wall ghosts count in N_i (the
-  // support is full there); at a wet/dry edge the factor is capped.
-  norm_.assign(n, 1.0);
-  if (s_.lattice_correction) {
-#pragma omp parallel for if (n > swe::kParallelMin) schedule(dynamic, 256)
-    for (std::size_t i = 0; i < n; ++i) {
-      double sum = 0.0;
-      for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
-        const std::size_t j = pairs[o];
-        const double dx = f.x[i] - f.x[j], dy = Dim == 2 ? f.y[i] - f.y[j] : 0.0;
-        const double r2 = dx * dx + dy * dy;
-        const double r = std::sqrt(r2);
-        const double hi = f.h[i], hj = f.h[j];
-        if (r <= 0.0 || (r >= 2.0 * hi && r >= 2.0 * hj)) continue;
-        const double dw = 0.5 * (K::derivative(r, hi) + K::derivative(r, hj));
-        const double h_bar = 0.5 * (hi + hj);
-        sum += f.mass[j] / f.rho[j] * r2 * (-r * dw / (r2 + 0.01 * h_bar * h_bar));
-      }
-      norm_[i] = std::clamp(Dim / sum, 2.0 / 3.0, 1.5);
-    }
+#pragma omp parallel for if (parallel) schedule(static)
+  for (std::size_t r = 0; r < rows; ++r) {
+    const typename K::AtH at(f.h[r]);
+    inv_h_[r] = at.inv_h;
+    dw_scale_[r] = at.dw_scale;
+    volume_[r] = f.mass[r] / f.rho[r];
   }
+
+  // Pass 1. Lattice normalisation of the isotropic operator: on any particle arrangement the
+  // pair sum N_i = (1/d) sum_j V_j r_ij^2 F_ij approximates 1 (it is 1 for the continuous kernel
+  // with eta = 0), but with h = 1.2 dx it is 1.008 in 1-D: a resolution-independent bias of D
+  // that keeps the error from converging. Scaling each pair by the mean of 1 / N_i and 1 / N_j
+  // removes it while keeping the pair weights symmetric and non-negative. Wall ghosts count in
+  // N_i (the support is full there); at a wet/dry edge the factor is capped.
   // Tensor operator: the high-order flux's lattice bias. Its gradient G_i reproduces B_i grad C
   // for a linear C, B_i = -sum_j V_j x_ij (x) grad_bar W_ij (~ I), and its symmetric divergence
   // carries about the same factor, beta_i = tr(B_i) / d: on a regular lattice with h = 1.2 dx
@@ -103,92 +114,103 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   // beta_i. Any per-particle scaling of q_i keeps the pair fluxes antisymmetric (they are
   // symmetric in q_i, q_j). Where the support is truncated (a wet/dry edge: beta_i < 0.9) or B_i
   // is ill-conditioned, M_i = I. Wall ghosts count in B_i (the support is full there).
-  if (tensor) {
-    corr_xx_.assign(n, 1.0);
-    corr_xy_.assign(n, 0.0);
-    corr_yy_.assign(n, 1.0);
-    if (s_.lattice_correction) {
-#pragma omp parallel for if (n > swe::kParallelMin) schedule(dynamic, 256)
-      for (std::size_t i = 0; i < n; ++i) {
-        double bxx = 0.0, bxy = 0.0, byy = 0.0;
-        for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
-          const std::size_t j = pairs[o];
-          const double dx = f.x[i] - f.x[j], dy = f.y[i] - f.y[j];
-          const double r = std::sqrt(dx * dx + dy * dy);
-          const double hi = f.h[i], hj = f.h[j];
-          if (r <= 0.0 || (r >= 2.0 * hi && r >= 2.0 * hj)) continue;
-          const double g = 0.5 * (K::derivative(r, hi) + K::derivative(r, hj)) / r;
-          const double v = -f.mass[j] / f.rho[j] * g;
-          bxx += v * dx * dx;
-          bxy += v * dx * dy;
-          byy += v * dy * dy;
-        }
-        const double beta = 0.5 * (bxx + byy), det = bxx * byy - bxy * bxy;
-        if (!(beta > 0.9) || !(det > 0.5 * beta * beta)) continue;
-        corr_xx_[i] = byy / (det * beta);
-        corr_xy_[i] = -bxy / (det * beta);
-        corr_yy_[i] = bxx / (det * beta);
-      }
-    }
-  }
-  // Tensor split D_i = lambda_i I + R_i: lambda_i the smaller eigenvalue (D_T for a flow-aligned
-  // tensor), R_i = D_i - lambda_i I positive semi-definite of rank <= 1 ((D_L - D_T) e e).
-  if (tensor) {
-    iso_.resize(n);
-    rxx_.resize(n);
-    rxy_.resize(n);
-    ryy_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const double half_tr = 0.5 * (d.xx[i] + d.yy[i]), half_diff = 0.5 * (d.xx[i] - d.yy[i]);
-      const double lambda = std::max(0.0, half_tr - std::sqrt(half_diff * half_diff + d.xy[i] * d.xy[i]));
-      iso_[i] = lambda;
-      rxx_[i] = d.xx[i] - lambda;
-      rxy_[i] = d.xy[i];
-      ryy_[i] = d.yy[i] - lambda;
-    }
-    aniso_.assign(entries, 0.0);
-  }
-#pragma omp parallel for if (n > swe::kParallelMin) schedule(dynamic, 256)
+  // A periodic image j takes h, m and rho of its original p (the ghost rows carry copies), so
+  // that the pair (i, j) and its mirror (p, image of i) see the same numbers.
+#pragma omp parallel for if (parallel) schedule(dynamic, 256)
   for (std::size_t i = 0; i < n; ++i) {
-    const double rdi = f.rho[i] * (tensor ? iso_[i] : d.xx[i]);
-    double sum = 0.0;
+    const double xi = f.x[i], yi = Dim == 2 ? f.y[i] : 0.0, hi = f.h[i];
+    const double inv_hi = inv_h_[i], dw_scale_i = dw_scale_[i];
+    double sum = 0.0, bxx = 0.0, bxy = 0.0, byy = 0.0;
+    std::size_t k = offsets[i];
     for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
       const std::size_t j = pairs[o];
       const std::int32_t p = j < row_source.size() ? row_source[j] : -1;
-      if (p < 0 || static_cast<std::size_t>(p) == i) continue;  // wall ghost, or own image: no flux
-      const double dx = f.x[i] - f.x[j], dy = Dim == 2 ? f.y[i] - f.y[j] : 0.0;
+      const std::size_t q = p >= 0 ? static_cast<std::size_t>(p) : j;
+      const double dx = xi - f.x[j], dy = Dim == 2 ? yi - f.y[j] : 0.0;
       const double r2 = dx * dx + dy * dy;
       const double r = std::sqrt(r2);
-      const double hi = f.h[i], hj = f.h[p];
-      if (r <= 0.0 || (r >= 2.0 * hi && r >= 2.0 * hj)) continue;
-      const double dw = 0.5 * (K::derivative(r, hi) + K::derivative(r, hj));  // <= 0
+      const double hj = f.h[q];
+      const bool reach = r > 0.0 && (r < 2.0 * hi || r < 2.0 * hj);
+      const double dw = 0.5 * (dw_scale_i * K::shape_derivative(r * inv_hi) +
+                               dw_scale_[q] * K::shape_derivative(r * inv_h_[q]));  // <= 0
       const double h_bar = 0.5 * (hi + hj);
       const double F = -r * dw / (r2 + 0.01 * h_bar * h_bar);
+      const double vj = volume_[q];
+      // Selected, not multiplied: an out-of-reach row may have rho = 0 (a dry buffer row).
+      sum += reach ? vj * r2 * F : 0.0;
+      const double g = reach ? dw / r : 0.0;
+      if (tensor) {
+        const double v = reach ? -vj * g : 0.0;
+        bxx += v * dx * dx;
+        bxy += v * dx * dy;
+        byy += v * dy * dy;
+        aniso_[k] = g;  // until pass 2
+        gdx_[k] = dx;
+        gdy_[k] = dy;
+      }
+      // Wall ghosts and the particle's own periodic image carry no flux.
+      const bool flux = reach && p >= 0 && static_cast<std::size_t>(p) != i;
+      partner_[k] = p;
+      weight_[k] = F;  // until pass 2
+      k += flux ? 1 : 0;
+    }
+    row_end_[i] = k;
+    norm_[i] = s_.lattice_correction ? std::clamp(Dim / sum, 2.0 / 3.0, 1.5) : 1.0;
+    inv_mass_[i] = 1.0 / f.mass[i];
+    if (!tensor) continue;
+    corr_xx_[i] = 1.0;
+    corr_xy_[i] = 0.0;
+    corr_yy_[i] = 1.0;
+    const double beta = 0.5 * (bxx + byy), det = bxx * byy - bxy * bxy;
+    if (s_.lattice_correction && beta > 0.9 && det > 0.5 * beta * beta) {
+      corr_xx_[i] = byy / (det * beta);
+      corr_xy_[i] = -bxy / (det * beta);
+      corr_yy_[i] = bxx / (det * beta);
+    }
+    // Tensor split D_i = lambda_i I + R_i: lambda_i the smaller eigenvalue (D_T for a
+    // flow-aligned tensor), R_i = D_i - lambda_i I positive semi-definite of rank <= 1
+    // ((D_L - D_T) e e).
+    const double half_tr = 0.5 * (d.xx[i] + d.yy[i]), half_diff = 0.5 * (d.xx[i] - d.yy[i]);
+    const double lambda = std::max(0.0, half_tr - std::sqrt(half_diff * half_diff + d.xy[i] * d.xy[i]));
+    iso_[i] = lambda;
+    rxx_[i] = d.xx[i] - lambda;
+    rxy_[i] = d.xy[i];
+    ryy_[i] = d.yy[i] - lambda;
+  }
+
+  // Pass 2: the weights of the packed pairs, from F_ij and the neighbours' N_j, D_j.
+  const bool harmonic = s_.mean == PairMean::kHarmonic && !tensor;
+#pragma omp parallel for if (parallel) schedule(dynamic, 256)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double rho_i = f.rho[i], m_i = f.mass[i], norm_i = norm_[i];
+    const double rdi = rho_i * (tensor ? iso_[i] : d.xx[i]);
+    double sum = 0.0;
+    for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
+      const auto p = static_cast<std::size_t>(partner_[k]);
+      const double F = weight_[k];
       // Isotropic part: Cleary-Monaghan with the pair mean of rho D (rho lambda for a tensor).
       const double rdj = f.rho[p] * (tensor ? iso_[p] : d.xx[p]);
-      const double kij = s_.mean == PairMean::kArithmetic || tensor
-                             ? rdi + rdj
-                             : (rdi + rdj > 0.0 ? 4.0 * (rdi * rdj) / (rdi + rdj) : 0.0);
-      const double volumes = (f.mass[i] * f.mass[p]) / (f.rho[i] * f.rho[p]);
-      double a = volumes * kij * F * (0.5 * (norm_[i] + norm_[p]));
+      const double kij = !harmonic ? rdi + rdj : (rdi + rdj > 0.0 ? 4.0 * (rdi * rdj) / (rdi + rdj) : 0.0);
+      const double volumes = (m_i * f.mass[p]) / (rho_i * f.rho[p]);
+      double a = volumes * kij * F * (0.5 * (norm_i + norm_[p]));
       if (tensor) {
         // Rank-one part: Espanol-Revenga weight clipped at zero (the monotone low-order flux).
-        const double kxx = 0.5 * (f.rho[i] * rxx_[i] + f.rho[p] * rxx_[p]);
-        const double kxy = 0.5 * (f.rho[i] * rxy_[i] + f.rho[p] * rxy_[p]);
-        const double kyy = 0.5 * (f.rho[i] * ryy_[i] + f.rho[p] * ryy_[p]);
+        const double dx = gdx_[k], dy = gdy_[k], g = aniso_[k];
+        const double r2 = dx * dx + dy * dy;
+        const double kxx = 0.5 * (rho_i * rxx_[i] + f.rho[p] * rxx_[p]);
+        const double kxy = 0.5 * (rho_i * rxy_[i] + f.rho[p] * rxy_[p]);
+        const double kyy = 0.5 * (rho_i * ryy_[i] + f.rho[p] * ryy_[p]);
         const double ee = (dx * dx * kxx + 2.0 * (dx * dy) * kxy + dy * dy * kyy) / r2;
         const double b = volumes * std::max(0.0, (Dim + 2) * ee - (kxx + kyy)) * F;
-        aniso_[o] = b;
+        aniso_[k] = b;
         a += b;
-        grad_[o] = dw / r;
-        dx_[o] = dx;
-        dy_[o] = dy;
+        gdx_[k] = g * dx;
+        gdy_[k] = g * dy;
       }
-      partner_[o] = p;
-      weight_[o] = a;
+      weight_[k] = a;
       sum += a;
     }
-    row_sum_[i] = sum / f.mass[i];
+    row_sum_[i] = sum / m_i;
   }
 }
 
@@ -196,14 +218,15 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
 void Diffusion::explicit_isotropic_step(std::vector<double>& c, std::size_t n,
                                         std::span<const std::size_t> offsets, double tau) {
   next_.resize(n);
+  const double* __restrict cc = c.data();
+  const double* __restrict w = weight_.data();
+  const std::int32_t* __restrict partner = partner_.data();
 #pragma omp parallel for if (n > swe::kParallelMin) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
+    const double ci = cc[i];
     double flux = 0.0;
-    for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
-      const std::int32_t p = partner_[o];
-      if (p >= 0) flux += weight_[o] * (c[p] - c[i]);
-    }
-    next_[i] = c[i] + tau * flux * inv_mass_[i];
+    for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) flux += w[k] * (cc[partner[k]] - ci);
+    next_[i] = ci + tau * flux * inv_mass_[i];
   }
   c.swap(next_);
 }
@@ -225,31 +248,34 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
                                      std::size_t n,
                                      std::span<const std::size_t> offsets, double tau) {
   low_.resize(n);
-  gx_.resize(n);
-  gy_.resize(n);
   qx_.resize(n);
   qy_.resize(n);
   next_.resize(n);
-  p_plus_.resize(n);
-  p_minus_.resize(n);
   r_plus_.resize(n);
   r_minus_.resize(n);
   bound_lo_.resize(n);
   bound_hi_.resize(n);
   anti_.resize(offsets[n]);
-#pragma omp parallel for if (n > swe::kParallelMin) schedule(static)
+  const bool parallel = n > swe::kParallelMin;
+  const double* __restrict cc = c.data();
+  const double* __restrict mass = f.mass.data();
+  const std::int32_t* __restrict partner = partner_.data();
+  const double* __restrict w = weight_.data();
+  const double* __restrict gdx = gdx_.data();
+  const double* __restrict gdy = gdy_.data();
+#pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
+    const double ci = cc[i];
     double flux = 0.0, gx = 0.0, gy = 0.0;
-    for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
-      const std::int32_t p = partner_[o];
-      if (p < 0) continue;
-      const double dc = c[p] - c[i];
-      flux += weight_[o] * dc;
-      const double s = f.mass[p] * dc * grad_[o];
-      gx += s * dx_[o];
-      gy += s * dy_[o];
+    for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
+      const std::size_t p = static_cast<std::size_t>(partner[k]);
+      const double dc = cc[p] - ci;
+      flux += w[k] * dc;
+      const double s = mass[p] * dc;
+      gx += s * gdx[k];
+      gy += s * gdy[k];
     }
-    low_[i] = c[i] + tau * flux / f.mass[i];
+    low_[i] = ci + tau * flux / mass[i];
     // Corrected gradient M_i G_i (see build_pairs).
     const double gxr = gx / f.rho[i], gyr = gy / f.rho[i];
     gx = corr_xx_[i] * gxr + corr_xy_[i] * gyr;
@@ -258,46 +284,46 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
     qx_[i] = (rxx_[i] * gx + rxy_[i] * gy) / f.rho[i];
     qy_[i] = Dim == 2 ? (rxy_[i] * gx + ryy_[i] * gy) / f.rho[i] : 0.0;
   }
-#pragma omp parallel for if (n > swe::kParallelMin) schedule(static)
+  const double* __restrict low = low_.data();
+  const double* __restrict qx = qx_.data();
+  const double* __restrict qy = qy_.data();
+  const double* __restrict aniso = aniso_.data();
+  double* __restrict anti = anti_.data();
+#pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
+    const double ci = cc[i], m = mass[i], qxi = qx[i], qyi = qy[i];
     double pp = 0.0, pm = 0.0;
-    double c_max = std::max(c[i], low_[i]), c_min = std::min(c[i], low_[i]);
-    for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
-      const std::int32_t p = partner_[o];
-      if (p < 0) {
-        anti_[o] = 0.0;
-        continue;
-      }
-      const double g = grad_[o];
-      const double high = (f.mass[i] * f.mass[p]) *
-                          ((qx_[i] + qx_[p]) * (g * dx_[o]) + (qy_[i] + qy_[p]) * (g * dy_[o]));
-      const double a = tau * (high - aniso_[o] * (c[p] - c[i]));
-      anti_[o] = a;
-      if (a > 0.0) pp += a; else pm += a;
-      c_max = std::max({c_max, c[p], low_[p]});
-      c_min = std::min({c_min, c[p], low_[p]});
+    double c_max = std::max(ci, low[i]), c_min = std::min(ci, low[i]);
+    for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
+      const std::size_t p = static_cast<std::size_t>(partner[k]);
+      const double high = (m * mass[p]) * ((qxi + qx[p]) * gdx[k] + (qyi + qy[p]) * gdy[k]);
+      const double a = tau * (high - aniso[k] * (cc[p] - ci));
+      anti[k] = a;
+      pp += std::max(a, 0.0);
+      pm += std::min(a, 0.0);
+      c_max = std::max({c_max, cc[p], low[p]});
+      c_min = std::min({c_min, cc[p], low[p]});
     }
-    const double m = f.mass[i];
-    p_plus_[i] = pp;
-    p_minus_[i] = pm;
-    r_plus_[i] = pp > 0.0 ? std::min(1.0, m * (c_max - low_[i]) / pp) : 1.0;
-    r_minus_[i] = pm < 0.0 ? std::min(1.0, m * (c_min - low_[i]) / pm) : 1.0;
+    r_plus_[i] = pp > 0.0 ? std::min(1.0, m * (c_max - low[i]) / pp) : 1.0;
+    r_minus_[i] = pm < 0.0 ? std::min(1.0, m * (c_min - low[i]) / pm) : 1.0;
     bound_lo_[i] = c_min;
     bound_hi_[i] = c_max;
   }
-#pragma omp parallel for if (n > swe::kParallelMin) schedule(static)
+  const double* __restrict r_plus = r_plus_.data();
+  const double* __restrict r_minus = r_minus_.data();
+#pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
+    const double rp = r_plus[i], rm = r_minus[i];
     double corr = 0.0;
-    for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
-      const std::int32_t p = partner_[o];
-      const double a = anti_[o];
-      if (p < 0 || a == 0.0) continue;
-      const double lim = a > 0.0 ? std::min(r_plus_[i], r_minus_[p]) : std::min(r_minus_[i], r_plus_[p]);
+    for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
+      const std::size_t p = static_cast<std::size_t>(partner[k]);
+      const double a = anti[k];
+      const double lim = a > 0.0 ? std::min(rp, r_minus[p]) : std::min(rm, r_plus[p]);
       corr += lim * a;
     }
     // The limiter keeps C_i within its bounds up to the rounding of the products above (~1e-16
     // of |C^L_i|, which could still leave -1e-105 where C ~ 0); the clamp removes that.
-    next_[i] = std::clamp(low_[i] + corr / f.mass[i], bound_lo_[i], bound_hi_[i]);
+    next_[i] = std::clamp(low[i] + corr / mass[i], bound_lo_[i], bound_hi_[i]);
   }
   c.swap(next_);
 }
@@ -320,11 +346,10 @@ void Diffusion::implicit_step(const particles::FluidParticles& f, std::vector<do
   for (std::size_t i = 0; i < n; ++i) {
     row.clear();
     double diag = f.mass[i];
-    for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
-      const std::int32_t p = partner_[o];
-      if (p < 0 || weight_[o] == 0.0) continue;
-      diag += tau * weight_[o];
-      row.emplace_back(p, -tau * weight_[o]);
+    for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
+      if (weight_[k] == 0.0) continue;
+      diag += tau * weight_[k];
+      row.emplace_back(partner_[k], -tau * weight_[k]);
     }
     row.emplace_back(static_cast<std::int32_t>(i), diag);
     std::sort(row.begin(), row.end(), [](const auto& l, const auto& r) { return l.first < r.first; });
@@ -356,10 +381,7 @@ void Diffusion::implicit_step(const particles::FluidParticles& f, std::vector<do
   for (std::size_t i = 0; i < n; ++i) {
     const double xi = x[static_cast<Eigen::Index>(i)];
     double flux = 0.0;
-    for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
-      const std::int32_t p = partner_[o];
-      if (p >= 0) flux += weight_[o] * (x[p] - xi);
-    }
+    for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) flux += weight_[k] * (x[partner_[k]] - xi);
     const double v = c[i] + tau * flux / f.mass[i];
     const double bounded = std::clamp(v, lo, hi);
     clamp += f.mass[i] / kWaterDensity * (bounded - v);
@@ -391,7 +413,8 @@ DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
   const double steps = std::ceil(dt / (s_.safety * stats.stable_dt));
   stats.implicit = s_.stepping == DiffusionStepping::kImplicit ||
                    (s_.stepping == DiffusionStepping::kAuto && steps > s_.implicit_above);
-  std::vector<double> c(f.conc.begin(), f.conc.begin() + static_cast<std::ptrdiff_t>(n));
+  auto& c = conc_;
+  c.assign(f.conc.begin(), f.conc.begin() + static_cast<std::ptrdiff_t>(n));
   if (stats.implicit) {
     stats.substeps = 1;
     implicit_step(f, c, n, offsets, dt, stats);
@@ -402,10 +425,6 @@ DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
                            " sub-steps in one flow step; set transport.stepping = \"auto\" or \"implicit\"");
     stats.substeps = static_cast<int>(steps);
     const double tau = dt / stats.substeps;
-    if (!tensor) {
-      inv_mass_.resize(n);
-      for (std::size_t i = 0; i < n; ++i) inv_mass_[i] = 1.0 / f.mass[i];
-    }
     for (int k = 0; k < stats.substeps; ++k) {
       if (tensor)
         explicit_tensor_step<2>(f, c, n, offsets, tau);

@@ -108,20 +108,25 @@ class Diffusion {
   using RowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor>;
   DiffusionSettings s_;
   RowMatrix matrix_;  // backward-Euler system, storage reused across calls
-  // Per CSR entry o of row i (neighbour j, fluid partner p = row_source[j]):
-  std::vector<std::int32_t> partner_;  // p, or -1 (wall ghost, out of reach, or i itself)
+  // Every array below is sized once and reused: no allocation in the step loop once the
+  // particle and pair counts stop growing.
+  // Per row r of the flow solver's rows (fluid, ghosts, buffer rows), once per call:
+  std::vector<double> inv_h_, dw_scale_;  // 1 / h_r and sigma / h_r^(d+1) (kernel derivative)
+  std::vector<double> volume_;            // m_r / rho_r
+  // The flux pairs of fluid row i (fluid partner p = row_source[j] >= 0, p != i, within reach
+  // of i or p) are packed at the start of its CSR segment: entries offsets[i] .. row_end_[i].
+  std::vector<std::size_t> row_end_;
+  std::vector<std::int32_t> partner_;  // p
   std::vector<double> weight_;         // a_ij >= 0, symmetric: m_i dC_i = tau sum_o a_o (C_p - C_i)
-  std::vector<double> grad_;           // g_ij: grad_bar W_ij = g_ij (x_i - x_j)   (tensor only)
-  std::vector<double> dx_, dy_;        // x_i - x_j                                (tensor only)
+  std::vector<double> gdx_, gdy_;      // grad_bar W_ij = g_ij (x_i - x_j): its components (tensor only)
+  std::vector<double> aniso_;          // the clipped rank-one part of weight_ (tensor only)
   std::vector<double> row_sum_;        // sum_o a_o / m_i (the positivity bound is its inverse)
   std::vector<double> inv_mass_;       // 1 / m_i
   std::vector<double> norm_;           // lattice normalisation 1 / N_i of the isotropic operator
   std::vector<double> corr_xx_, corr_xy_, corr_yy_;  // tensor: gradient correction M_i
   std::vector<double> iso_, rxx_, rxy_, ryy_;  // tensor split D_i = iso_i I + R_i
-  std::vector<double> aniso_;          // per entry: the clipped rank-one part of weight_
   // Work arrays.
-  std::vector<double> next_, low_, gx_, gy_, qx_, qy_, anti_, p_plus_, p_minus_, r_plus_, r_minus_,
-      bound_lo_, bound_hi_;
+  std::vector<double> conc_, next_, low_, qx_, qy_, anti_, r_plus_, r_minus_, bound_lo_, bound_hi_;
 };
 
 }  // namespace sphflood::transport
