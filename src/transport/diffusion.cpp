@@ -56,15 +56,17 @@ Diffusion::Diffusion(DiffusionSettings settings) : s_(settings) {
 // with K_ij the pair mean of rho D (isotropic), or for a tensor the Espanol-Revenga weight
 // (d + 2) e.K.e - tr K with K = (rho_i D_i + rho_j D_j) / 2, clipped at zero (§7.3).
 //
-// Two passes over the pairs. The first evaluates the geometry of every candidate once (r, the
-// kernel derivative, F_ij, g_ij), sums the per-particle lattice factors N_i and B_i over it, and
-// packs the flux pairs at the start of each row's CSR segment, branch-free (every candidate is
-// written, the write position advances only for a flux pair). The second needs N_j of the
-// neighbours, so it comes after: it turns the stored F_ij into the weights. The sub-steps then
-// read only the packed arrays.
-template <int Dim>
+// Two passes over the pairs. The first finds the candidates within either support
+// (branch-free), evaluates their geometry once (r, the kernel derivative, F_ij, g_ij), sums the
+// per-particle lattice factors N_i and B_i over them, and writes every pair term that does not
+// need N_j: the isotropic weight before normalisation, the clipped rank-one weight b_ij and
+// grad_bar W_ij. The flux pairs are packed at the start of each row's CSR segment, branch-free
+// as well (every candidate is written, the write position advances only for a flux pair). The
+// second pass applies the normalisation (0.5 (N_i^-1 + N_j^-1), known only once every N_j is)
+// and sums the positivity bound. The sub-steps then read only the packed arrays.
+template <int Dim, bool Tensor>
 void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
-                            const DiffusivityField& d, bool tensor,
+                            const DiffusivityField& d,
                             std::span<const std::size_t> offsets,
                             std::span<const std::uint32_t> pairs,
                             std::span<const std::int32_t> row_source) {
@@ -72,8 +74,14 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   const std::size_t entries = offsets[n];
   const std::size_t rows = f.size();
   const bool parallel = n > swe::kParallelMin;
-  partner_.resize(entries);
-  weight_.resize(entries);
+  // The pair arrays get 1/8 headroom when they grow: the candidate count creeps up as the water
+  // spreads (h grows), and a doubling reallocation would copy and first-touch them again.
+  const auto fit = [entries](auto& a) {
+    if (a.capacity() < entries) a.reserve(entries + entries / 8);
+    a.resize(entries);
+  };
+  fit(partner_);
+  fit(weight_);
   row_end_.resize(n);
   row_sum_.resize(n);
   norm_.resize(n);
@@ -81,17 +89,20 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   inv_h_.resize(rows);
   dw_scale_.resize(rows);
   volume_.resize(rows);
-  if (tensor) {
-    gdx_.resize(entries);
-    gdy_.resize(entries);
-    aniso_.resize(entries);
+  rd_.resize(n);
+  if (Tensor) {
+    fit(gdx_);
+    fit(gdy_);
+    fit(aniso_);
     corr_xx_.resize(n);
     corr_xy_.resize(n);
     corr_yy_.resize(n);
-    iso_.resize(n);
     rxx_.resize(n);
     rxy_.resize(n);
     ryy_.resize(n);
+    krxx_.resize(n);
+    krxy_.resize(n);
+    kryy_.resize(n);
   }
 #pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t r = 0; r < rows; ++r) {
@@ -99,6 +110,26 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     inv_h_[r] = at.inv_h;
     dw_scale_[r] = at.dw_scale;
     volume_[r] = f.mass[r] / f.rho[r];
+  }
+  // Per fluid particle: rho D (isotropic) or the tensor split D_i = lambda_i I + R_i, lambda_i
+  // the smaller eigenvalue (D_T for a flow-aligned tensor), R_i = D_i - lambda_i I positive
+  // semi-definite of rank <= 1 ((D_L - D_T) e e); rd_ = rho lambda and kr = rho R.
+#pragma omp parallel for if (parallel) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    inv_mass_[i] = 1.0 / f.mass[i];
+    if (!Tensor) {
+      rd_[i] = f.rho[i] * d.xx[i];
+      continue;
+    }
+    const double half_tr = 0.5 * (d.xx[i] + d.yy[i]), half_diff = 0.5 * (d.xx[i] - d.yy[i]);
+    const double lambda = std::max(0.0, half_tr - std::sqrt(half_diff * half_diff + d.xy[i] * d.xy[i]));
+    rd_[i] = f.rho[i] * lambda;
+    rxx_[i] = d.xx[i] - lambda;
+    rxy_[i] = d.xy[i];
+    ryy_[i] = d.yy[i] - lambda;
+    krxx_[i] = f.rho[i] * rxx_[i];
+    krxy_[i] = f.rho[i] * rxy_[i];
+    kryy_[i] = f.rho[i] * ryy_[i];
   }
 
   // Pass 1. Lattice normalisation of the isotropic operator: on any particle arrangement the
@@ -116,48 +147,101 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   // is ill-conditioned, M_i = I. Wall ghosts count in B_i (the support is full there).
   // A periodic image j takes h, m and rho of its original p (the ghost rows carry copies), so
   // that the pair (i, j) and its mirror (p, image of i) see the same numbers.
-#pragma omp parallel for if (parallel) schedule(dynamic, 256)
+  const bool harmonic = s_.mean == PairMean::kHarmonic && !Tensor;
+  // Local restrict pointers: the compiler cannot otherwise tell that the stores into the pair
+  // arrays leave the other arrays (and the vectors' own pointers) alone.
+  const double* __restrict x = f.x.data();
+  const double* __restrict y = f.y.data();
+  const double* __restrict h = f.h.data();
+  const double* __restrict inv_h = inv_h_.data();
+  const double* __restrict dw_scale = dw_scale_.data();
+  const double* __restrict volume = volume_.data();
+  const double* __restrict rd = rd_.data();
+  const double* __restrict krxx = krxx_.data();
+  const double* __restrict krxy = krxy_.data();
+  const double* __restrict kryy = kryy_.data();
+  const std::int32_t* __restrict source = row_source.data();
+  const std::size_t n_source = row_source.size();
+  std::int32_t* __restrict partner = partner_.data();
+  double* __restrict weight = weight_.data();
+  double* __restrict aniso = aniso_.data();
+  double* __restrict gdx = gdx_.data();
+  double* __restrict gdy = gdy_.data();
+#pragma omp parallel if (parallel)
+  {
+    static thread_local std::vector<std::uint32_t> within;  // grows to the longest list, then stays
+#pragma omp for schedule(dynamic, 256)
   for (std::size_t i = 0; i < n; ++i) {
-    const double xi = f.x[i], yi = Dim == 2 ? f.y[i] : 0.0, hi = f.h[i];
-    const double inv_hi = inv_h_[i], dw_scale_i = dw_scale_[i];
+    const double xi = x[i], yi = Dim == 2 ? y[i] : 0.0, hi = h[i];
+    const double inv_hi = inv_h[i], dw_scale_i = dw_scale[i], support_i2 = 4.0 * hi * hi;
+    const double vi = volume[i], rdi = rd[i];
+    // The candidates within either support, found branch-free (about 40 % of the neighbour
+    // candidates lie beyond both, in no predictable pattern).
+    const std::size_t candidates = offsets[i + 1] - offsets[i];
+    if (within.size() < candidates) within.resize(candidates);
+    std::size_t count = 0;
+    for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
+      const std::uint32_t j = pairs[o];
+      const double dx = xi - x[j], dy = Dim == 2 ? yi - y[j] : 0.0;
+      const double r2 = dx * dx + dy * dy, hj = h[j];
+      within[count] = j;
+      count += static_cast<std::size_t>((r2 > 0.0) & ((r2 < support_i2) | (r2 < 4.0 * hj * hj)));
+    }
     double sum = 0.0, bxx = 0.0, bxy = 0.0, byy = 0.0;
     std::size_t k = offsets[i];
-    for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
-      const std::size_t j = pairs[o];
-      const std::int32_t p = j < row_source.size() ? row_source[j] : -1;
+    for (std::size_t c = 0; c < count; ++c) {
+      const std::size_t j = within[c];
+      const std::int32_t p = j < n_source ? source[j] : -1;
       const std::size_t q = p >= 0 ? static_cast<std::size_t>(p) : j;
-      const double dx = xi - f.x[j], dy = Dim == 2 ? yi - f.y[j] : 0.0;
+      const double dx = xi - x[j], dy = Dim == 2 ? yi - y[j] : 0.0;
       const double r2 = dx * dx + dy * dy;
       const double r = std::sqrt(r2);
-      const double hj = f.h[q];
-      const bool reach = r > 0.0 && (r < 2.0 * hi || r < 2.0 * hj);
+      const double hj = h[q];
       const double dw = 0.5 * (dw_scale_i * K::shape_derivative(r * inv_hi) +
-                               dw_scale_[q] * K::shape_derivative(r * inv_h_[q]));  // <= 0
+                               dw_scale[q] * K::shape_derivative(r * inv_h[q]));  // <= 0
       const double h_bar = 0.5 * (hi + hj);
-      const double F = -r * dw / (r2 + 0.01 * h_bar * h_bar);
-      const double vj = volume_[q];
-      // Selected, not multiplied: an out-of-reach row may have rho = 0 (a dry buffer row).
-      sum += reach ? vj * r2 * F : 0.0;
-      const double g = reach ? dw / r : 0.0;
-      if (tensor) {
-        const double v = reach ? -vj * g : 0.0;
+      // F = -r dw / (r^2 + eta^2) and g = dw / r with one division.
+      const double eta_r2 = r2 + 0.01 * h_bar * h_bar;
+      const double t = dw / (r * eta_r2);
+      const double F = -r2 * t;
+      const double vj = volume[q];
+      sum += vj * r2 * F;
+      double g = 0.0;
+      if constexpr (Tensor) {
+        g = t * eta_r2;
+        const double v = -vj * g;
         bxx += v * dx * dx;
         bxy += v * dx * dy;
         byy += v * dy * dy;
-        aniso_[k] = g;  // until pass 2
-        gdx_[k] = dx;
-        gdy_[k] = dy;
       }
-      // Wall ghosts and the particle's own periodic image carry no flux.
-      const bool flux = reach && p >= 0 && static_cast<std::size_t>(p) != i;
-      partner_[k] = p;
-      weight_[k] = F;  // until pass 2
+      // Wall ghosts and the particle's own periodic image carry no flux; their slot is
+      // overwritten by the next candidate, and i stands in as the partner so that every read
+      // stays in range.
+      const bool flux = (p >= 0) & (static_cast<std::size_t>(p) != i);
+      const std::size_t pf = flux ? static_cast<std::size_t>(p) : i;
+      // Isotropic part without the normalisation (pass 2): Cleary-Monaghan with the pair mean
+      // of rho D (rho lambda for a tensor).
+      const double rdj = rd[pf];
+      const double kij = !harmonic ? rdi + rdj : (rdi + rdj > 0.0 ? 4.0 * (rdi * rdj) / (rdi + rdj) : 0.0);
+      const double volumes = vi * volume[pf];
+      partner[k] = static_cast<std::int32_t>(pf);
+      weight[k] = volumes * kij * F;  // times the normalisation in pass 2
+      if constexpr (Tensor) {
+        // Rank-one part: Espanol-Revenga weight clipped at zero (the monotone low-order flux),
+        // with F_ij / r^2 = -t (F >= 0, so the clip commutes with the factor F).
+        const double kxx = 0.5 * (krxx[i] + krxx[pf]);
+        const double kxy = 0.5 * (krxy[i] + krxy[pf]);
+        const double kyy = 0.5 * (kryy[i] + kryy[pf]);
+        const double quad = dx * dx * kxx + 2.0 * (dx * dy) * kxy + dy * dy * kyy;
+        aniso[k] = volumes * std::max(0.0, -((Dim + 2) * quad) * t - (kxx + kyy) * F);
+        gdx[k] = g * dx;
+        gdy[k] = g * dy;
+      }
       k += flux ? 1 : 0;
     }
     row_end_[i] = k;
     norm_[i] = s_.lattice_correction ? std::clamp(Dim / sum, 2.0 / 3.0, 1.5) : 1.0;
-    inv_mass_[i] = 1.0 / f.mass[i];
-    if (!tensor) continue;
+    if (!Tensor) continue;
     corr_xx_[i] = 1.0;
     corr_xy_[i] = 0.0;
     corr_yy_[i] = 1.0;
@@ -167,50 +251,22 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
       corr_xy_[i] = -bxy / (det * beta);
       corr_yy_[i] = bxx / (det * beta);
     }
-    // Tensor split D_i = lambda_i I + R_i: lambda_i the smaller eigenvalue (D_T for a
-    // flow-aligned tensor), R_i = D_i - lambda_i I positive semi-definite of rank <= 1
-    // ((D_L - D_T) e e).
-    const double half_tr = 0.5 * (d.xx[i] + d.yy[i]), half_diff = 0.5 * (d.xx[i] - d.yy[i]);
-    const double lambda = std::max(0.0, half_tr - std::sqrt(half_diff * half_diff + d.xy[i] * d.xy[i]));
-    iso_[i] = lambda;
-    rxx_[i] = d.xx[i] - lambda;
-    rxy_[i] = d.xy[i];
-    ryy_[i] = d.yy[i] - lambda;
+  }
   }
 
-  // Pass 2: the weights of the packed pairs, from F_ij and the neighbours' N_j, D_j.
-  const bool harmonic = s_.mean == PairMean::kHarmonic && !tensor;
-#pragma omp parallel for if (parallel) schedule(dynamic, 256)
+  // Pass 2: the normalisation of the isotropic part, which needs N_j of the neighbours.
+  const double* __restrict norm = norm_.data();
+#pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    const double rho_i = f.rho[i], m_i = f.mass[i], norm_i = norm_[i];
-    const double rdi = rho_i * (tensor ? iso_[i] : d.xx[i]);
+    const double norm_i = norm_[i];
     double sum = 0.0;
     for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
-      const auto p = static_cast<std::size_t>(partner_[k]);
-      const double F = weight_[k];
-      // Isotropic part: Cleary-Monaghan with the pair mean of rho D (rho lambda for a tensor).
-      const double rdj = f.rho[p] * (tensor ? iso_[p] : d.xx[p]);
-      const double kij = !harmonic ? rdi + rdj : (rdi + rdj > 0.0 ? 4.0 * (rdi * rdj) / (rdi + rdj) : 0.0);
-      const double volumes = (m_i * f.mass[p]) / (rho_i * f.rho[p]);
-      double a = volumes * kij * F * (0.5 * (norm_i + norm_[p]));
-      if (tensor) {
-        // Rank-one part: Espanol-Revenga weight clipped at zero (the monotone low-order flux).
-        const double dx = gdx_[k], dy = gdy_[k], g = aniso_[k];
-        const double r2 = dx * dx + dy * dy;
-        const double kxx = 0.5 * (rho_i * rxx_[i] + f.rho[p] * rxx_[p]);
-        const double kxy = 0.5 * (rho_i * rxy_[i] + f.rho[p] * rxy_[p]);
-        const double kyy = 0.5 * (rho_i * ryy_[i] + f.rho[p] * ryy_[p]);
-        const double ee = (dx * dx * kxx + 2.0 * (dx * dy) * kxy + dy * dy * kyy) / r2;
-        const double b = volumes * std::max(0.0, (Dim + 2) * ee - (kxx + kyy)) * F;
-        aniso_[k] = b;
-        a += b;
-        gdx_[k] = g * dx;
-        gdy_[k] = g * dy;
-      }
-      weight_[k] = a;
+      double a = weight[k] * (0.5 * (norm_i + norm[partner[k]]));
+      if constexpr (Tensor) a += aniso[k];
+      weight[k] = a;
       sum += a;
     }
-    row_sum_[i] = sum / m_i;
+    row_sum_[i] = sum / f.mass[i];
   }
 }
 
@@ -255,6 +311,7 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
   r_minus_.resize(n);
   bound_lo_.resize(n);
   bound_hi_.resize(n);
+  if (anti_.capacity() < offsets[n]) anti_.reserve(offsets[n] + offsets[n] / 8);
   anti_.resize(offsets[n]);
   const bool parallel = n > swe::kParallelMin;
   const double* __restrict cc = c.data();
@@ -301,8 +358,9 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
       anti[k] = a;
       pp += std::max(a, 0.0);
       pm += std::min(a, 0.0);
-      c_max = std::max({c_max, cc[p], low[p]});
-      c_min = std::min({c_min, cc[p], low[p]});
+      const double cp = cc[p], lp = low[p];
+      c_max = std::max(c_max, std::max(cp, lp));
+      c_min = std::min(c_min, std::min(cp, lp));
     }
     r_plus_[i] = pp > 0.0 ? std::min(1.0, m * (c_max - low[i]) / pp) : 1.0;
     r_minus_[i] = pm < 0.0 ? std::min(1.0, m * (c_min - low[i]) / pm) : 1.0;
@@ -318,8 +376,9 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
     for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
       const std::size_t p = static_cast<std::size_t>(partner[k]);
       const double a = anti[k];
-      const double lim = a > 0.0 ? std::min(rp, r_minus[p]) : std::min(rm, r_plus[p]);
-      corr += lim * a;
+      // Both candidates, then a select: the sign of a follows no pattern.
+      const double lim_plus = std::min(rp, r_minus[p]), lim_minus = std::min(rm, r_plus[p]);
+      corr += (a > 0.0 ? lim_plus : lim_minus) * a;
     }
     // The limiter keeps C_i within its bounds up to the rounding of the products above (~1e-16
     // of |C^L_i|, which could still leave -1e-105 where C ~ 0); the clamp removes that.
@@ -403,9 +462,11 @@ DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
   const bool tensor = s_.dim == 2 && (s_.op == DiffusionOperator::kTensor ||
                                       (s_.op == DiffusionOperator::kAuto && !d.isotropic));
   if (s_.dim == 1)
-    build_pairs<1>(f, n, d, false, offsets, pairs, row_source);
+    build_pairs<1, false>(f, n, d, offsets, pairs, row_source);
+  else if (tensor)
+    build_pairs<2, true>(f, n, d, offsets, pairs, row_source);
   else
-    build_pairs<2>(f, n, d, tensor, offsets, pairs, row_source);
+    build_pairs<2, false>(f, n, d, offsets, pairs, row_source);
   const double max_sum = *std::max_element(row_sum_.begin(), row_sum_.end());
   if (!(max_sum > 0.0)) return stats;
   stats.tensor = tensor;

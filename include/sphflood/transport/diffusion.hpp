@@ -93,9 +93,9 @@ class Diffusion {
                          std::span<const std::int32_t> row_source, double dt);
 
  private:
-  template <int Dim>
+  template <int Dim, bool Tensor>
   void build_pairs(const particles::FluidParticles& f, std::size_t n_fluid,
-                   const DiffusivityField& d, bool tensor, std::span<const std::size_t> offsets,
+                   const DiffusivityField& d, std::span<const std::size_t> offsets,
                    std::span<const std::uint32_t> pairs, std::span<const std::int32_t> row_source);
   void explicit_isotropic_step(std::vector<double>& c, std::size_t n, std::span<const std::size_t> offsets,
                                double tau);
@@ -124,7 +124,9 @@ class Diffusion {
   std::vector<double> inv_mass_;       // 1 / m_i
   std::vector<double> norm_;           // lattice normalisation 1 / N_i of the isotropic operator
   std::vector<double> corr_xx_, corr_xy_, corr_yy_;  // tensor: gradient correction M_i
-  std::vector<double> iso_, rxx_, rxy_, ryy_;  // tensor split D_i = iso_i I + R_i
+  std::vector<double> rd_;             // rho_i D_i (isotropic) or rho_i lambda_i (tensor)
+  std::vector<double> rxx_, rxy_, ryy_;  // tensor split D_i = lambda_i I + R_i: R_i
+  std::vector<double> krxx_, krxy_, kryy_;  // rho_i R_i
   // Work arrays.
   std::vector<double> conc_, next_, low_, qx_, qy_, anti_, r_plus_, r_minus_, bound_lo_, bound_hi_;
 };
