@@ -6,6 +6,7 @@
 
 #include "sphflood/core/error.hpp"
 #include "sphflood/core/types.hpp"
+#include "sphflood/swe/swe_solver.hpp"
 
 namespace sphflood::transport {
 
@@ -66,11 +67,16 @@ void DiffusivityParameters::validate() const {
 void evaluate_diffusivity(const DiffusivityParameters& p, const particles::FluidParticles& f,
                           std::size_t n, int dim, DiffusivityField& out) {
   out.xx.resize(n);
-  out.xy.assign(n, 0.0);
+  out.xy.resize(n);
   out.yy.resize(n);
-  out.isotropic = true;
-  out.max_trace = 0.0;
   const double sqrt_g = std::sqrt(kGravity);
+  const double eps = p.velocity_epsilon;
+  // Per particle and independent; the reductions (max, and) do not depend on the order, so the
+  // field is the same for any thread count.
+  bool isotropic = true;
+  double max_trace = 0.0;
+#pragma omp parallel for if (n > swe::kParallelMin) schedule(static) reduction(max : max_trace) \
+    reduction(&& : isotropic)
   for (std::size_t i = 0; i < n; ++i) {
     double d_long = p.d_long, d_trans = p.d_trans;
     const double u = f.u_full[i], v = dim == 2 ? f.v_full[i] : 0.0;
@@ -79,7 +85,8 @@ void evaluate_diffusivity(const DiffusivityParameters& p, const particles::Fluid
       const double d = std::max(f.depth[i], 0.0);
       double u_star = 0.0;
       if (p.shear == ShearVelocity::kManning) {
-        u_star = d > 0.0 ? sqrt_g * f.manning[i] * std::sqrt(speed2) / std::pow(d, 1.0 / 6.0) : 0.0;
+        // d^(1/6) as the cube root of the square root: the same to round-off, without pow.
+        u_star = d > 0.0 ? sqrt_g * f.manning[i] * std::sqrt(speed2) / std::cbrt(std::sqrt(d)) : 0.0;
       } else {
         const double slope = std::hypot(f.bed_dx[i], dim == 2 ? f.bed_dy[i] : 0.0);
         u_star = std::sqrt(kGravity * d * slope);
@@ -91,22 +98,25 @@ void evaluate_diffusivity(const DiffusivityParameters& p, const particles::Fluid
     }
     if (dim == 1) {
       out.xx[i] = d_long;
+      out.xy[i] = 0.0;
       out.yy[i] = 0.0;
-      out.max_trace = std::max(out.max_trace, d_long);
+      max_trace = std::max(max_trace, d_long);
       continue;
     }
-    const double eps = p.velocity_epsilon;
     if (d_long == d_trans || speed2 < eps * eps) {
       // Isotropic, or no defined flow direction: D = D_T I.
       out.xx[i] = out.yy[i] = d_trans;
+      out.xy[i] = 0.0;
     } else {
       out.xx[i] = (d_long * u * u + d_trans * v * v) / speed2;
       out.xy[i] = (d_long - d_trans) * u * v / speed2;
       out.yy[i] = (d_trans * u * u + d_long * v * v) / speed2;
-      out.isotropic = false;
+      isotropic = false;
     }
-    out.max_trace = std::max(out.max_trace, out.xx[i] + out.yy[i]);
+    max_trace = std::max(max_trace, out.xx[i] + out.yy[i]);
   }
+  out.isotropic = isotropic;
+  out.max_trace = max_trace;
 }
 
 }  // namespace sphflood::transport
