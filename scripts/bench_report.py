@@ -34,6 +34,18 @@ CHANGES = [
     "of 512 scanned into per-thread buffers and appended in chunk order, so the result does "
     "not depend on the thread count), and the distance test branch-free (every candidate is "
     "written, the write position advances only when it is accepted).",
+    "Pollutant transport: the diffusion pair coefficients in two passes instead of four (the "
+    "geometry of each candidate - r, both kernel derivatives, F_ij, grad W - evaluated once, "
+    "with the lattice sums N_i and B_i, the pair mean of rho D and the clipped rank-one weight "
+    "in the same pass; only the normalisation by N_j is left to the second), candidates beyond "
+    "both supports dropped branch-free and the flux pairs packed at the start of each CSR row, "
+    "so the sub-steps stream through short arrays with no ghost or distance test; one division "
+    "per pair instead of 16 (isotropic) or 25 (tensor) over the old passes (kernel at a fixed h "
+    "per row, F_ij and g_ij from one quotient, e.K.e / r^2 through F_ij / r^2); the pair buffers grow with headroom and are never "
+    "reassigned; the Zalesak limiter's pair selection branch-free; the Elder diffusivity in "
+    "parallel with d^(1/6) as cbrt(sqrt(d)) instead of pow. Round-off changes only; mass stays "
+    "conserved to the last bits (the pair terms are still written symmetrically in i and j) and "
+    "1 and 2 threads give identical concentrations (tests/unit/transport/threads_test.cpp).",
     "Results: the lists are the same; the kernel, limiter and per-row terms change round-off "
     "only (a multiplication by 1/h for a division by h); every unit and validation test passes "
     "unchanged and 1 and 2 threads stay bit-identical (tests/unit/swe/threads_test.cpp).",
