@@ -171,87 +171,87 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   {
     static thread_local std::vector<std::uint32_t> within;  // grows to the longest list, then stays
 #pragma omp for schedule(dynamic, 256)
-  for (std::size_t i = 0; i < n; ++i) {
-    const double xi = x[i], yi = Dim == 2 ? y[i] : 0.0, hi = h[i];
-    const double inv_hi = inv_h[i], dw_scale_i = dw_scale[i], support_i2 = 4.0 * hi * hi;
-    const double vi = volume[i], rdi = rd[i];
-    // The candidates within either support, found branch-free (about 40 % of the neighbour
-    // candidates lie beyond both, in no predictable pattern).
-    const std::size_t candidates = offsets[i + 1] - offsets[i];
-    if (within.size() < candidates) within.resize(candidates);
-    std::size_t count = 0;
-    for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
-      const std::uint32_t j = pairs[o];
-      const double dx = xi - x[j], dy = Dim == 2 ? yi - y[j] : 0.0;
-      const double r2 = dx * dx + dy * dy, hj = h[j];
-      within[count] = j;
-      count += static_cast<std::size_t>((r2 > 0.0) & ((r2 < support_i2) | (r2 < 4.0 * hj * hj)));
-    }
-    double sum = 0.0, bxx = 0.0, bxy = 0.0, byy = 0.0;
-    std::size_t k = offsets[i];
-    for (std::size_t c = 0; c < count; ++c) {
-      const std::size_t j = within[c];
-      const std::int32_t p = j < n_source ? source[j] : -1;
-      const std::size_t q = p >= 0 ? static_cast<std::size_t>(p) : j;
-      const double dx = xi - x[j], dy = Dim == 2 ? yi - y[j] : 0.0;
-      const double r2 = dx * dx + dy * dy;
-      const double r = std::sqrt(r2);
-      const double hj = h[q];
-      const double dw = 0.5 * (dw_scale_i * K::shape_derivative(r * inv_hi) +
-                               dw_scale[q] * K::shape_derivative(r * inv_h[q]));  // <= 0
-      const double h_bar = 0.5 * (hi + hj);
-      // F = -r dw / (r^2 + eta^2) and g = dw / r with one division.
-      const double eta_r2 = r2 + 0.01 * h_bar * h_bar;
-      const double t = dw / (r * eta_r2);
-      const double F = -r2 * t;
-      const double vj = volume[q];
-      sum += vj * r2 * F;
-      double g = 0.0;
-      if constexpr (Tensor) {
-        g = t * eta_r2;
-        const double v = -vj * g;
-        bxx += v * dx * dx;
-        bxy += v * dx * dy;
-        byy += v * dy * dy;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double xi = x[i], yi = Dim == 2 ? y[i] : 0.0, hi = h[i];
+      const double inv_hi = inv_h[i], dw_scale_i = dw_scale[i], support_i2 = 4.0 * hi * hi;
+      const double vi = volume[i], rdi = rd[i];
+      // The candidates within either support, found branch-free (about 40 % of the neighbour
+      // candidates lie beyond both, in no predictable pattern).
+      const std::size_t candidates = offsets[i + 1] - offsets[i];
+      if (within.size() < candidates) within.resize(candidates);
+      std::size_t count = 0;
+      for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
+        const std::uint32_t j = pairs[o];
+        const double dx = xi - x[j], dy = Dim == 2 ? yi - y[j] : 0.0;
+        const double r2 = dx * dx + dy * dy, hj = h[j];
+        within[count] = j;
+        count += static_cast<std::size_t>((r2 > 0.0) & ((r2 < support_i2) | (r2 < 4.0 * hj * hj)));
       }
-      // Wall ghosts and the particle's own periodic image carry no flux; their slot is
-      // overwritten by the next candidate, and i stands in as the partner so that every read
-      // stays in range.
-      const bool flux = (p >= 0) & (static_cast<std::size_t>(p) != i);
-      const std::size_t pf = flux ? static_cast<std::size_t>(p) : i;
-      // Isotropic part without the normalisation (pass 2): Cleary-Monaghan with the pair mean
-      // of rho D (rho lambda for a tensor).
-      const double rdj = rd[pf];
-      const double kij = !harmonic ? rdi + rdj : (rdi + rdj > 0.0 ? 4.0 * (rdi * rdj) / (rdi + rdj) : 0.0);
-      const double volumes = vi * volume[pf];
-      partner[k] = static_cast<std::int32_t>(pf);
-      weight[k] = volumes * kij * F;  // times the normalisation in pass 2
-      if constexpr (Tensor) {
-        // Rank-one part: Espanol-Revenga weight clipped at zero (the monotone low-order flux),
-        // with F_ij / r^2 = -t (F >= 0, so the clip commutes with the factor F).
-        const double kxx = 0.5 * (krxx[i] + krxx[pf]);
-        const double kxy = 0.5 * (krxy[i] + krxy[pf]);
-        const double kyy = 0.5 * (kryy[i] + kryy[pf]);
-        const double quad = dx * dx * kxx + 2.0 * (dx * dy) * kxy + dy * dy * kyy;
-        aniso[k] = volumes * std::max(0.0, -((Dim + 2) * quad) * t - (kxx + kyy) * F);
-        gdx[k] = g * dx;
-        gdy[k] = g * dy;
+      double sum = 0.0, bxx = 0.0, bxy = 0.0, byy = 0.0;
+      std::size_t k = offsets[i];
+      for (std::size_t c = 0; c < count; ++c) {
+        const std::size_t j = within[c];
+        const std::int32_t p = j < n_source ? source[j] : -1;
+        const std::size_t q = p >= 0 ? static_cast<std::size_t>(p) : j;
+        const double dx = xi - x[j], dy = Dim == 2 ? yi - y[j] : 0.0;
+        const double r2 = dx * dx + dy * dy;
+        const double r = std::sqrt(r2);
+        const double hj = h[q];
+        const double dw = 0.5 * (dw_scale_i * K::shape_derivative(r * inv_hi) +
+                                 dw_scale[q] * K::shape_derivative(r * inv_h[q]));  // <= 0
+        const double h_bar = 0.5 * (hi + hj);
+        // F = -r dw / (r^2 + eta^2) and g = dw / r with one division.
+        const double eta_r2 = r2 + 0.01 * h_bar * h_bar;
+        const double t = dw / (r * eta_r2);
+        const double F = -r2 * t;
+        const double vj = volume[q];
+        sum += vj * r2 * F;
+        double g = 0.0;
+        if constexpr (Tensor) {
+          g = t * eta_r2;
+          const double v = -vj * g;
+          bxx += v * dx * dx;
+          bxy += v * dx * dy;
+          byy += v * dy * dy;
+        }
+        // Wall ghosts and the particle's own periodic image carry no flux; their slot is
+        // overwritten by the next candidate, and i stands in as the partner so that every read
+        // stays in range.
+        const bool flux = (p >= 0) & (static_cast<std::size_t>(p) != i);
+        const std::size_t pf = flux ? static_cast<std::size_t>(p) : i;
+        // Isotropic part without the normalisation (pass 2): Cleary-Monaghan with the pair mean
+        // of rho D (rho lambda for a tensor).
+        const double rdj = rd[pf];
+        const double kij = !harmonic ? rdi + rdj : (rdi + rdj > 0.0 ? 4.0 * (rdi * rdj) / (rdi + rdj) : 0.0);
+        const double volumes = vi * volume[pf];
+        partner[k] = static_cast<std::int32_t>(pf);
+        weight[k] = volumes * kij * F;  // times the normalisation in pass 2
+        if constexpr (Tensor) {
+          // Rank-one part: Espanol-Revenga weight clipped at zero (the monotone low-order flux),
+          // with F_ij / r^2 = -t (F >= 0, so the clip commutes with the factor F).
+          const double kxx = 0.5 * (krxx[i] + krxx[pf]);
+          const double kxy = 0.5 * (krxy[i] + krxy[pf]);
+          const double kyy = 0.5 * (kryy[i] + kryy[pf]);
+          const double quad = dx * dx * kxx + 2.0 * (dx * dy) * kxy + dy * dy * kyy;
+          aniso[k] = volumes * std::max(0.0, -((Dim + 2) * quad) * t - (kxx + kyy) * F);
+          gdx[k] = g * dx;
+          gdy[k] = g * dy;
+        }
+        k += flux ? 1 : 0;
       }
-      k += flux ? 1 : 0;
+      row_end_[i] = k;
+      norm_[i] = s_.lattice_correction ? std::clamp(Dim / sum, 2.0 / 3.0, 1.5) : 1.0;
+      if (!Tensor) continue;
+      corr_xx_[i] = 1.0;
+      corr_xy_[i] = 0.0;
+      corr_yy_[i] = 1.0;
+      const double beta = 0.5 * (bxx + byy), det = bxx * byy - bxy * bxy;
+      if (s_.lattice_correction && beta > 0.9 && det > 0.5 * beta * beta) {
+        corr_xx_[i] = byy / (det * beta);
+        corr_xy_[i] = -bxy / (det * beta);
+        corr_yy_[i] = bxx / (det * beta);
+      }
     }
-    row_end_[i] = k;
-    norm_[i] = s_.lattice_correction ? std::clamp(Dim / sum, 2.0 / 3.0, 1.5) : 1.0;
-    if (!Tensor) continue;
-    corr_xx_[i] = 1.0;
-    corr_xy_[i] = 0.0;
-    corr_yy_[i] = 1.0;
-    const double beta = 0.5 * (bxx + byy), det = bxx * byy - bxy * bxy;
-    if (s_.lattice_correction && beta > 0.9 && det > 0.5 * beta * beta) {
-      corr_xx_[i] = byy / (det * beta);
-      corr_xy_[i] = -bxy / (det * beta);
-      corr_yy_[i] = bxx / (det * beta);
-    }
-  }
   }
 
   // Pass 2: the normalisation of the isotropic part, which needs N_j of the neighbours.
