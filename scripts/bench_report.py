@@ -156,16 +156,22 @@ def main():
     w("## Transport at N = 1e5, 1 thread")
     w("")
     base = find(g, "hydro", 1, 100000)
-    w("| transport | particle-steps/s | per CPU s | share transport | cost over hydrodynamics (per CPU s) |")
-    w("|---|---|---|---|---|")
+    w("Cost over hydrodynamics, two ways: *in the run* is the transport time over the rest of the "
+      "step in the same runs (share / (1 - share)), which a slow spell of the shared machine does not "
+      "bias; *between runs* compares the rate per CPU second with the hydrodynamics-only runs of the "
+      "same rounds.")
+    w("")
+    w("| transport | particle-steps/s | per CPU s | share transport | cost in the run | cost between runs (per CPU s) |")
+    w("|---|---|---|---|---|---|")
     for lab, name in [("hydro", "none"), ("isotropic_d0", "isotropic, D = 0"), ("isotropic", "isotropic, D = 0.1 m2/s"),
                       ("elder", "Elder tensor")]:
         rs = find(g, lab, 1, 100000)
         if not rs:
             continue
         extra = (med(base, "particle_steps_per_cpu_s") / med(rs, "particle_steps_per_cpu_s") - 1.0) if base else float("nan")
+        share = med(rs, "share_transport")
         w(f"| {name} | {sci(med(rs, 'particle_steps_per_s'))} | {sci(med(rs, 'particle_steps_per_cpu_s'))} | "
-          f"{med(rs, 'share_transport'):.3f} | {100 * extra:+.1f} % |")
+          f"{share:.3f} | {100 * share / (1.0 - share):+.1f} % | {100 * extra:+.1f} % |")
     w("")
     w("## Reservoir sample scene (`--scene data_samples/reservoir/scene.toml`)")
     w("")
@@ -204,7 +210,10 @@ def main():
     el = find(g, "elder", 1, 100000)
     if el and base:
         extra = med(base, "particle_steps_per_cpu_s") / med(el, "particle_steps_per_cpu_s") - 1.0
-        row("Elder transport adds <= 40 % to hydrodynamics", f"{100 * extra:+.1f} % (per CPU s)", extra <= 0.40)
+        share = med(el, "share_transport")
+        inrun = share / (1.0 - share)
+        row("Elder transport adds <= 40 % to hydrodynamics",
+            f"{100 * inrun:+.1f} % in the run, {100 * extra:+.1f} % between runs (per CPU s)", inrun <= 0.40)
     d0 = find(g, "isotropic_d0", 1, 100000)
     if d0 and base:
         extra = med(base, "particle_steps_per_cpu_s") / med(d0, "particle_steps_per_cpu_s") - 1.0

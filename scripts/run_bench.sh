@@ -41,35 +41,36 @@ mkdir -p "$OUT"
 RESULTS="$OUT/results.jsonl"
 : > "$RESULTS.partial"
 
-# One configuration: label, then the bench arguments.
-bench() {
-  local label="$1"; shift
-  for rep in $(seq 1 "$REPS"); do
-    echo "run_bench: $label (run $rep of $REPS): sphflood bench $*" >&2
-    "$EXE" --quiet bench "$@" --json | python3 -c 'import json,sys; r=json.loads(sys.stdin.read()); r["label"]=sys.argv[1]; print(json.dumps(r))' "$label" >> "$RESULTS.partial"
-  done
-}
+# The configurations are queued first and run interleaved (every configuration once, then the
+# next round), so that a slow spell of the shared machine falls on all of them alike and the
+# ratios between configurations (thread speed-up, transport cost) stay meaningful.
+CONFIGS=()
+queue() { CONFIGS+=("$*"); }
 
 if [ "$BASELINE" = 1 ]; then
-  for t in 1 2; do bench "hydro" --particles 100000 --steps 30 --threads "$t" --transport none; done
-  bench "elder" --particles 100000 --steps 30 --threads 1 --transport elder
-  bench "reservoir" --scene data_samples/reservoir/scene.toml --steps 200 --threads 1
+  for t in 1 2; do queue hydro --particles 100000 --steps 30 --threads "$t" --transport none; done
+  queue elder --particles 100000 --steps 30 --threads 1 --transport elder
+  queue reservoir --scene data_samples/reservoir/scene.toml --steps 200 --threads 1
 else
   SIZES="10000:200 100000:30"
   [ "$QUICK" = 1 ] || SIZES="$SIZES 1000000:8"
   for entry in $SIZES; do
     n="${entry%%:*}"; k="${entry##*:}"
-    for t in 1 2; do
-      bench "hydro" --particles "$n" --steps "$k" --threads "$t" --transport none
-    done
+    for t in 1 2; do queue hydro --particles "$n" --steps "$k" --threads "$t" --transport none; done
   done
-  bench "isotropic" --particles 100000 --steps 30 --threads 1 --transport isotropic --diffusivity 0.1
-  bench "isotropic_d0" --particles 100000 --steps 30 --threads 1 --transport isotropic --diffusivity 0
-  bench "elder" --particles 100000 --steps 30 --threads 1 --transport elder
-  for t in 1 2; do
-    bench "reservoir" --scene data_samples/reservoir/scene.toml --steps 200 --threads "$t"
-  done
+  queue isotropic --particles 100000 --steps 30 --threads 1 --transport isotropic --diffusivity 0.1
+  queue isotropic_d0 --particles 100000 --steps 30 --threads 1 --transport isotropic --diffusivity 0
+  queue elder --particles 100000 --steps 30 --threads 1 --transport elder
+  for t in 1 2; do queue reservoir --scene data_samples/reservoir/scene.toml --steps 200 --threads "$t"; done
 fi
+for rep in $(seq 1 "$REPS"); do
+  for config in "${CONFIGS[@]}"; do
+    set -- $config
+    label="$1"; shift
+    echo "run_bench: $label (round $rep of $REPS): sphflood bench $*" >&2
+    "$EXE" --quiet bench "$@" --json | python3 -c 'import json,sys; r=json.loads(sys.stdin.read()); r["label"]=sys.argv[1]; print(json.dumps(r))' "$label" >> "$RESULTS.partial"
+  done
+done
 mv "$RESULTS.partial" "$RESULTS"
 
 if [ -n "$PROFILE" ]; then
