@@ -68,33 +68,6 @@ std::vector<double> numbers_in(const std::string& text, std::size_t count, const
   return v;
 }
 
-// The refine.* keys; zones are boxes "X0,Y0,X1,Y1,H;..." in map units, made local here.
-// The [[refine_zone]] tables (`tables`, already local) come after the boxes.
-refine::RefinementSettings refinement_settings(const scene::Scene& sc, const terrain::GeoReference& geo,
-                                               const std::vector<refine::RefinementZone>& tables) {
-  refine::RefinementSettings r;
-  r.enabled = sc.boolean("refine.enabled");
-  r.criterion = refine::split_criterion_from_name(sc.string("refine.criterion"));
-  r.factor = sc.number("refine.factor");
-  r.h_max = sc.number("refine.h_max_m");
-  r.depth_min = sc.number("refine.depth_min_m");
-  r.merge = sc.boolean("refine.merge");
-  r.merge_factor = sc.number("refine.merge_factor");
-  r.max_particles = static_cast<std::size_t>(sc.integer("refine.max_particles"));
-  std::stringstream zones(sc.string("refine.zones"));
-  std::string item;
-  while (std::getline(zones, item, ';')) {
-    if (item.find_first_not_of(' ') == std::string::npos) continue;
-    const auto v = numbers_in(item, 5, "refine.zones", "\"X0,Y0,X1,Y1,H\"");
-    const Vec2 a = geo.to_local(Vec2(std::min(v[0], v[2]), std::min(v[1], v[3])));
-    const Vec2 b = geo.to_local(Vec2(std::max(v[0], v[2]), std::max(v[1], v[3])));
-    r.zones.push_back({transport::Polygon{{a, Vec2(b.x(), a.y()), b, Vec2(a.x(), b.y())}}, v[4]});
-  }
-  r.zones.insert(r.zones.end(), tables.begin(), tables.end());
-  if (r.enabled) r.validate();
-  return r;
-}
-
 std::string time_tag(double t) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "t%06lld", static_cast<long long>(std::llround(t)));
@@ -274,10 +247,8 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file, const For
   in.config.open_boundary_spacing = in.spacing;
   in.config.virtual_walls = &*in.walls;
   if (!scene_file.empty()) in.zone_specs = scene::load_refine_zones(scene_file);
-  in.config.refinement = refinement_settings(
-      sc, geo, scene::resolve_refine_zones(in.zone_specs, geo, [&geo](const fs::path& file) {
-        return io::read_source_mask(file, geo);
-      }));
+  in.config.refinement = scene::refinement_settings(
+      sc, geo, in.zone_specs, [&geo](const fs::path& file) { return io::read_source_mask(file, geo); });
   in.config.sources = in.sources;
   return in;
 }

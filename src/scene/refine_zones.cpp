@@ -1,6 +1,7 @@
 // [[refine_zone]] tables: parsing, validation, map-to-local resolution, the record.
 #include "sphflood/scene/refine_zones.hpp"
 
+#include <algorithm>
 #include <sstream>
 #include <toml++/toml.h>
 
@@ -75,6 +76,35 @@ std::vector<refine::RefinementZone> resolve_refine_zones(const std::vector<Refin
     zones.push_back({p, s.h});
   }
   return zones;
+}
+
+refine::RefinementSettings refinement_settings(const Scene& sc, const terrain::GeoReference& geo,
+                                               const std::vector<RefineZoneSpec>& specs,
+                                               const ZoneMaskReader& read_mask) {
+  refine::RefinementSettings r;
+  r.enabled = sc.boolean("refine.enabled");
+  r.criterion = refine::split_criterion_from_name(sc.string("refine.criterion"));
+  r.factor = sc.number("refine.factor");
+  r.h_max = sc.number("refine.h_max_m");
+  r.depth_min = sc.number("refine.depth_min_m");
+  r.merge = sc.boolean("refine.merge");
+  r.merge_factor = sc.number("refine.merge_factor");
+  r.max_particles = static_cast<std::size_t>(sc.integer("refine.max_particles"));
+  std::stringstream boxes(sc.string("refine.zones"));
+  std::string item;
+  while (std::getline(boxes, item, ';')) {
+    if (item.find_first_not_of(' ') == std::string::npos) continue;
+    const auto v = detail::parse_number_list(
+        item, "refine.zones = \"" + item + "\" is not \"X0,Y0,X1,Y1,H\" (numbers in the DEM's map units)",
+        {"X0", "Y0", "X1", "Y1", "H"}, 5);
+    const Vec2 a = geo.to_local(Vec2(std::min(v[0], v[2]), std::min(v[1], v[3])));
+    const Vec2 b = geo.to_local(Vec2(std::max(v[0], v[2]), std::max(v[1], v[3])));
+    r.zones.push_back({transport::Polygon{{a, Vec2(b.x(), a.y()), b, Vec2(a.x(), b.y())}}, v[4]});
+  }
+  const auto tables = resolve_refine_zones(specs, geo, read_mask);
+  r.zones.insert(r.zones.end(), tables.begin(), tables.end());
+  if (r.enabled) r.validate();
+  return r;
 }
 
 std::string refine_zones_to_toml(const std::vector<RefineZoneSpec>& specs) {

@@ -9,6 +9,7 @@
 
 #include "sphflood/core/types.hpp"
 #include "sphflood/refine/refinement.hpp"
+#include "sphflood/scene/scene.hpp"
 #include "sphflood/terrain/geo_reference.hpp"
 #include "sphflood/transport/sources.hpp"
 
@@ -35,6 +36,13 @@ using ZoneMaskReader = std::function<transport::MaskGrid(const std::filesystem::
 std::vector<refine::RefinementZone> resolve_refine_zones(const std::vector<RefineZoneSpec>& specs,
                                                          const terrain::GeoReference& dem,
                                                          const ZoneMaskReader& read_mask);
+
+// Every refinement setting of a run: the refine.* keys of `sc` (refine.zones boxes
+// "X0,Y0,X1,Y1,H;..." in map units, made local), then the [[refine_zone]] tables `specs`;
+// validated when refine.enabled. InputError naming the key or zone otherwise.
+refine::RefinementSettings refinement_settings(const Scene& sc, const terrain::GeoReference& geo,
+                                               const std::vector<RefineZoneSpec>& specs,
+                                               const ZoneMaskReader& read_mask);
 
 // The specs as [[refine_zone]] tables (map coordinates, absolute mask paths, numbers that read
 // back bit for bit) for the resolved scene; "" for none.
