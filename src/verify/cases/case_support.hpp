@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "sphflood/verify/cases.hpp"
+#include "sphflood/verify/error_norms.hpp"
 
 namespace sphflood::verify::detail {
 
@@ -49,6 +50,12 @@ class Checks {
 
 // A record with the case's identity filled in and every optional field NaN.
 CaseRecord make_record(const std::string& name, int dimension, const std::string& field, double spacing);
+// The record's E1, E2 and Einf from one set of norms.
+inline void set_norms(CaseRecord& rec, const ErrorNorms& n) {
+  rec.e1 = n.e1;
+  rec.e2 = n.e2;
+  rec.einf = n.einf;
+}
 
 // %g-style short text of a number for messages.
 std::string num(double value);

@@ -120,9 +120,7 @@ void fill_common(CaseRecord& rec, const DamBreakRun& r, const ErrorNorms& n) {
   rec.particles = r.particles;
   rec.steps = r.steps;
   rec.wall_s = r.wall_s;
-  rec.e1 = n.e1;
-  rec.e2 = n.e2;
-  rec.einf = n.einf;
+  set_norms(rec, n);
   rec.mass_error = std::abs(r.mass_after - r.mass_before) / r.mass_before;
   rec.min_c = r.min_c;
   rec.max_c = r.max_c;

@@ -79,9 +79,7 @@ CaseRecord uniform_channel(double dx) {
   CaseRecord rec = make_record("open-channel-1d", 1, "d on the particles at 2600 s against 1 m", dx);
   rec.particles = sim.fluid_count();
   rec.steps = sim.steps();
-  rec.e1 = n.e1;
-  rec.e2 = n.e2;
-  rec.einf = n.einf;
+  set_norms(rec, n);
   rec.mass_error = balance;
   const double pollutant_residual = sim.pollutant_balance().relative_residual();
   rec.metrics = {{"max_rel_depth_error", worst_d},
@@ -213,9 +211,7 @@ CaseRecord ogata_banks_at(const char* name, double D, double t, double L, double
   CaseRecord rec = make_record(name, 1, "C on the particles at " + detail::num(t) + " s", dx);
   rec.particles = sim.fluid_count();
   rec.steps = sim.steps();
-  rec.e1 = n.e1;
-  rec.e2 = n.e2;
-  rec.einf = n.einf;
+  set_norms(rec, n);
   rec.mass_error = std::abs(sim.pollutant_balance().relative_residual());
   rec.min_c = min_c;
   rec.max_c = max_c;
@@ -267,9 +263,7 @@ CaseRecord box_open_at(const char* name, double D, double dx) {
   CaseRecord rec = make_record(name, 1, "C on the particles at 1300 s", dx);
   rec.particles = sim.fluid_count();
   rec.steps = sim.steps();
-  rec.e1 = norms[0].e1;
-  rec.e2 = norms[0].e2;
-  rec.einf = norms[0].einf;
+  set_norms(rec, norms[0]);
   rec.mass_error = worst_balance;
   rec.min_c = min_c;
   rec.max_c = max_c;
@@ -374,9 +368,7 @@ CaseRecord inclined_channel(double dx) {
   CaseRecord rec = make_record("open-channel-2d", 2, "d on the particles 50 m from the buffers at 300 s against 5 m", dx);
   rec.particles = sim.fluid_count();
   rec.steps = sim.steps();
-  rec.e1 = e.e1;
-  rec.e2 = e.e2;
-  rec.einf = e.einf;
+  set_norms(rec, e);
   rec.mass_error = std::abs(sim.pollutant_balance().relative_residual());
   rec.metrics = {{"max_rel_depth_error", worst_d}, {"max_rel_velocity_error", worst_u}, {"disc_offset_m", offset}};
   rec.wall_s = clock.seconds();

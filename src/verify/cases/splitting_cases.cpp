@@ -102,9 +102,7 @@ CaseRecord ritter_split(double dx) {
       make_record("ritter-2d-split", 2, "h on [1500, 2000] m with splitting (5 m bin means, 1 m nodes)", dx);
   rec.particles = split.particles;
   rec.steps = plain.steps + split.steps;  // both runs
-  rec.e1 = split.front.e1;
-  rec.e2 = split.front.e2;
-  rec.einf = split.front.einf;
+  set_norms(rec, split.front);
   rec.mass_error = std::max(plain.mass_error, split.mass_error);
   rec.metrics = {{"e1_front_plain", plain.front.e1},
                  {"e1_front_split", split.front.e1},
@@ -310,9 +308,7 @@ CaseRecord lake_record(const std::string& name, const LakeRun& r, double dx, con
   CaseRecord rec = make_record(name, 2, "d against eta0 - b on the particles at 20 s", dx);
   rec.particles = r.particles;
   rec.steps = r.steps;
-  rec.e1 = r.depth.e1;
-  rec.e2 = r.depth.e2;
-  rec.einf = r.depth.einf;
+  set_norms(rec, r.depth);
   rec.mass_error = r.mass_error;
   rec.metrics = {{"max_u_0_20s", r.max_u},
                  {"max_u_15_20s", r.max_u_end},
@@ -431,9 +427,7 @@ CaseRecord disc_refine_zone(double dx) {
   CaseRecord rec = make_record("disc-refine-zone", 2, "C on the particles at 60 s", dx);
   rec.particles = sim.fluid_count();
   rec.steps = sim.steps();
-  rec.e1 = n.e1;
-  rec.e2 = n.e2;
-  rec.einf = n.einf;
+  set_norms(rec, n);
   rec.mass_error = worst_mass;
   rec.min_c = c_min;
   rec.max_c = c_max;

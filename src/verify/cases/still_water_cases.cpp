@@ -114,9 +114,7 @@ CaseRecord lake(const std::string& name, int dim, double eta0, double dx) {
   CaseRecord rec = make_record(name, dim, "d against eta0 - b on the particles at 100 s", dx);
   rec.particles = r.particles;
   rec.steps = r.steps;
-  rec.e1 = r.depth.e1;
-  rec.e2 = r.depth.e2;
-  rec.einf = r.depth.einf;
+  set_norms(rec, r.depth);
   rec.mass_error = r.mass_error;
   rec.metrics = {{"max_u_50_75s", r.max_u_early},
                  {"max_u_75_100s", r.max_u},
@@ -163,9 +161,7 @@ CaseRecord box_still(double D, double dx) {
   CaseRecord rec = make_record(D == 5.0 ? "box-still-1d-d5" : "box-still-1d-d50", 1, "C on the particles at 1300 s", dx);
   rec.particles = sim.fluid_count();
   rec.steps = sim.steps();
-  rec.e1 = n.e1;
-  rec.e2 = n.e2;
-  rec.einf = n.einf;
+  set_norms(rec, n);
   rec.mass_error = std::abs(sim.pollutant_mass() - m0) / m0;
   rec.min_c = min_c;
   rec.max_c = max_c;
@@ -214,9 +210,7 @@ CaseRecord disc_still(double dx) {
   CaseRecord rec = make_record("disc-still-2d", 2, "C on the particles at 50 s", dx);
   rec.particles = sim.fluid_count();
   rec.steps = sim.steps();
-  rec.e1 = n.e1;
-  rec.e2 = n.e2;
-  rec.einf = n.einf;
+  set_norms(rec, n);
   rec.mass_error = std::abs(sim.pollutant_mass() - m0) / m0;
   rec.min_c = min_c;
   rec.max_c = max_c;

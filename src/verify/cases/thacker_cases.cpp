@@ -107,9 +107,7 @@ CaseRecord thacker(double dx) {
   CaseRecord rec = make_record("thacker-2d", 2, "h (SPH summation) at the 0.04 m reference nodes after one period", dx);
   rec.particles = sim.fluid_count();
   rec.steps = sim.steps();
-  rec.e1 = nodes_norms.e1;
-  rec.e2 = nodes_norms.e2;
-  rec.einf = nodes_norms.einf;
+  set_norms(rec, nodes_norms);
   rec.mass_error = std::abs(sim.water_mass() - mass_before) / mass_before;
   rec.metrics = {{"e1_inner_0.8a", e1_inner},
                  {"e1_particles", e1_particles},

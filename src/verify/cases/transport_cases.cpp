@@ -128,9 +128,7 @@ CaseRecord box_uniform(const std::string& name, double D, double dx) {
   }
   rec.particles = sim.fluid_count();
   rec.steps = sim.steps();
-  rec.e1 = norms[0].e1;
-  rec.e2 = norms[0].e2;
-  rec.einf = norms[0].einf;
+  set_norms(rec, norms[0]);
   rec.mass_error = watch.mass_drift;
   rec.min_c = watch.min_c;
   rec.max_c = watch.max_c;
@@ -225,9 +223,7 @@ CaseRecord disc_uniform(const std::string& name, double d_long, double d_trans, 
   CaseRecord rec = make_record(name, 2, "C on the particles at 60 s", dx);
   rec.particles = sim.fluid_count();
   rec.steps = sim.steps();
-  rec.e1 = n.e1;
-  rec.e2 = n.e2;
-  rec.einf = n.einf;
+  set_norms(rec, n);
   rec.mass_error = watch.mass_drift;
   rec.min_c = watch.min_c;
   rec.max_c = watch.max_c;
@@ -291,9 +287,7 @@ CaseRecord stiff(double dx) {
   CaseRecord rec = make_record("stiff-2d", 2, "C on the particles at 300 s against the fully mixed mean", dx);
   rec.particles = sim.fluid_count();
   rec.steps = sim.steps();
-  rec.e1 = n.e1;
-  rec.e2 = n.e2;
-  rec.einf = n.einf;
+  set_norms(rec, n);
   rec.mass_error = watch.mass_drift;
   rec.min_c = watch.min_c;
   rec.max_c = watch.max_c;
