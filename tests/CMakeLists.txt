@@ -2,6 +2,13 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Every test writes its scratch files under the build tree (TMPDIR, which
+# std::filesystem::temp_directory_path() and mktemp honour), so that two checkouts or build
+# folders running the same test at once never share a folder.
+set(SPHFLOOD_TEST_TMP ${CMAKE_BINARY_DIR}/test_tmp)
+file(MAKE_DIRECTORY ${SPHFLOOD_TEST_TMP})
+set(SPHFLOOD_TEST_ENV "TMPDIR=${SPHFLOOD_TEST_TMP}")
+
 function(sphflood_unit_test name)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${name}/*.cpp)
   if(NOT sources)
@@ -13,7 +20,7 @@ function(sphflood_unit_test name)
     SPHFLOOD_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     SPHFLOOD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
     SPHFLOOD_EXE="$<TARGET_FILE:sphflood>")
-  gtest_discover_tests(test_${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(test_${name} PROPERTIES LABELS unit ENVIRONMENT ${SPHFLOOD_TEST_ENV} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 sphflood_unit_test(core sphflood_core)
@@ -39,7 +46,7 @@ if(validation_sources)
   add_executable(test_validation ${validation_sources})
   target_link_libraries(test_validation PRIVATE sphflood_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_validation PRIVATE SPHFLOOD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-  gtest_discover_tests(test_validation PROPERTIES LABELS validation DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(test_validation PROPERTIES LABELS validation ENVIRONMENT ${SPHFLOOD_TEST_ENV} DISCOVERY_TIMEOUT 60)
 endif()
 
 # Benchmarks: executables that print tables, never timed tests.
@@ -53,11 +60,11 @@ target_link_libraries(sphflood_micro_bench PRIVATE sphflood_io benchmark::benchm
 # The outputs open in QGIS as they are (headless QGIS from python3-qgis): label `gis`.
 add_test(NAME QgisOpensOutputs
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gis/qgis_opens_outputs.sh $<TARGET_FILE:sphflood> ${CMAKE_SOURCE_DIR})
-set_tests_properties(QgisOpensOutputs PROPERTIES LABELS gis TIMEOUT 120)
+set_tests_properties(QgisOpensOutputs PROPERTIES LABELS gis ENVIRONMENT ${SPHFLOOD_TEST_ENV} TIMEOUT 120)
 # The forecast's maps in QGIS: concentration and depth rasters with their styles (label `qgis`).
 add_test(NAME QgisOpensForecast
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gis/qgis_opens_forecast.sh $<TARGET_FILE:sphflood> ${CMAKE_SOURCE_DIR})
-set_tests_properties(QgisOpensForecast PROPERTIES LABELS qgis TIMEOUT 300)
+set_tests_properties(QgisOpensForecast PROPERTIES LABELS qgis ENVIRONMENT ${SPHFLOOD_TEST_ENV} TIMEOUT 300)
 
 # Stability suite of stiff and extreme scenes (issue 8): ctest label `stress`. Every step of
 # every scene is checked (finite fields, depth > 0, C bounds, mass, no time-step collapse);
@@ -70,5 +77,5 @@ if(stress_sources)
     SPHFLOOD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
     SPHFLOOD_EXE="$<TARGET_FILE:sphflood>")
   add_dependencies(test_stress sphflood)
-  gtest_discover_tests(test_stress PROPERTIES LABELS stress DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(test_stress PROPERTIES LABELS stress ENVIRONMENT ${SPHFLOOD_TEST_ENV} DISCOVERY_TIMEOUT 60)
 endif()
