@@ -2,7 +2,6 @@
 #include "sphflood/io/source_mask.hpp"
 
 #include <gdal_priv.h>
-#include <gdal_utils.h>
 #include <ogr_spatialref.h>
 
 #include <algorithm>
@@ -14,6 +13,7 @@
 #include "sphflood/core/log.hpp"
 #include "sphflood/core/text.hpp"
 #include "sphflood/io/gdal_session.hpp"
+#include "raster_input.hpp"
 
 namespace sphflood::io {
 namespace {
@@ -25,57 +25,7 @@ using detail::DatasetPtr;
 using detail::extent_text;
 using detail::quoted;
 
-DatasetPtr open_mask(const fs::path& path) {
-  detail::ensure_gdal_registered();
-  std::error_code ec;
-  if (!fs::exists(path, ec))
-    throw InputError("source mask file " + quoted(path) +
-                     " does not exist; check the path (a "
-                     "relative mask path in a scene is relative to the scene file's folder)");
-  if (fs::is_directory(path, ec))
-    throw InputError("source mask " + quoted(path) + " is a directory, not a raster file");
-  detail::GdalErrorCapture capture;
-  DatasetPtr ds(GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY));
-  if (!ds) {
-    const std::string reason = capture.last_message();
-    throw InputError("source mask file " + quoted(path) + " is not a raster GDAL can read" +
-                     (reason.empty() ? "" : " (" + reason + ")") +
-                     "; give a GeoTIFF or another single-band GDAL raster");
-  }
-  if (ds->GetRasterCount() != 1)
-    throw InputError("source mask file " + quoted(path) + " has " +
-                     std::to_string(ds->GetRasterCount()) +
-                     " bands; a mask is a single-band raster (extract one with gdal_translate -b 1 "
-                     "in.tif out.tif)");
-  double gt[6];
-  if (ds->GetGeoTransform(gt) != CE_None)
-    throw InputError("source mask file " + quoted(path) +
-                     " has no geotransform (no georeferencing); assign one with gdal_translate "
-                     "-a_ullr or gdal_edit.py");
-  if (gt[2] != 0.0 || gt[4] != 0.0)
-    throw InputError(
-        "source mask file " + quoted(path) +
-        " has a rotated geotransform; make it north-up first: gdalwarp in.tif out.tif");
-  return ds;
-}
-
-GeoReference mask_geo(GDALDataset& ds) {
-  GeoReference geo;
-  geo.width = ds.GetRasterXSize();
-  geo.height = ds.GetRasterYSize();
-  double gt[6];
-  ds.GetGeoTransform(gt);
-  for (int k = 0; k < 6; ++k) geo.geotransform[k] = gt[k];
-  if (const OGRSpatialReference* srs = ds.GetSpatialRef(); srs && !srs->IsEmpty()) {
-    char* wkt = nullptr;
-    const char* options[] = {"FORMAT=WKT2_2018", nullptr};
-    srs->exportToWkt(&wkt, options);
-    geo.crs_wkt = wkt ? wkt : "";
-    CPLFree(wkt);
-    geo.crs_name = srs->GetName() ? srs->GetName() : "";
-  }
-  return geo;
-}
+constexpr const char* kWhat = "source mask";
 
 // The mask's extent in the DEM's CRS (edges densified, so a curved image of a reprojected
 // rectangle is bounded); InputError when PROJ cannot relate the two CRSs.
@@ -125,74 +75,22 @@ std::array<double, 4> extent_in_dem_crs(const GeoReference& mask, const GeoRefer
   return out;
 }
 
-DatasetPtr warp_onto_dem(GDALDataset& src, const GeoReference& mask, const GeoReference& dem,
-                         const fs::path& path) {
-  const auto e = dem.extent();
-  std::vector<std::string> args{"-of",
-                                "MEM",
-                                "-r",
-                                "near",
-                                "-te",
-                                text::format_number(e[0], 17),
-                                text::format_number(e[1], 17),
-                                text::format_number(e[2], 17),
-                                text::format_number(e[3], 17),
-                                "-ts",
-                                std::to_string(dem.width),
-                                std::to_string(dem.height),
-                                "-ot",
-                                "Float64",
-                                "-dstnodata",
-                                "nan"};
-  if (!dem.crs_wkt.empty()) {
-    args.insert(args.end(), {"-t_srs", dem.crs_wkt});
-    if (mask.crs_wkt.empty()) args.insert(args.end(), {"-s_srs", dem.crs_wkt});
-  }
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  detail::GdalErrorCapture capture;
-  GDALWarpAppOptions* options = GDALWarpAppOptionsNew(argv.data(), nullptr);
-  if (!options) throw InputError("internal: invalid GDAL warp options for " + quoted(path));
-  GDALDatasetH src_handle = GDALDataset::ToHandle(&src);
-  int usage_error = 0;
-  GDALDatasetH out = GDALWarp("", nullptr, 1, &src_handle, options, &usage_error);
-  GDALWarpAppOptionsFree(options);
-  if (!out)
-    throw InputError("GDAL could not resample source mask " + quoted(path) +
-                     " onto the DEM grid: " + capture.last_message() +
-                     "; reproject it to the DEM's CRS with gdalwarp first");
-  return DatasetPtr(GDALDataset::FromHandle(out));
-}
-
 // Band 1 as inside flags: value > 0, not nodata (GDAL mask band), finite.
 std::vector<std::uint8_t> read_flags(GDALDataset& ds, const fs::path& path) {
-  const int w = ds.GetRasterXSize();
-  const int h = ds.GetRasterYSize();
-  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-  std::vector<double> values(n);
-  std::vector<std::uint8_t> valid(n, 1);
-  GDALRasterBand* band = ds.GetRasterBand(1);
-  detail::GdalErrorCapture capture;
-  if (band->RasterIO(GF_Read, 0, 0, w, h, values.data(), w, h, GDT_Float64, 0, 0) != CE_None)
-    throw InputError("cannot read the cells of source mask " + quoted(path) + ": " +
-                     capture.last_message());
-  if (!(band->GetMaskFlags() & GMF_ALL_VALID) &&
-      band->GetMaskBand()->RasterIO(GF_Read, 0, 0, w, h, valid.data(), w, h, GDT_Byte, 0, 0) !=
-          CE_None)
-    throw InputError("cannot read the nodata mask of source mask " + quoted(path) + ": " +
-                     capture.last_message());
-  std::vector<std::uint8_t> inside(n);
-  for (std::size_t k = 0; k < n; ++k)
-    inside[k] = (valid[k] != 0 && std::isfinite(values[k]) && values[k] > 0.0) ? 1 : 0;
+  std::vector<double> values;
+  std::vector<std::uint8_t> inside;
+  detail::read_values(ds, values, inside, path, kWhat);
+  for (std::size_t k = 0; k < values.size(); ++k) inside[k] = inside[k] != 0 && values[k] > 0.0 ? 1 : 0;
   return inside;
 }
 
 }  // namespace
 
 transport::MaskGrid read_source_mask(const fs::path& path, const GeoReference& dem) {
-  DatasetPtr ds = open_mask(path);
-  const GeoReference mask = mask_geo(*ds);
+  DatasetPtr ds = detail::open_raster(path, kWhat,
+                                      " (a relative mask path in a scene is relative to the scene file's folder)");
+  // A mask may come in any CRS (it is reprojected), in feet as well as in metres.
+  const GeoReference mask = detail::describe(*ds, path, kWhat, false);
   if (mask.crs_wkt.empty() && !dem.crs_wkt.empty())
     log::warning("source mask " + quoted(path) + " declares no CRS; taking the DEM's (" +
                  dem.crs_name + ")");
@@ -218,7 +116,8 @@ transport::MaskGrid read_source_mask(const fs::path& path, const GeoReference& d
   const bool same_grid = same_crs && mask.width == dem.width && mask.height == dem.height &&
                          mask.geotransform == dem.geotransform;
   if (!same_grid) {
-    ds = warp_onto_dem(*ds, mask, dem, path);
+    ds = detail::warp_to_memory(*ds, detail::onto_grid_args(mask, dem, "near"), path, kWhat,
+                                "; reproject it to the DEM's CRS with gdalwarp first");
     log::info("source mask " + quoted(path) + " resampled by GDAL (nearest) onto the DEM grid");
   }
   const std::vector<std::uint8_t> flags = read_flags(*ds, path);
