@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "sphflood/core/error.hpp"
@@ -12,6 +13,59 @@
 namespace sphflood::terrain {
 
 using Kernel = kernels::CubicSpline2D;
+
+namespace {
+
+// A fit is accepted only when its normal matrix is well conditioned (too few or collinear
+// particles make it singular).
+constexpr double kMinRcond = 1e-9;
+
+// Whether ldlt.rcond() > kMinRcond, mostly without computing it. Eigen's rcond() is
+// 1 / (||A||_1 est), where est is the 1-norm of A^{-1} v for some v of unit 1-norm, so
+// est <= ||A^{-1}||_1; and from A = P^T L D L^T P (P a permutation, which leaves 1-norms as they
+// are), ||A^{-1}||_1 <= ||L^{-T}||_1 ||D^{-1}||_1 ||L^{-1}||_1 = ||L^{-1}||_inf ||L^{-1}||_1 /
+// min |d_k|. Where that bound already puts the reciprocal condition number above twice the
+// threshold (a factor far beyond the round-off of est), the estimate would have accepted too;
+// only the doubtful rest runs the estimate, which costs several triangular solves. The decision
+// is then the estimate's own, so which fit is taken does not change.
+template <int N>
+bool well_conditioned(const Eigen::LDLT<Eigen::Matrix<double, N, N>>& ldlt, double a_l1) {
+  if (ldlt.info() != Eigen::Success) return false;
+  const auto& m = ldlt.matrixLDLT();  // L strictly below the diagonal, D on it
+  double d_min = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < N; ++k) d_min = std::min(d_min, std::abs(m(k, k)));
+  // A pivot at or below DBL_MIN is dropped by Eigen's solve (a pseudo-inverse): no bound.
+  if (a_l1 > 0.0 && d_min > std::numeric_limits<double>::min()) {
+    // X = L^{-1} (unit lower triangular) by forward substitution, column by column.
+    double x[N][N] = {};
+    for (int c = 0; c < N; ++c) {
+      x[c][c] = 1.0;
+      for (int r = c + 1; r < N; ++r) {
+        double sum = 0.0;
+        for (int k = c; k < r; ++k) sum -= m(r, k) * x[k][c];
+        x[r][c] = sum;
+      }
+    }
+    double col_max = 0.0, row_max = 0.0;
+    for (int a = 0; a < N; ++a) {
+      double col = 0.0, row = 0.0;
+      for (int b = 0; b < N; ++b) col += std::abs(x[b][a]), row += std::abs(x[a][b]);
+      col_max = std::max(col_max, col);
+      row_max = std::max(row_max, row);
+    }
+    const double rcond_bound = d_min / (a_l1 * col_max * row_max);
+    if (rcond_bound > 2.0 * kMinRcond) return true;
+  }
+  return ldlt.rcond() > kMinRcond;
+}
+
+// ||A||_1, the largest absolute column sum of the symmetric matrix A.
+template <int N>
+double l1_norm(const Eigen::Matrix<double, N, N>& a) {
+  return a.cwiseAbs().colwise().sum().maxCoeff();
+}
+
+}  // namespace
 
 BedParticles::BedParticles(const Dem& dem, const Roughness& roughness, double kappa_b)
     : width_(dem.width()), height_(dem.height()), kappa_(kappa_b) {
@@ -146,12 +200,10 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
   A = A.selfadjointView<Eigen::Lower>();
   const Vec2 q0 = -centroid / h;  // p in the fit's coordinates
 
-  // Try the quadratic, then the linear, then the constant fit; accept a fit only when its
-  // normal matrix is well conditioned (too few or collinear particles make it singular).
-  constexpr double kMinRcond = 1e-9;
+  // Try the quadratic, then the linear, then the constant fit, each only where well conditioned.
   if (s.neighbours >= 6) {
     Eigen::LDLT<Mat6> ldlt(A);
-    if (ldlt.info() == Eigen::Success && ldlt.rcond() > kMinRcond) {
+    if (well_conditioned(ldlt, l1_norm(A))) {
       const Vec6 c = ldlt.solve(rhs);
       Mat2 H;
       H << c[3], c[4], c[4], c[5];
@@ -166,7 +218,7 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
   if (s.neighbours >= 3) {
     const Eigen::Matrix3d A3 = A.topLeftCorner<3, 3>();
     Eigen::LDLT<Eigen::Matrix3d> ldlt(A3);
-    if (ldlt.info() == Eigen::Success && ldlt.rcond() > kMinRcond) {
+    if (well_conditioned(ldlt, l1_norm(A3))) {
       const Eigen::Vector3d c = ldlt.solve(rhs.head<3>());
       const Vec2 g(c[1], c[2]);
       s.elevation = b_ref + c[0] + g.dot(q0);
