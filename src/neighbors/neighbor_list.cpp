@@ -24,6 +24,29 @@ constexpr std::size_t kMinParallel = 2048;
 // enough that a thread's buffer stays in cache (512 rows x ~30 entries x 4 bytes = 60 kB).
 constexpr std::size_t kChunkRows = 512;
 
+// Rows up to this long are sorted by insertion (see sort_row).
+constexpr std::ptrdiff_t kInsertionSortMax = 64;
+
+// Sorts one neighbour row ascending (its entries are distinct). The forward entries arrive
+// nearly sorted: the scan visits cell rows in ascending cell order and every cell's particles
+// in ascending index, and the particles are numbered in cell order at every reordering, so
+// only particles that changed cell since then, and the few reverse entries at the end, are
+// out of place. Insertion sort costs one comparison per entry plus one move per inversion
+// there, several times less than std::sort; long rows, whose disorder is not bounded, still
+// go to std::sort. The result is the same either way: a sorted sequence of distinct values.
+void sort_row(Index* first, Index* last) {
+  if (last - first > kInsertionSortMax) {
+    std::sort(first, last);
+    return;
+  }
+  for (Index* i = first + 1; i < last; ++i) {
+    const Index v = *i;
+    Index* j = i;
+    for (; j > first && *(j - 1) > v; --j) *j = *(j - 1);
+    *j = v;
+  }
+}
+
 // Inclusive range of cells [x0, x1] x [y0, y1].
 struct Box {
   int x0, x1, y0, y1;
@@ -271,9 +294,7 @@ void NeighborList::build_impl(const CellGrid& grid) {
   // Ascending order makes the lists independent of the thread count and scan order, and
   // gives the solver monotone memory access over j.
 #pragma omp parallel for schedule(dynamic, 256) if (n >= kMinParallel)
-  for (std::size_t i = 0; i < n; ++i)
-    std::sort(indices_.begin() + static_cast<std::ptrdiff_t>(offsets_[i]),
-              indices_.begin() + static_cast<std::ptrdiff_t>(offsets_[i + 1]));
+  for (std::size_t i = 0; i < n; ++i) sort_row(indices_.data() + offsets_[i], indices_.data() + offsets_[i + 1]);
 }
 
 }  // namespace sphflood::neighbors

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "sphflood/core/error.hpp"
@@ -20,29 +21,51 @@ namespace {
 // particles make it singular).
 constexpr double kMinRcond = 1e-9;
 
-// Whether ldlt.rcond() > kMinRcond, mostly without computing it. Eigen's rcond() is
-// 1 / (||A||_1 est), where est is the 1-norm of A^{-1} v for some v of unit 1-norm, so
-// est <= ||A^{-1}||_1; and from A = P^T L D L^T P (P a permutation, which leaves 1-norms as they
-// are), ||A^{-1}||_1 <= ||L^{-T}||_1 ||D^{-1}||_1 ||L^{-1}||_1 = ||L^{-1}||_inf ||L^{-1}||_1 /
-// min |d_k|. Where that bound already puts the reciprocal condition number above twice the
-// threshold (a factor far beyond the round-off of est), the estimate would have accepted too;
-// only the doubtful rest runs the estimate, which costs several triangular solves. The decision
-// is then the estimate's own, so which fit is taken does not change.
+// ||A||_1, the largest absolute column sum of the symmetric matrix A.
 template <int N>
-bool well_conditioned(const Eigen::LDLT<Eigen::Matrix<double, N, N>>& ldlt, double a_l1) {
-  if (ldlt.info() != Eigen::Success) return false;
-  const auto& m = ldlt.matrixLDLT();  // L strictly below the diagonal, D on it
-  double d_min = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < N; ++k) d_min = std::min(d_min, std::abs(m(k, k)));
-  // A pivot at or below DBL_MIN is dropped by Eigen's solve (a pseudo-inverse): no bound.
-  if (a_l1 > 0.0 && d_min > std::numeric_limits<double>::min()) {
+double l1_norm(const Eigen::Matrix<double, N, N>& a) {
+  return a.cwiseAbs().colwise().sum().maxCoeff();
+}
+
+// A = L D L^T of a small symmetric positive definite matrix, written out for fixed N: Eigen's
+// LDLT works on blocks of run-time size and costs several times more at N = 6, and every fluid
+// particle fits one such matrix per step. Without pivoting (a positive definite matrix needs
+// none for stability) every index is known at compile time and the factors stay in registers;
+// a matrix that is nearly singular shows a small pivot, a poor bound, and goes to Eigen.
+template <int N>
+class SmallLdlt {
+ public:
+  using Matrix = Eigen::Matrix<double, N, N>;
+  using Vector = Eigen::Matrix<double, N, 1>;
+
+  // False where a pivot is not positive (not positive definite in floating point).
+  bool factor(const Matrix& a) {
+    for (int r = 0; r < N; ++r)
+      for (int c = 0; c <= r; ++c) m_[r][c] = a(r, c);
+    for (int k = 0; k < N; ++k) {
+      // d_k = a_kk - sum_j l_kj^2 d_j, l_ik = (a_ik - sum_j l_ij l_kj d_j) / d_k (j < k).
+      for (int j = 0; j < k; ++j) m_[k][k] -= m_[k][j] * m_[k][j] * m_[j][j];
+      if (!(m_[k][k] > std::numeric_limits<double>::min())) return false;
+      for (int i = k + 1; i < N; ++i) {
+        for (int j = 0; j < k; ++j) m_[i][k] -= m_[i][j] * m_[k][j] * m_[j][j];
+        m_[i][k] /= m_[k][k];
+      }
+    }
+    return true;
+  }
+
+  // A lower bound of 1 / (||A||_1 ||A^{-1}||_1) from ||A^{-1}||_1 <= ||L^{-T}||_1 ||D^{-1}||_1
+  // ||L^{-1}||_1 = ||L^{-1}||_inf ||L^{-1}||_1 / min d_k.
+  double rcond_bound(double a_l1) const {
+    double d_min = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < N; ++k) d_min = std::min(d_min, m_[k][k]);
     // X = L^{-1} (unit lower triangular) by forward substitution, column by column.
     double x[N][N] = {};
     for (int c = 0; c < N; ++c) {
       x[c][c] = 1.0;
       for (int r = c + 1; r < N; ++r) {
         double sum = 0.0;
-        for (int k = c; k < r; ++k) sum -= m(r, k) * x[k][c];
+        for (int k = c; k < r; ++k) sum -= m_[r][k] * x[k][c];
         x[r][c] = sum;
       }
     }
@@ -53,16 +76,43 @@ bool well_conditioned(const Eigen::LDLT<Eigen::Matrix<double, N, N>>& ldlt, doub
       col_max = std::max(col_max, col);
       row_max = std::max(row_max, row);
     }
-    const double rcond_bound = d_min / (a_l1 * col_max * row_max);
-    if (rcond_bound > 2.0 * kMinRcond) return true;
+    return a_l1 > 0.0 ? d_min / (a_l1 * col_max * row_max) : 0.0;
   }
-  return ldlt.rcond() > kMinRcond;
-}
 
-// ||A||_1, the largest absolute column sum of the symmetric matrix A.
+  Vector solve(const Vector& b) const {
+    double y[N];
+    for (int i = 0; i < N; ++i) {
+      y[i] = b[i];
+      for (int j = 0; j < i; ++j) y[i] -= m_[i][j] * y[j];
+    }
+    for (int i = 0; i < N; ++i) y[i] /= m_[i][i];
+    for (int i = N - 2; i >= 0; --i)
+      for (int j = i + 1; j < N; ++j) y[i] -= m_[j][i] * y[j];
+    Vector x;
+    for (int k = 0; k < N; ++k) x[k] = y[k];
+    return x;
+  }
+
+ private:
+  double m_[N][N];  // L strictly below the diagonal, D on it (the upper triangle unused)
+};
+
+// The fit's coefficients from its normal equations A c = b, or nothing where A is too badly
+// conditioned: Eigen's reciprocal condition estimate at most kMinRcond. That estimate is
+// 1 / (||A||_1 est), where est is the 1-norm of A^{-1} v for some v of unit 1-norm, so est <=
+// ||A^{-1}||_1 and the estimate is at least SmallLdlt's bound. Where the bound is above twice
+// the threshold (a factor far beyond the round-off of either), the estimate would have
+// accepted too, and SmallLdlt's solution is taken; only the doubtful rest (none in the bundled
+// reservoir scene) runs Eigen's LDLT and its estimate, which costs several triangular solves.
+// Which fit is taken is therefore the estimate's decision in every case.
 template <int N>
-double l1_norm(const Eigen::Matrix<double, N, N>& a) {
-  return a.cwiseAbs().colwise().sum().maxCoeff();
+std::optional<Eigen::Matrix<double, N, 1>> solve_fit(const Eigen::Matrix<double, N, N>& a,
+                                                     const Eigen::Matrix<double, N, 1>& b) {
+  SmallLdlt<N> fast;
+  if (fast.factor(a) && fast.rcond_bound(l1_norm(a)) > 2.0 * kMinRcond) return fast.solve(b);
+  const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(a);
+  if (ldlt.info() == Eigen::Success && ldlt.rcond() > kMinRcond) return ldlt.solve(b);
+  return std::nullopt;
 }
 
 }  // namespace
@@ -202,9 +252,8 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
 
   // Try the quadratic, then the linear, then the constant fit, each only where well conditioned.
   if (s.neighbours >= 6) {
-    Eigen::LDLT<Mat6> ldlt(A);
-    if (well_conditioned(ldlt, l1_norm(A))) {
-      const Vec6 c = ldlt.solve(rhs);
+    if (const auto solution = solve_fit<6>(A, rhs)) {
+      const Vec6& c = *solution;
       Mat2 H;
       H << c[3], c[4], c[4], c[5];
       const Vec2 g(c[1], c[2]);
@@ -216,10 +265,8 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
     }
   }
   if (s.neighbours >= 3) {
-    const Eigen::Matrix3d A3 = A.topLeftCorner<3, 3>();
-    Eigen::LDLT<Eigen::Matrix3d> ldlt(A3);
-    if (well_conditioned(ldlt, l1_norm(A3))) {
-      const Eigen::Vector3d c = ldlt.solve(rhs.head<3>());
+    if (const auto solution = solve_fit<3>(A.topLeftCorner<3, 3>(), rhs.head<3>())) {
+      const Eigen::Vector3d& c = *solution;
       const Vec2 g(c[1], c[2]);
       s.elevation = b_ref + c[0] + g.dot(q0);
       s.gradient = g / h;
