@@ -428,10 +428,11 @@ void Simulation::step(double t_end) {
   {
     const swe::PhaseTimer transport_timer(transport_seconds_);
     if (config_.diffusivity.active()) diffuse(dt);
-    if (!sources_.empty()) {
-      sources_.apply(f_, solver_.fluid_count(), config_.swe.dim, t_ - dt, t_);
+    // The ghosts carry C only where a source changed it (no injection, no change: a released
+    // instantaneous source or a continuous one outside its window costs nothing).
+    if (!sources_.empty() &&
+        sources_.apply(f_, solver_.fluid_count(), config_.swe.dim, t_ - dt, t_).injected_kg != 0.0)
       solver_.refresh_ghosts(f_);
-    }
   }
   check_state();
 }

@@ -182,6 +182,7 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
   const double radius = Kernel::kSupport * h;
   int col0, col1, row0, row1;
   bed_.cell_range(p, radius, col0, col1, row0, row1);
+  const double beyond2 = radius * radius * (1.0 + 1e-12);
 
   // First pass: Shepard sums, the weighted centroid and a reference elevation. The bed
   // particles in the support are kept (offset, weight, elevation), so the second pass does
@@ -200,6 +201,10 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
     for (int col = col0; col <= col1; ++col) {
       if (!bed_.valid(col, row)) continue;
       const Vec2 r = bed_.position(col, row) - p;
+      // A quarter of the box lies beyond the support: skipped before the root and the
+      // division. The slack makes sure that W would be exactly 0 there (|r| / h >= 2 after
+      // rounding), so the sums are the same bit for bit.
+      if (r.squaredNorm() >= beyond2) continue;
       const double w = bed_.area() * Kernel::value(r.norm(), h);
       if (w <= 0.0) continue;
       if (s.neighbours == 0) b_ref = bed_.elevation(col, row);
