@@ -4,6 +4,8 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <vector>
 
 #include "sphflood/core/error.hpp"
@@ -12,6 +14,108 @@
 namespace sphflood::terrain {
 
 using Kernel = kernels::CubicSpline2D;
+
+namespace {
+
+// A fit is accepted only when its normal matrix is well conditioned (too few or collinear
+// particles make it singular).
+constexpr double kMinRcond = 1e-9;
+
+// ||A||_1, the largest absolute column sum of the symmetric matrix A.
+template <int N>
+double l1_norm(const Eigen::Matrix<double, N, N>& a) {
+  return a.cwiseAbs().colwise().sum().maxCoeff();
+}
+
+// A = L D L^T of a small symmetric positive definite matrix, written out for fixed N: Eigen's
+// LDLT works on blocks of run-time size and costs several times more at N = 6, and every fluid
+// particle fits one such matrix per step. Without pivoting (a positive definite matrix needs
+// none for stability) every index is known at compile time and the factors stay in registers;
+// a matrix that is nearly singular shows a small pivot, a poor bound, and goes to Eigen.
+template <int N>
+class SmallLdlt {
+ public:
+  using Matrix = Eigen::Matrix<double, N, N>;
+  using Vector = Eigen::Matrix<double, N, 1>;
+
+  // False where a pivot is not positive (not positive definite in floating point).
+  bool factor(const Matrix& a) {
+    for (int r = 0; r < N; ++r)
+      for (int c = 0; c <= r; ++c) m_[r][c] = a(r, c);
+    for (int k = 0; k < N; ++k) {
+      // d_k = a_kk - sum_j l_kj^2 d_j, l_ik = (a_ik - sum_j l_ij l_kj d_j) / d_k (j < k).
+      for (int j = 0; j < k; ++j) m_[k][k] -= m_[k][j] * m_[k][j] * m_[j][j];
+      if (!(m_[k][k] > std::numeric_limits<double>::min())) return false;
+      for (int i = k + 1; i < N; ++i) {
+        for (int j = 0; j < k; ++j) m_[i][k] -= m_[i][j] * m_[k][j] * m_[j][j];
+        m_[i][k] /= m_[k][k];
+      }
+    }
+    return true;
+  }
+
+  // A lower bound of 1 / (||A||_1 ||A^{-1}||_1) from ||A^{-1}||_1 <= ||L^{-T}||_1 ||D^{-1}||_1
+  // ||L^{-1}||_1 = ||L^{-1}||_inf ||L^{-1}||_1 / min d_k.
+  double rcond_bound(double a_l1) const {
+    double d_min = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < N; ++k) d_min = std::min(d_min, m_[k][k]);
+    // X = L^{-1} (unit lower triangular) by forward substitution, column by column.
+    double x[N][N] = {};
+    for (int c = 0; c < N; ++c) {
+      x[c][c] = 1.0;
+      for (int r = c + 1; r < N; ++r) {
+        double sum = 0.0;
+        for (int k = c; k < r; ++k) sum -= m_[r][k] * x[k][c];
+        x[r][c] = sum;
+      }
+    }
+    double col_max = 0.0, row_max = 0.0;
+    for (int a = 0; a < N; ++a) {
+      double col = 0.0, row = 0.0;
+      for (int b = 0; b < N; ++b) col += std::abs(x[b][a]), row += std::abs(x[a][b]);
+      col_max = std::max(col_max, col);
+      row_max = std::max(row_max, row);
+    }
+    return a_l1 > 0.0 ? d_min / (a_l1 * col_max * row_max) : 0.0;
+  }
+
+  Vector solve(const Vector& b) const {
+    double y[N];
+    for (int i = 0; i < N; ++i) {
+      y[i] = b[i];
+      for (int j = 0; j < i; ++j) y[i] -= m_[i][j] * y[j];
+    }
+    for (int i = 0; i < N; ++i) y[i] /= m_[i][i];
+    for (int i = N - 2; i >= 0; --i)
+      for (int j = i + 1; j < N; ++j) y[i] -= m_[j][i] * y[j];
+    Vector x;
+    for (int k = 0; k < N; ++k) x[k] = y[k];
+    return x;
+  }
+
+ private:
+  double m_[N][N];  // L strictly below the diagonal, D on it (the upper triangle unused)
+};
+
+// The fit's coefficients from its normal equations A c = b, or nothing where A is too badly
+// conditioned: Eigen's reciprocal condition estimate at most kMinRcond. That estimate is
+// 1 / (||A||_1 est), where est is the 1-norm of A^{-1} v for some v of unit 1-norm, so est <=
+// ||A^{-1}||_1 and the estimate is at least SmallLdlt's bound. Where the bound is above twice
+// the threshold (a factor far beyond the round-off of either), the estimate would have
+// accepted too, and SmallLdlt's solution is taken; only the doubtful rest (none in the bundled
+// reservoir scene) runs Eigen's LDLT and its estimate, which costs several triangular solves.
+// Which fit is taken is therefore the estimate's decision in every case.
+template <int N>
+std::optional<Eigen::Matrix<double, N, 1>> solve_fit(const Eigen::Matrix<double, N, N>& a,
+                                                     const Eigen::Matrix<double, N, 1>& b) {
+  SmallLdlt<N> fast;
+  if (fast.factor(a) && fast.rcond_bound(l1_norm(a)) > 2.0 * kMinRcond) return fast.solve(b);
+  const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(a);
+  if (ldlt.info() == Eigen::Success && ldlt.rcond() > kMinRcond) return ldlt.solve(b);
+  return std::nullopt;
+}
+
+}  // namespace
 
 BedParticles::BedParticles(const Dem& dem, const Roughness& roughness, double kappa_b)
     : width_(dem.width()), height_(dem.height()), kappa_(kappa_b) {
@@ -78,6 +182,7 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
   const double radius = Kernel::kSupport * h;
   int col0, col1, row0, row1;
   bed_.cell_range(p, radius, col0, col1, row0, row1);
+  const double beyond2 = radius * radius * (1.0 + 1e-12);
 
   // First pass: Shepard sums, the weighted centroid and a reference elevation. The bed
   // particles in the support are kept (offset, weight, elevation), so the second pass does
@@ -96,6 +201,10 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
     for (int col = col0; col <= col1; ++col) {
       if (!bed_.valid(col, row)) continue;
       const Vec2 r = bed_.position(col, row) - p;
+      // A quarter of the box lies beyond the support: skipped before the root and the
+      // division. The slack makes sure that W would be exactly 0 there (|r| / h >= 2 after
+      // rounding), so the sums are the same bit for bit.
+      if (r.squaredNorm() >= beyond2) continue;
       const double w = bed_.area() * Kernel::value(r.norm(), h);
       if (w <= 0.0) continue;
       if (s.neighbours == 0) b_ref = bed_.elevation(col, row);
@@ -146,13 +255,10 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
   A = A.selfadjointView<Eigen::Lower>();
   const Vec2 q0 = -centroid / h;  // p in the fit's coordinates
 
-  // Try the quadratic, then the linear, then the constant fit; accept a fit only when its
-  // normal matrix is well conditioned (too few or collinear particles make it singular).
-  constexpr double kMinRcond = 1e-9;
+  // Try the quadratic, then the linear, then the constant fit, each only where well conditioned.
   if (s.neighbours >= 6) {
-    Eigen::LDLT<Mat6> ldlt(A);
-    if (ldlt.info() == Eigen::Success && ldlt.rcond() > kMinRcond) {
-      const Vec6 c = ldlt.solve(rhs);
+    if (const auto solution = solve_fit<6>(A, rhs)) {
+      const Vec6& c = *solution;
       Mat2 H;
       H << c[3], c[4], c[4], c[5];
       const Vec2 g(c[1], c[2]);
@@ -164,10 +270,8 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
     }
   }
   if (s.neighbours >= 3) {
-    const Eigen::Matrix3d A3 = A.topLeftCorner<3, 3>();
-    Eigen::LDLT<Eigen::Matrix3d> ldlt(A3);
-    if (ldlt.info() == Eigen::Success && ldlt.rcond() > kMinRcond) {
-      const Eigen::Vector3d c = ldlt.solve(rhs.head<3>());
+    if (const auto solution = solve_fit<3>(A.topLeftCorner<3, 3>(), rhs.head<3>())) {
+      const Eigen::Vector3d& c = *solution;
       const Vec2 g(c[1], c[2]);
       s.elevation = b_ref + c[0] + g.dot(q0);
       s.gradient = g / h;
