@@ -27,90 +27,37 @@ double l1_norm(const Eigen::Matrix<double, N, N>& a) {
   return a.cwiseAbs().colwise().sum().maxCoeff();
 }
 
-// A = L D L^T of a small symmetric positive definite matrix, written out for fixed N: Eigen's
-// LDLT works on blocks of run-time size and costs several times more at N = 6, and every fluid
-// particle fits one such matrix per step. Without pivoting (a positive definite matrix needs
-// none for stability) every index is known at compile time and the factors stay in registers;
-// a matrix that is nearly singular shows a small pivot, a poor bound, and goes to Eigen.
-template <int N>
-class SmallLdlt {
- public:
-  using Matrix = Eigen::Matrix<double, N, N>;
-  using Vector = Eigen::Matrix<double, N, 1>;
-
-  // False where a pivot is not positive (not positive definite in floating point).
-  bool factor(const Matrix& a) {
-    for (int r = 0; r < N; ++r)
-      for (int c = 0; c <= r; ++c) m_[r][c] = a(r, c);
-    for (int k = 0; k < N; ++k) {
-      // d_k = a_kk - sum_j l_kj^2 d_j, l_ik = (a_ik - sum_j l_ij l_kj d_j) / d_k (j < k).
-      for (int j = 0; j < k; ++j) m_[k][k] -= m_[k][j] * m_[k][j] * m_[j][j];
-      if (!(m_[k][k] > std::numeric_limits<double>::min())) return false;
-      for (int i = k + 1; i < N; ++i) {
-        for (int j = 0; j < k; ++j) m_[i][k] -= m_[i][j] * m_[k][j] * m_[j][j];
-        m_[i][k] /= m_[k][k];
-      }
-    }
-    return true;
-  }
-
-  // A lower bound of 1 / (||A||_1 ||A^{-1}||_1) from ||A^{-1}||_1 <= ||L^{-T}||_1 ||D^{-1}||_1
-  // ||L^{-1}||_1 = ||L^{-1}||_inf ||L^{-1}||_1 / min d_k.
-  double rcond_bound(double a_l1) const {
-    double d_min = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < N; ++k) d_min = std::min(d_min, m_[k][k]);
-    // X = L^{-1} (unit lower triangular) by forward substitution, column by column.
-    double x[N][N] = {};
-    for (int c = 0; c < N; ++c) {
-      x[c][c] = 1.0;
-      for (int r = c + 1; r < N; ++r) {
-        double sum = 0.0;
-        for (int k = c; k < r; ++k) sum -= m_[r][k] * x[k][c];
-        x[r][c] = sum;
-      }
-    }
-    double col_max = 0.0, row_max = 0.0;
-    for (int a = 0; a < N; ++a) {
-      double col = 0.0, row = 0.0;
-      for (int b = 0; b < N; ++b) col += std::abs(x[b][a]), row += std::abs(x[a][b]);
-      col_max = std::max(col_max, col);
-      row_max = std::max(row_max, row);
-    }
-    return a_l1 > 0.0 ? d_min / (a_l1 * col_max * row_max) : 0.0;
-  }
-
-  Vector solve(const Vector& b) const {
-    double y[N];
-    for (int i = 0; i < N; ++i) {
-      y[i] = b[i];
-      for (int j = 0; j < i; ++j) y[i] -= m_[i][j] * y[j];
-    }
-    for (int i = 0; i < N; ++i) y[i] /= m_[i][i];
-    for (int i = N - 2; i >= 0; --i)
-      for (int j = i + 1; j < N; ++j) y[i] -= m_[j][i] * y[j];
-    Vector x;
-    for (int k = 0; k < N; ++k) x[k] = y[k];
-    return x;
-  }
-
- private:
-  double m_[N][N];  // L strictly below the diagonal, D on it (the upper triangle unused)
-};
-
 // The fit's coefficients from its normal equations A c = b, or nothing where A is too badly
-// conditioned: Eigen's reciprocal condition estimate at most kMinRcond. That estimate is
-// 1 / (||A||_1 est), where est is the 1-norm of A^{-1} v for some v of unit 1-norm, so est <=
-// ||A^{-1}||_1 and the estimate is at least SmallLdlt's bound. Where the bound is above twice
-// the threshold (a factor far beyond the round-off of either), the estimate would have
-// accepted too, and SmallLdlt's solution is taken; only the doubtful rest (none in the bundled
-// reservoir scene) runs Eigen's LDLT and its estimate, which costs several triangular solves.
-// Which fit is taken is therefore the estimate's decision in every case.
+// conditioned: Eigen's reciprocal condition estimate (LDLT) at most kMinRcond. Every fluid
+// particle solves one such system per step, and Eigen's pivoting LDLT with its estimate costs
+// several times the Cholesky factorisation of the fixed-size matrix, which a positive definite
+// A needs no pivoting for. So the Cholesky factor L decides first: from A = L L^T,
+// ||A^{-1}||_1 <= ||L^{-T}||_1 ||L^{-1}||_1 = ||L^{-1}||_inf ||L^{-1}||_1, and the estimate,
+// 1 / (||A||_1 est) with est <= ||A^{-1}||_1, is at least 1 / (||A||_1 ||L^{-1}||_inf
+// ||L^{-1}||_1). Where that bound is above twice the threshold (a factor far beyond the
+// round-off of either), the estimate would have accepted too and the Cholesky solution is
+// taken; only the doubtful rest (none in the bundled reservoir scene) runs Eigen's LDLT and its
+// estimate. Which fit is taken is therefore the estimate's decision in every case.
 template <int N>
 std::optional<Eigen::Matrix<double, N, 1>> solve_fit(const Eigen::Matrix<double, N, N>& a,
                                                      const Eigen::Matrix<double, N, 1>& b) {
-  SmallLdlt<N> fast;
-  if (fast.factor(a) && fast.rcond_bound(l1_norm(a)) > 2.0 * kMinRcond) return fast.solve(b);
-  const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(a);
+  using Matrix = Eigen::Matrix<double, N, N>;
+  const Eigen::LLT<Matrix> llt(a);
+  const double a_l1 = l1_norm(a);
+  if (llt.info() == Eigen::Success && a_l1 > 0.0) {
+    const Matrix inv_l = llt.matrixL().solve(Matrix::Identity());
+    const double bound = 1.0 / (a_l1 * inv_l.cwiseAbs().rowwise().sum().maxCoeff() *
+                                inv_l.cwiseAbs().colwise().sum().maxCoeff());
+    if (bound > 2.0 * kMinRcond) {
+      // One step of iterative refinement brings the solution of a poorly conditioned fit (a
+      // one-sided support at a raster edge or a nodata hole) back to the accuracy of the
+      // pivoted LDLT; it costs one product and two triangular solves.
+      Eigen::Matrix<double, N, 1> c = llt.solve(b);
+      c += llt.solve(b - a * c);
+      return c;
+    }
+  }
+  const Eigen::LDLT<Matrix> ldlt(a);
   if (ldlt.info() == Eigen::Success && ldlt.rcond() > kMinRcond) return ldlt.solve(b);
   return std::nullopt;
 }
