@@ -332,6 +332,13 @@ CaseRecord lake_record(const std::string& name, const LakeRun& r, double dx, con
 // then loses its regularity: 1.2e-2 m/s), and redistributing the daughters' masses to reproduce the
 // parent's surface (4.4e-3 m/s; the steps left sit at the zone's edge, in unsplit particles). The
 // remaining peak (3.2e-3 m/s) is the edge of the zone, where split and unsplit particles meet.
+// Also tried and dropped: settling each split by moving the particles it disturbed (Jacobi steps
+// on x_i += w (a_i - a_i,before) / kappa_i, kappa_i the fixed-h stiffness, each step a density
+// and force solve). The peak at 0.5 m fell to 9.4e-4 m/s (w = 0.2, 6 steps) and at 1 m from
+// 1.4e-2 to 2.4e-3, but the late creep at 1.25 and 1 m (1.3-2e-3 m/s, a vertex daughter at the
+// zone's edge sliding by ~1 mm/s) stayed, the residual stalled at ~5e-3 m/s^2, moving flows
+// did not converge (the cylindrical bore's sector spread 0.013 -> 0.038) and split-heavy runs
+// cost 2-5 times more; momentum was also no longer conserved to round-off after the moves.
 // The peak bounds guard the measured values against regressions at the spacing they were
 // measured at.
 CaseRecord lake_split_zone(double dx) {
