@@ -65,9 +65,9 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
     for (std::size_t i = 0; i < f_.size(); ++i) depth += f_.rho0[i] / kWaterDensity / static_cast<double>(f_.size());
     for (const auto& b : config_.open_boundaries) {
       b.validate(0.0, 0.0);
-      zones_.emplace_back(b, dx, kappa, config_.swe.dim, 0.0, initial_boundary_depth(b, kappa * dx, depth));
+      zones_->emplace_back(b, dx, kappa, config_.swe.dim, 0.0, initial_boundary_depth(b, kappa * dx, depth));
     }
-    solver_.set_buffer_zones(&zones_);
+    solver_.set_buffer_zones(zones_.get());
   }
   solver_.set_reference_h(h_max);
   solver_.set_virtual_walls(config_.virtual_walls, config_.walls.slip);
@@ -92,8 +92,8 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
       if (worst < 1e-12) break;
     }
   }
-  if (!zones_.empty()) {
-    for (auto& z : zones_) z.update_states(f_, solver_.fluid_count(), 0.0, config_.open_boundary_invariant);
+  if (!zones_->empty()) {
+    for (auto& z : *zones_) z.update_states(f_, solver_.fluid_count(), 0.0, config_.open_boundary_invariant);
     solver_.refresh_ghosts(f_);
   }
   if (config_.refinement.enabled) {
@@ -164,10 +164,10 @@ void Simulation::save(StateRecord& r) const {
                                            refine_pending_.refused, refine_pending_.joined};
   }
   sources_.save(r, "sources/");
-  if (!zones_.empty()) {
+  if (!zones_->empty()) {
     r.scalars["simulation/open_boundary_spacing"] = open_boundary_spacing_;
-    for (std::size_t k = 0; k < zones_.size(); ++k)
-      zones_[k].save(r, "simulation/open_boundaries/" + std::to_string(k) + "/");
+    for (std::size_t k = 0; k < zones_->size(); ++k)
+      (*zones_)[k].save(r, "simulation/open_boundaries/" + std::to_string(k) + "/");
   }
 }
 
@@ -226,12 +226,12 @@ Simulation::Simulation(RestoreTag, const StateRecord& r, SimulationConfig config
       throw InputError("checkpoint: it was written without open boundaries, but this run has some");
     open_boundary_spacing_ = r.scalars.at("simulation/open_boundary_spacing");
     for (std::size_t k = 0; k < config_.open_boundaries.size(); ++k) {
-      zones_.emplace_back(config_.open_boundaries[k], open_boundary_spacing_, 1.2, config_.swe.dim, 0.0, 0.0);
-      zones_.back().restore(r, "simulation/open_boundaries/" + std::to_string(k) + "/");
+      zones_->emplace_back(config_.open_boundaries[k], open_boundary_spacing_, 1.2, config_.swe.dim, 0.0, 0.0);
+      zones_->back().restore(r, "simulation/open_boundaries/" + std::to_string(k) + "/");
     }
-    if (r.arrays.contains("simulation/open_boundaries/" + std::to_string(zones_.size()) + "/x"))
+    if (r.arrays.contains("simulation/open_boundaries/" + std::to_string(zones_->size()) + "/x"))
       throw InputError("checkpoint: it has more open boundaries than this run");
-    solver_.set_buffer_zones(&zones_);
+    solver_.set_buffer_zones(zones_.get());
   } else if (r.scalars.contains("simulation/open_boundary_spacing")) {
     throw InputError("checkpoint: it was written with open boundaries, but this run has none");
   }
@@ -258,7 +258,7 @@ PollutantBalance Simulation::pollutant_balance() const {
   b.guard = transport_totals_.clamp_mass;
   b.in_domain = pollutant_mass();
   b.removed = removed_.pollutant;
-  for (const auto& z : zones_) {
+  for (const auto& z : *zones_) {
     b.boundary_in += z.ledger().pollutant_in;
     b.boundary_out += z.ledger().pollutant_out;
   }
@@ -301,7 +301,7 @@ double Simulation::initial_boundary_depth(const boundaries::OpenBoundary& b, dou
 // The CFL step of the fluid and of the buffer particles that will enter it (formulation §5).
 double Simulation::stable_dt() const {
   double scale = solver_.cfl_time_scale(f_);
-  for (const auto& z : zones_) scale = std::min(scale, z.cfl_time_scale());
+  for (const auto& z : *zones_) scale = std::min(scale, z.cfl_time_scale());
   return std::min(config_.dt_max, config_.cfl * scale);
 }
 
@@ -315,7 +315,7 @@ void Simulation::exchange_open_boundaries() {
   solver_.strip_ghosts(f_);
   const std::size_t n = f_.size();
   keep_.assign(n, 1);
-  for (auto& z : zones_) z.exchange(f_, keep_.size(), keep_);
+  for (auto& z : *zones_) z.exchange(f_, keep_.size(), keep_);
   if (!bed_ && !line_)
     for (std::size_t i = n; i < f_.size(); ++i) f_.manning[i] = config_.manning;
   f_.compact(keep_);
@@ -327,14 +327,11 @@ void Simulation::exchange_open_boundaries() {
 // with Manning friction fully implicit (backward Euler in S_f, solved in closed form), which
 // stays stable, never reverses the flow and gives Manning's velocity at 1 mm depths.
 void Simulation::step(double t_end) {
-  // The solver holds a pointer to the zones: re-bound here because a Simulation may have been
-  // moved since (restore() returns one by value, std::optional::emplace moves it).
-  if (!zones_.empty()) solver_.set_buffer_zones(&zones_);
   const swe::PhaseTimer step_timer(step_seconds_);
   const std::size_t n = solver_.fluid_count();
-  if (!zones_.empty() && t_end > covered_until_) {
+  if (!zones_->empty() && t_end > covered_until_) {
     // A hydrograph that ends before the run does is refused before the run goes past it.
-    for (const auto& z : zones_) z.boundary().validate(t_, t_end);
+    for (const auto& z : *zones_) z.boundary().validate(t_, t_end);
     covered_until_ = t_end;
   }
   // The accelerations a^n of the current state were computed at the end of the last step.
@@ -402,12 +399,12 @@ void Simulation::step(double t_end) {
   if (config_.virtual_walls) reflect_through_virtual_walls(n);
   boundaries::wrap(config_.periodic, f_, n, config_.swe.dim);  // re-enter through the far side
   // Buffer particles move along the normal with their velocity [§4.2, §5 step 5].
-  for (auto& z : zones_) z.move(dt);
+  for (auto& z : *zones_) z.move(dt);
   t_ += dt;
   ++steps_;
   dt_prev_ = dt;
 
-  if (!zones_.empty()) exchange_open_boundaries();
+  if (!zones_->empty()) exchange_open_boundaries();
   // New particles need the full density solve (their rho is only the parent's).
   const bool refined = refiner_ && refine_particles();
   remove_particles();
@@ -417,9 +414,9 @@ void Simulation::step(double t_end) {
     density_stats_ = solver_.solve_density(f_);
   else
     solver_.finish_density(f_);
-  if (!zones_.empty()) {
+  if (!zones_->empty()) {
     // Buffer states from the new fluid depths and velocities (Riemann invariants), into the rows.
-    for (auto& z : zones_) z.update_states(f_, solver_.fluid_count(), t_, config_.open_boundary_invariant);
+    for (auto& z : *zones_) z.update_states(f_, solver_.fluid_count(), t_, config_.open_boundary_invariant);
     solver_.refresh_ghosts(f_);
   }
   solver_.compute_accelerations(f_);
@@ -546,7 +543,7 @@ bool Simulation::can_place_daughters(double x, double y, double r) const {
     c.virtual_walls->for_each_within(Vec2(x, y), 2.0 * r, [&](std::size_t) { near = true; });
     if (near) return false;
   }
-  for (const auto& z : zones_) {
+  for (const auto& z : *zones_) {
     const auto& b = z.particles();
     const double reach = r + z.width();
     for (std::size_t k = 0; k < b.x.size(); ++k)
@@ -587,7 +584,7 @@ void Simulation::remove_particles() {
       else ++removed_.h_too_large;
     }
   if (any) f_.compact(keep_);
-  if (f_.size() == 0 && zones_.empty()) throw NumericalError("every water particle has left the domain");
+  if (f_.size() == 0 && zones_->empty()) throw NumericalError("every water particle has left the domain");
 }
 
 // The per-step stability watch: the first non-finite or negative quantity stops the run with

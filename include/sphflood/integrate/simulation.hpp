@@ -3,9 +3,11 @@
 
 #include <cstddef>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "sphflood/boundaries/buffer_zone.hpp"
 #include "sphflood/boundaries/open_boundary.hpp"
@@ -141,7 +143,7 @@ class Simulation {
   const swe::DensityStats& last_density_stats() const { return density_stats_; }
   // The open boundaries' buffer zones, in the order of SimulationConfig::open_boundaries, with
   // their ledgers (water and pollutant through each line, regimes).
-  const std::vector<boundaries::BufferZone>& open_boundaries() const { return zones_; }
+  const std::vector<boundaries::BufferZone>& open_boundaries() const { return *zones_; }
   // Splits and merges since the start of the run, and since the last call of
   // take_refinement_counts() (which resets that second count: one call per output interval).
   const refine::RefinementCounts& refinement_totals() const { return refine_total_; }
@@ -183,7 +185,9 @@ class Simulation {
   double initial_pollutant_ = 0.0;
   transport::DiffusivityField diffusivity_;
   std::vector<std::uint8_t> keep_;
-  std::vector<boundaries::BufferZone> zones_;  // open-boundary buffer zones
+  // The open-boundary buffer zones. The solver keeps a pointer to them, so they live on the heap
+  // and stay where they are when the Simulation is moved (restore() returns one by value).
+  std::unique_ptr<std::vector<boundaries::BufferZone>> zones_ = std::make_unique<std::vector<boundaries::BufferZone>>();
   double open_boundary_spacing_ = 0.0;          // their buffer spacing, m
   double covered_until_ = -1.0;                // open-boundary data checked up to this time
   std::optional<refine::Refiner> refiner_;     // only when config.refinement.enabled
