@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "sphflood/integrate/simulation.hpp"
 #include "sphflood/verify/cases.hpp"
 #include "sphflood/verify/error_norms.hpp"
 
@@ -56,6 +57,16 @@ inline void set_norms(CaseRecord& rec, const ErrorNorms& n) {
   rec.e2 = n.e2;
   rec.einf = n.einf;
 }
+
+// A cylindrical dam break [formulation §9.5]: 10 m of water inside r < radius, 1 m outside, on
+// a square lattice of spacing dx filling the walled box [-half, half]^2 (masses from the lattice
+// sum, h = 1.2 dx), flat frictionless bed, masses not calibrated (the initial step as sharp as
+// the lattice allows).
+struct Setup {
+  particles::FluidParticles particles;
+  integrate::SimulationConfig config;
+};
+Setup cylindrical_dam_break(double half, double radius, double dx);
 
 // %g-style short text of a number for messages.
 std::string num(double value);

@@ -185,18 +185,9 @@ CaseRecord ritter(double dx) {
 // 10 m of water inside r < 30 m, 1 m outside, flat frictionless bed, walls at +-100 m, t = 4 s.
 CaseRecord cylindrical(double dx) {
   const Stopwatch clock;
-  const double half = 100.0, s = kernels::lattice_sum<2>(1.2);
-  particles::FluidParticles f;
-  for (double x = -half + 0.5 * dx; x < half; x += dx)
-    for (double y = -half + 0.5 * dx; y < half; y += dx) {
-      const double d = std::hypot(x, y) < 30.0 ? 10.0 : 1.0;
-      f.add(x, y, kWaterDensity * d * dx * dx / s, kWaterDensity * d, 1.2 * dx);
-    }
-  integrate::SimulationConfig config;
-  config.walls.x_min = config.walls.y_min = -half;
-  config.walls.x_max = config.walls.y_max = half;
-  config.calibrate_masses = false;  // keep the initial step as sharp as the lattice allows
-  integrate::Simulation sim(std::move(f), config);
+  const double half = 100.0;
+  Setup setup = cylindrical_dam_break(half, 30.0, dx);
+  integrate::Simulation sim(std::move(setup.particles), setup.config);
   const double mass0 = sim.water_mass();
   sim.advance(4.0);  // the bore reaches r ~ 65 m, well inside the walls
 

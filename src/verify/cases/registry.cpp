@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "case_support.hpp"
+#include "sphflood/kernels/cubic_spline.hpp"
 
 namespace sphflood::verify {
 
@@ -77,6 +78,20 @@ void check_convergence(const CaseInfo& info, std::vector<CaseRecord>& records) {
 }
 
 namespace detail {
+
+Setup cylindrical_dam_break(double half, double radius, double dx) {
+  const double s = kernels::lattice_sum<2>(1.2);
+  Setup out;
+  for (double x = -half + 0.5 * dx; x < half; x += dx)
+    for (double y = -half + 0.5 * dx; y < half; y += dx) {
+      const double d = std::hypot(x, y) < radius ? 10.0 : 1.0;
+      out.particles.add(x, y, kWaterDensity * d * dx * dx / s, kWaterDensity * d, 1.2 * dx);
+    }
+  out.config.walls.x_min = out.config.walls.y_min = -half;
+  out.config.walls.x_max = out.config.walls.y_max = half;
+  out.config.calibrate_masses = false;
+  return out;
+}
 
 std::string num(double value) {
   char buffer[32];

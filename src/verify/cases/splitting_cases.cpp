@@ -180,20 +180,10 @@ Symmetry measure_symmetry(const integrate::Simulation& sim, double bin_width, do
 
 CaseRecord cylindrical_split(double dx) {
   const Stopwatch clock;
-  const double half = 60.0, s = kernels::lattice_sum<2>(1.2);
-  particles::FluidParticles f;
-  for (double x = -half + 0.5 * dx; x < half; x += dx)
-    for (double y = -half + 0.5 * dx; y < half; y += dx) {
-      const double d = std::hypot(x, y) < 20.0 ? 10.0 : 1.0;
-      f.add(x, y, kWaterDensity * d * dx * dx / s, kWaterDensity * d, 1.2 * dx);
-    }
-  integrate::SimulationConfig config;
-  config.walls.x_min = config.walls.y_min = -half;
-  config.walls.x_max = config.walls.y_max = half;
-  config.calibrate_masses = false;
-  config.refinement.enabled = true;
-  config.refinement.factor = 1.2;
-  integrate::Simulation sim(std::move(f), config);
+  Setup setup = cylindrical_dam_break(60.0, 20.0, dx);
+  setup.config.refinement.enabled = true;
+  setup.config.refinement.factor = 1.2;
+  integrate::Simulation sim(std::move(setup.particles), setup.config);
   const double mass0 = sim.water_mass();
   double worst_momentum = 0.0;  // |sum m v| / sum m |v|, every 0.5 s
   for (double t = 0.5; t <= 3.0 + 1e-9; t += 0.5) {
