@@ -13,50 +13,16 @@
 
 #include "sphflood/core/error.hpp"
 #include "sphflood/core/version.hpp"
+#include "hdf5_support.hpp"
 
 namespace sphflood::io {
 namespace fs = std::filesystem;
 
 namespace {
 
-// Owns one HDF5 identifier (closed by the matching H5?close), so an exception closes the file.
-class Handle {
- public:
-  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  ~Handle() {
-    if (id_ >= 0) close_(id_);
-  }
-  hid_t get() const { return id_; }
-  bool valid() const { return id_ >= 0; }
-  bool close() { return close_(std::exchange(id_, -1)) >= 0; }
+using detail::Handle;
+using detail::QuietHdf5;
 
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
-
-// Silences HDF5's automatic stderr dump of its error stack; our Error carries the message.
-class QuietHdf5 {
- public:
-  QuietHdf5() {
-    H5Eget_auto2(H5E_DEFAULT, &function_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-    H5Eclear2(H5E_DEFAULT);
-  }
-  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, function_, data_); }
-  QuietHdf5(const QuietHdf5&) = delete;
-  QuietHdf5& operator=(const QuietHdf5&) = delete;
-
- private:
-  H5E_auto2_t function_ = nullptr;
-  void* data_ = nullptr;
-};
-
-fs::path temporary_for(const fs::path& path) {
-  return path.parent_path() / ("." + path.filename().string() + ".partial");
-}
 
 // Letters, digits, '_', '-', '.', starting with a letter or '_': safe as an HDF5 link name, an
 // XML attribute value and a ParaView array name without any escaping.
@@ -238,9 +204,9 @@ void write_particle_snapshot(const fs::path& h5, const ParticleSnapshot& s) {
     if (!s.depth.empty()) z[i] += s.depth[i];
   }
 
-  const fs::path h5_temporary = temporary_for(h5);
+  const fs::path h5_temporary = detail::temporary_for(h5);
   const fs::path xdmf = xdmf_path_for(h5);
-  const fs::path xdmf_temporary = temporary_for(xdmf);
+  const fs::path xdmf_temporary = detail::temporary_for(xdmf);
   try {
     {
       const QuietHdf5 quiet;

@@ -13,68 +13,18 @@
 
 #include "sphflood/core/error.hpp"
 #include "sphflood/core/version.hpp"
+#include "hdf5_support.hpp"
 
 namespace sphflood::io {
 namespace fs = std::filesystem;
 
 namespace {
 
+using detail::Handle;
+using detail::QuietHdf5;
+
 constexpr const char* kFormat = "sphflood-state";
 constexpr long long kFormatVersion = 1;
-
-// Owns one HDF5 identifier and closes it with the matching H5?close; move-only. Every id the
-// code opens goes into one of these, so an exception thrown half-way closes everything and the
-// file can be closed (and the temporary removed) cleanly.
-class Handle {
- public:
-  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  Handle(Handle&& other) noexcept : id_(std::exchange(other.id_, -1)), close_(other.close_) {}
-  Handle& operator=(Handle&&) = delete;
-  Handle(const Handle&) = delete;
-  ~Handle() {
-    if (id_ >= 0) close_(id_);
-  }
-  hid_t get() const { return id_; }
-  bool valid() const { return id_ >= 0; }
-  // Closes now and reports whether HDF5 succeeded (closing the file is where data is flushed).
-  bool close() { return close_(std::exchange(id_, -1)) >= 0; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
-
-// HDF5 prints its whole error stack to stderr by default. While alive, printing is off and the
-// stack is cleared, so the innermost message can be put into our own error instead.
-class QuietHdf5 {
- public:
-  QuietHdf5() {
-    H5Eget_auto2(H5E_DEFAULT, &function_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-    H5Eclear2(H5E_DEFAULT);
-  }
-  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, function_, data_); }
-  QuietHdf5(const QuietHdf5&) = delete;
-  QuietHdf5& operator=(const QuietHdf5&) = delete;
-
-  // The most specific description on the error stack ("" when empty): walking upward starts at
-  // the function that detected the problem ("truncated file: eof = ...").
-  static std::string message() {
-    std::string text;
-    H5Ewalk2(
-        H5E_DEFAULT, H5E_WALK_UPWARD,
-        [](unsigned n, const H5E_error2_t* e, void* out) -> herr_t {
-          if (n == 0 && e->desc) *static_cast<std::string*>(out) = e->desc;
-          return 0;
-        },
-        &text);
-    return text;
-  }
-
- private:
-  H5E_auto2_t function_ = nullptr;
-  void* data_ = nullptr;
-};
 
 std::string with_detail(const std::string& what) {
   const std::string detail = QuietHdf5::message();
@@ -289,7 +239,7 @@ class Reader {
 void write_state(const fs::path& path, const StateRecord& record) {
   check_keys(record);
   const QuietHdf5 quiet;
-  const fs::path temporary = path.parent_path() / ("." + path.filename().string() + ".partial");
+  const fs::path temporary = detail::temporary_for(path);
   try {
     Writer out(path, temporary);
     out.attribute("format", kFormat);
