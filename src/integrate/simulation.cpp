@@ -19,6 +19,12 @@ swe::SweParameters solver_parameters(const SimulationConfig& config) {
   if (config.refinement.enabled) p.scatter_density = true;
   return p;
 }
+
+transport::DiffusionSettings diffusion_settings(const SimulationConfig& config) {
+  transport::DiffusionSettings s = config.diffusion;
+  s.dim = config.swe.dim;
+  return s;
+}
 }  // namespace
 
 Simulation::Simulation(particles::FluidParticles particles, SimulationConfig config,
@@ -28,11 +34,7 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
       bed_(bed),
       line_(line),
       solver_(solver_parameters(config), config.walls, bed, line),
-      diffusion_([&] {
-        auto s = config.diffusion;
-        s.dim = config.swe.dim;
-        return s;
-      }()) {
+      diffusion_(diffusion_settings(config)) {
   config_.diffusivity.validate();
   bool inflow = false;
   for (const auto& b : config_.open_boundaries) inflow = inflow || b.kind == boundaries::OpenBoundaryKind::kInflow;
@@ -182,11 +184,7 @@ Simulation::Simulation(RestoreTag, const StateRecord& r, SimulationConfig config
       bed_(bed),
       line_(line),
       solver_(solver_parameters(config), config.walls, bed, line),
-      diffusion_([&] {
-        auto s = config.diffusion;
-        s.dim = config.swe.dim;
-        return s;
-      }()) {
+      diffusion_(diffusion_settings(config)) {
   config_.diffusivity.validate();
   const auto& x = state_entry(r.arrays, "simulation/particles/x");
   f_.resize(x.size());
