@@ -14,12 +14,27 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 option(SPHFLOOD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SPHFLOOD_BUILD_TESTS "Build the test suite" ON)
+# sphflood is built where it runs (scripts/build.sh), so by default it uses the instructions of
+# this machine's CPU (AVX2 on the reference machine: measured +17 % on the bundled reservoir
+# scene, docs/performance.md). Turn it off for a binary that must run on other machines.
+option(SPHFLOOD_NATIVE "Optimise for the CPU of the build machine (-march=native)" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 # GCC 12 at -O3 reports a false -Wrestrict inside libstdc++'s std::string concatenation
 # (GCC bug 105329, fixed in GCC 13); silence only that one, only there.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   add_compile_options(-Wno-restrict)
+endif()
+# No fused multiply-add contraction, whatever the target: a pair's term must round the same in
+# particle i's row as in j's, or the pairwise exchanges stop cancelling and water, momentum and
+# pollutant are no longer conserved to the last bits.
+add_compile_options(-ffp-contract=off)
+if(SPHFLOOD_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native SPHFLOOD_HAS_MARCH_NATIVE)
+  if(SPHFLOOD_HAS_MARCH_NATIVE)
+    add_compile_options(-march=native)
+  endif()
 endif()
 if(SPHFLOOD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
