@@ -34,6 +34,12 @@ if(SPHFLOOD_NATIVE)
   check_cxx_compiler_flag(-march=native SPHFLOOD_HAS_MARCH_NATIVE)
   if(SPHFLOOD_HAS_MARCH_NATIVE)
     add_compile_options(-march=native)
+    # GCC 12's AVX-512 intrinsics initialise a placeholder from itself (_mm256_undefined_pd),
+    # which -Wmaybe-uninitialized reports wherever Eigen inlines them (GCC bug 105593, fixed
+    # in GCC 13); silence only that, only there.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+      add_compile_options(-Wno-maybe-uninitialized)
+    endif()
   endif()
 endif()
 if(SPHFLOOD_SANITIZE)
