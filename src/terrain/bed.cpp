@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "sphflood/core/error.hpp"
@@ -20,11 +21,30 @@ namespace {
 // A fit is accepted only when its normal matrix is well conditioned (too few or collinear
 // particles make it singular).
 constexpr double kMinRcond = 1e-9;
+// Below this bound on the reciprocal condition number the Cholesky solution is refined.
+constexpr double kRefineBelow = 1e-4;
 
 // ||A||_1, the largest absolute column sum of the symmetric matrix A.
 template <int N>
 double l1_norm(const Eigen::Matrix<double, N, N>& a) {
   return a.cwiseAbs().colwise().sum().maxCoeff();
+}
+
+// Upper bounds on ||L^-1||_inf and ||L^-1||_1 of a lower triangular L with a positive
+// diagonal, from its comparison matrix M(L) (l_ii on the diagonal, -|l_ij| below it):
+// |L^-1| <= M(L)^-1 entrywise and M(L)^-1 >= 0 [Higham 2002, Thm 8.12], so the row sums
+// M(L)^-1 e and the column sums M(L)^-T e bound those of |L^-1|. Two triangular solves with a
+// vector instead of forming L^-1 (a solve with a matrix, which Eigen does in its blocked
+// general-size path).
+template <int N>
+std::pair<double, double> inverse_triangle_norms(const Eigen::Matrix<double, N, N>& l) {
+  using Matrix = Eigen::Matrix<double, N, N>;
+  using Vector = Eigen::Matrix<double, N, 1>;
+  Matrix m = -l.cwiseAbs();
+  m.diagonal() = l.diagonal();
+  const Vector rows = m.template triangularView<Eigen::Lower>().solve(Vector::Ones());
+  const Vector cols = m.template triangularView<Eigen::Lower>().transpose().solve(Vector::Ones());
+  return {rows.maxCoeff(), cols.maxCoeff()};
 }
 
 // The fit's coefficients from its normal equations A c = b, or nothing where A is too badly
@@ -34,10 +54,10 @@ double l1_norm(const Eigen::Matrix<double, N, N>& a) {
 // A needs no pivoting for. So the Cholesky factor L decides first: from A = L L^T,
 // ||A^{-1}||_1 <= ||L^{-T}||_1 ||L^{-1}||_1 = ||L^{-1}||_inf ||L^{-1}||_1, and the estimate,
 // 1 / (||A||_1 est) with est <= ||A^{-1}||_1, is at least 1 / (||A||_1 ||L^{-1}||_inf
-// ||L^{-1}||_1). Where that bound is above twice the threshold (a factor far beyond the
-// round-off of either), the estimate would have accepted too and the Cholesky solution is
-// taken; only the doubtful rest (none in the bundled reservoir scene) runs Eigen's LDLT and its
-// estimate. Which fit is taken is therefore the estimate's decision in every case.
+// ||L^{-1}||_1), and at least that with the bounds of inverse_triangle_norms. Where that is
+// above twice the threshold (a factor far beyond the round-off of either), the estimate would
+// have accepted too and the Cholesky solution is taken; only the doubtful rest runs Eigen's
+// LDLT and its estimate. Which fit is taken is therefore the estimate's decision in every case.
 template <int N>
 std::optional<Eigen::Matrix<double, N, 1>> solve_fit(const Eigen::Matrix<double, N, N>& a,
                                                      const Eigen::Matrix<double, N, 1>& b) {
@@ -45,15 +65,15 @@ std::optional<Eigen::Matrix<double, N, 1>> solve_fit(const Eigen::Matrix<double,
   const Eigen::LLT<Matrix> llt(a);
   const double a_l1 = l1_norm(a);
   if (llt.info() == Eigen::Success && a_l1 > 0.0) {
-    const Matrix inv_l = llt.matrixL().solve(Matrix::Identity());
-    const double bound = 1.0 / (a_l1 * inv_l.cwiseAbs().rowwise().sum().maxCoeff() *
-                                inv_l.cwiseAbs().colwise().sum().maxCoeff());
+    const auto [inv_l_inf, inv_l_1] = inverse_triangle_norms<N>(llt.matrixLLT());
+    const double bound = 1.0 / (a_l1 * inv_l_inf * inv_l_1);
     if (bound > 2.0 * kMinRcond) {
       // One step of iterative refinement brings the solution of a poorly conditioned fit (a
       // one-sided support at a raster edge or a nodata hole) back to the accuracy of the
-      // pivoted LDLT; it costs one product and two triangular solves.
+      // pivoted LDLT; it costs one product and two triangular solves. Where the bound shows
+      // cond_1(A) < 1e4, the solution is within 1e4 eps of it without, already round-off.
       Eigen::Matrix<double, N, 1> c = llt.solve(b);
-      c += llt.solve(b - a * c);
+      if (bound < kRefineBelow) c += llt.solve(b - a * c);
       return c;
     }
   }
@@ -130,6 +150,8 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
   int col0, col1, row0, row1;
   bed_.cell_range(p, radius, col0, col1, row0, row1);
   const double beyond2 = radius * radius * (1.0 + 1e-12);
+  // 1 / h and the normalisation once per sample instead of three divisions per bed particle.
+  const Kernel::AtH kernel(h);
 
   // First pass: Shepard sums, the weighted centroid and a reference elevation. The bed
   // particles in the support are kept (offset, weight, elevation), so the second pass does
@@ -148,11 +170,10 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
     for (int col = col0; col <= col1; ++col) {
       if (!bed_.valid(col, row)) continue;
       const Vec2 r = bed_.position(col, row) - p;
-      // A quarter of the box lies beyond the support: skipped before the root and the
-      // division. The slack makes sure that W would be exactly 0 there (|r| / h >= 2 after
-      // rounding), so the sums are the same bit for bit.
+      // A quarter of the box lies beyond the support: skipped before the root. The slack
+      // makes sure that W would be 0 there up to round-off (|r| / h >= 2 (1 - 1e-12)).
       if (r.squaredNorm() >= beyond2) continue;
-      const double w = bed_.area() * Kernel::value(r.norm(), h);
+      const double w = bed_.area() * kernel.value(r.norm());
       if (w <= 0.0) continue;
       if (s.neighbours == 0) b_ref = bed_.elevation(col, row);
       s.shepard_sum += w;
@@ -168,39 +189,37 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
 
   // Second pass: normal equations of the fit in offsets from the centroid, scaled by h_b.
   // Centring keeps the system well conditioned beside holes and edges, where p is far from
-  // the middle of its bed particles. The lower triangle of A = sum w phi phi^T is summed in
-  // scalars a_rc (r >= c), term for term as Eigen's rank update forms it, (w phi_c) phi_r, so
-  // the sums are the same bit for bit; scalars instead of the matrix and a phi array avoid the
-  // call and the stalls of storing phi element-wise and loading it in pairs.
-  Mat6 A;
-  Vec6 rhs;
-  double a00 = 0, a10 = 0, a20 = 0, a30 = 0, a40 = 0, a50 = 0, a11 = 0, a21 = 0, a31 = 0, a41 = 0, a51 = 0;
-  double a22 = 0, a32 = 0, a42 = 0, a52 = 0, a33 = 0, a43 = 0, a53 = 0, a44 = 0, a54 = 0, a55 = 0;
-  double b0 = 0, b1 = 0, b2 = 0, b3 = 0, b4 = 0, b5 = 0;
+  // the middle of its bed particles. With phi = (1, qx, qy, qx^2 / 2, qx qy, qy^2 / 2) the 21
+  // distinct entries of A = sum w phi phi^T are made of only the 15 moments
+  // m_ab = sum w qx^a qy^b (a + b <= 4), and b = sum w (b_b - b_ref) phi of 6 more: summing
+  // those (14 products and 21 sums per bed particle) instead of the 27 multiply-adds of the
+  // entries themselves. The halves and quarters are powers of two and so exact.
+  const double inv_h = kernel.inv_h;
+  double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0, m30 = 0, m21 = 0, m12 = 0, m03 = 0;
+  double m40 = 0, m31 = 0, m22 = 0, m13 = 0, m04 = 0;
+  double r00 = 0, r10 = 0, r01 = 0, r20 = 0, r11 = 0, r02 = 0;
   for (const Neighbour& e : near) {
-    const Vec2 q = (e.r - centroid) / h;
-    const double p0 = 1.0, p1 = q.x(), p2 = q.y(), p3 = 0.5 * q.x() * q.x(), p4 = q.x() * q.y(), p5 = 0.5 * q.y() * q.y();
-    const double w = e.w;
-    double c = w * p0;
-    a00 += c * p0, a10 += c * p1, a20 += c * p2, a30 += c * p3, a40 += c * p4, a50 += c * p5;
-    c = w * p1;
-    a11 += c * p1, a21 += c * p2, a31 += c * p3, a41 += c * p4, a51 += c * p5;
-    c = w * p2;
-    a22 += c * p2, a32 += c * p3, a42 += c * p4, a52 += c * p5;
-    c = w * p3;
-    a33 += c * p3, a43 += c * p4, a53 += c * p5;
-    c = w * p4;
-    a44 += c * p4, a54 += c * p5;
-    c = w * p5;
-    a55 += c * p5;
-    const double wb = w * (e.b - b_ref);
-    b0 += wb * p0, b1 += wb * p1, b2 += wb * p2, b3 += wb * p3, b4 += wb * p4, b5 += wb * p5;
+    const double x = (e.r.x() - centroid.x()) * inv_h, y = (e.r.y() - centroid.y()) * inv_h;
+    const double w = e.w, wx = w * x, wy = w * y;
+    const double wxx = wx * x, wxy = wx * y, wyy = wy * y;
+    const double wxxx = wxx * x, wxxy = wxx * y, wxyy = wxy * y, wyyy = wyy * y;
+    m00 += w, m10 += wx, m01 += wy, m20 += wxx, m11 += wxy, m02 += wyy;
+    m30 += wxxx, m21 += wxxy, m12 += wxyy, m03 += wyyy;
+    m40 += wxxx * x, m31 += wxxx * y, m22 += wxxy * y, m13 += wxyy * y, m04 += wyyy * y;
+    const double wb = w * (e.b - b_ref), wbx = wb * x, wby = wb * y;
+    r00 += wb, r10 += wbx, r01 += wby, r20 += wbx * x, r11 += wbx * y, r02 += wby * y;
   }
-  A << a00, 0, 0, 0, 0, 0, a10, a11, 0, 0, 0, 0, a20, a21, a22, 0, 0, 0, a30, a31, a32, a33, 0, 0, a40, a41, a42, a43, a44, 0,
-      a50, a51, a52, a53, a54, a55;
-  rhs << b0, b1, b2, b3, b4, b5;
+  Mat6 A;
+  A << m00, 0, 0, 0, 0, 0,
+       m10, m20, 0, 0, 0, 0,
+       m01, m11, m02, 0, 0, 0,
+       0.5 * m20, 0.5 * m30, 0.5 * m21, 0.25 * m40, 0, 0,
+       m11, m21, m12, 0.5 * m31, m22, 0,
+       0.5 * m02, 0.5 * m12, 0.5 * m03, 0.25 * m22, 0.5 * m13, 0.25 * m04;
   A = A.selfadjointView<Eigen::Lower>();
-  const Vec2 q0 = -centroid / h;  // p in the fit's coordinates
+  Vec6 rhs;
+  rhs << r00, r10, r01, 0.5 * r20, r11, 0.5 * r02;
+  const Vec2 q0 = -centroid * inv_h;  // p in the fit's coordinates
 
   // Try the quadratic, then the linear, then the constant fit, each only where well conditioned.
   if (s.neighbours >= 6) {
