@@ -326,11 +326,20 @@ void SweSolver::refresh_ghosts(particles::FluidParticles& f) {
   }
 }
 
-void SweSolver::build_neighbours(const particles::FluidParticles& f) {
-  const std::size_t n = f.size();
-  search_h_.resize(n);
+namespace {
+
+// margin h_i for every row: the smoothing lengths the neighbour grid is built on.
+void margin_h(std::span<const double> h, double margin, std::vector<double>& out) {
+  const std::size_t n = h.size();
+  out.resize(n);
 #pragma omp parallel for if (n > kParallelMin) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) search_h_[i] = p_.search_margin * f.h[i];
+  for (std::size_t i = 0; i < n; ++i) out[i] = margin * h[i];
+}
+
+}  // namespace
+
+void SweSolver::build_neighbours(const particles::FluidParticles& f) {
+  margin_h(f.h, p_.search_margin, search_h_);
   grid_.build(f.x, p_.dim == 2 ? std::span<const double>(f.y) : std::span<const double>(),
               search_h_, p_.dim);
   list_.build(grid_, neighbors::NeighborCriterion::kSymmetric);
@@ -344,7 +353,11 @@ void SweSolver::prepare(particles::FluidParticles& f, bool reorder) {
   strip_ghosts(f);
   n_fluid_ = f.size();
   if (reorder && n_fluid_ > 1) {
-    search_h_.assign(f.h.begin(), f.h.end());
+    // Ordered on the grid that build_neighbours makes of the same rows (the same margin h, so
+    // the same cells where there are no ghost rows): its scan then meets the particles in
+    // ascending index and the neighbour rows come out sorted but for the particles that
+    // changed cell since.
+    margin_h(f.h, p_.search_margin, search_h_);
     grid_.build(f.x, p_.dim == 2 ? std::span<const double>(f.y) : std::span<const double>(),
                 search_h_, p_.dim);
     f.reorder(grid_.order(), scratch_);
