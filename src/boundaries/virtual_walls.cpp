@@ -272,17 +272,28 @@ void VirtualWalls::find_within(const Vec2& p, double radius, std::vector<std::si
 
 std::size_t VirtualWalls::append_ghosts(const FluidPoint& i, WallSlip slip,
                                         GhostBuffer& out) const {
+  const std::size_t before = out.size();
+  append_ghosts_probing(i, slip, 2.0 * i.h, out);
+  return out.size() - before;
+}
+
+double VirtualWalls::append_ghosts_probing(const FluidPoint& i, WallSlip slip, double probe,
+                                           GhostBuffer& out) const {
   const double reach = 2.0 * i.h;  // kernel support, formulation §1.1
   const double reach2 = reach * reach;
-  const std::size_t before = out.size();
-  for_each_within(i.x, reach, [&](std::size_t v) {
+  double clearance2 = probe * probe;
+  // The buckets of the probe include those of the reach and are walked in the same order, so
+  // the ghosts are exactly those of a walk out to the reach.
+  for_each_within(i.x, std::max(probe, reach), [&](std::size_t v) {
     const VirtualParticle& vp = particles_[v];
-    if ((i.x - vp.x).dot(vp.n) < 0.0) return;
+    const double d2 = (vp.x - i.x).squaredNorm();
+    clearance2 = std::min(clearance2, d2);
+    if (d2 >= reach2 || (i.x - vp.x).dot(vp.n) < 0.0) return;
     const std::array<Ghost, 2> pair = mvbp_ghost_pair(vp, i, slip);
     for (const Ghost& g : pair)
       if ((i.x - g.x).squaredNorm() < reach2) out.push_back(g, static_cast<std::uint32_t>(v));
   });
-  return out.size() - before;
+  return clearance2;
 }
 
 }  // namespace sphflood::boundaries

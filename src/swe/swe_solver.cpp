@@ -241,10 +241,25 @@ void SweSolver::generate_virtual_ghosts(const particles::FluidParticles& f) {
   vghost_offsets_.assign(n_fluid_ + 1, 0);
   vghosts_.clear();
   if (!virtual_walls_ || virtual_walls_->empty()) return;
+  // The ghosts are made several times per step (at the predicted h, at the final h, with the
+  // final velocities) at the same positions, and most particles have no wall in reach. Each
+  // walk records how far the nearest virtual particle is at least; a later walk at the same
+  // position whose reach stays inside that would find nothing and is skipped. The probe
+  // reaches past 2 h by the search margin so that h growing in the density solve keeps the
+  // record useful.
+  constexpr double kNever = std::numeric_limits<double>::quiet_NaN();  // equal to no position
+  wall_clearance_.resize(n_fluid_, {kNever, kNever, 0.0});
   for (std::size_t i = 0; i < n_fluid_; ++i) {
+    WallClearance& c = wall_clearance_[i];
+    const double reach = 2.0 * f.h[i];
+    if (f.x[i] == c.x && f.y[i] == c.y && reach * reach <= c.r2) {
+      vghost_offsets_[i + 1] = vghosts_.size();
+      continue;
+    }
     const boundaries::FluidPoint p{Vec2(f.x[i], f.y[i]), Vec2(f.u_full[i], f.v_full[i]), f.h[i],
                                    f.h0[i], f.mass[i]};
-    virtual_walls_->append_ghosts(p, virtual_slip_, vghosts_);
+    c = {f.x[i], f.y[i],
+         virtual_walls_->append_ghosts_probing(p, virtual_slip_, p_.search_margin * reach, vghosts_)};
     vghost_offsets_[i + 1] = vghosts_.size();
   }
 }

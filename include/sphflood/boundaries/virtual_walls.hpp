@@ -141,6 +141,15 @@ class VirtualWalls {
   // ghosts appended. Allocation-free once `out` has enough capacity.
   std::size_t append_ghosts(const FluidPoint& i, WallSlip slip, GhostBuffer& out) const;
 
+  // append_ghosts, with the walk over the buckets taken out to `probe` (m) instead of 2 h_i:
+  // returns the squared distance from x_i to the nearest virtual particle closer than
+  // max(probe, 2 h_i), or probe^2 where there is none. Every query of for_each_within at x_i
+  // out to a radius whose square is at most that finds nothing (its buckets and tests are a
+  // subset of this walk's), so a later call at the same x_i with (2 h_i)^2 at most that
+  // appends no ghost and may be skipped.
+  double append_ghosts_probing(const FluidPoint& i, WallSlip slip, double probe,
+                               GhostBuffer& out) const;
+
  private:
   void build_buckets();
 

@@ -133,6 +133,7 @@ class SweSolver {
   void set_virtual_walls(const boundaries::VirtualWalls* walls, boundaries::WallSlip slip) {
     virtual_walls_ = walls;
     virtual_slip_ = slip;
+    wall_clearance_.clear();
   }
   std::size_t virtual_ghost_count() const { return vghosts_.size(); }
 
@@ -245,6 +246,12 @@ class SweSolver {
   boundaries::WallSlip virtual_slip_ = boundaries::WallSlip::kFreeSlip;
   boundaries::GhostBuffer vghosts_;            // private ghosts of fluid particle i:
   std::vector<std::size_t> vghost_offsets_;    // vghosts_[vghost_offsets_[i] .. [i + 1])
+  // Per fluid particle: where its last walk for virtual ghosts was and the squared distance to
+  // the nearest virtual particle it found (see generate_virtual_ghosts).
+  struct WallClearance {
+    double x, y, r2;
+  };
+  std::vector<WallClearance> wall_clearance_;
 
   neighbors::CellGrid grid_;
   neighbors::NeighborList list_;

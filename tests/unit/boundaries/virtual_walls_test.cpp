@@ -284,6 +284,36 @@ TEST(MvbpGhosts, BufferIsReusedWithoutReallocation) {
   EXPECT_EQ(out.x.data(), data);
 }
 
+TEST(MvbpGhosts, ProbingMakesTheSameGhostsAndBoundsTheNearestWall) {
+  const VirtualWalls walls({unit_square(true, FluidSide::kLeft)}, 0.05);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::size_t skipped = 0;
+  for (int p = 0; p < 500; ++p) {
+    const FluidPoint i = fluid(Vec2(u(rng), u(rng)), Vec2(0.3, -0.2), 0.06, 0.05);
+    GhostBuffer plain, probing;
+    walls.append_ghosts(i, WallSlip::kNoSlip, plain);
+    const double clearance2 = walls.append_ghosts_probing(i, WallSlip::kNoSlip, 0.2, probing);
+    EXPECT_EQ(probing.x, plain.x);
+    EXPECT_EQ(probing.y, plain.y);
+    EXPECT_EQ(probing.u, plain.u);
+    EXPECT_EQ(probing.v, plain.v);
+    EXPECT_EQ(probing.mass, plain.mass);
+    EXPECT_EQ(probing.wall, plain.wall);
+    double nearest2 = 0.2 * 0.2;
+    for (const auto& vp : walls.particles()) nearest2 = std::min(nearest2, (vp.x - i.x).squaredNorm());
+    EXPECT_EQ(clearance2, nearest2);
+    // A larger h whose support stays inside the clearance: no ghost, as the caller assumes.
+    FluidPoint wider = i;
+    wider.h = 0.45 * std::sqrt(clearance2);
+    if (wider.h <= i.h) continue;
+    GhostBuffer none;
+    EXPECT_EQ(walls.append_ghosts(wider, WallSlip::kNoSlip, none), 0u);
+    ++skipped;
+  }
+  EXPECT_GT(skipped, 0u);
+}
+
 TEST(MvbpGhosts, ParticlesBehindAFaceGetNoGhostsFromIt) {
   // Fluid outside a unit island; a particle beside the island's right face, below the level of
   // its top face, is behind the top face and its corner: reflecting through them would put
