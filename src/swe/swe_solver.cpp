@@ -241,10 +241,25 @@ void SweSolver::generate_virtual_ghosts(const particles::FluidParticles& f) {
   vghost_offsets_.assign(n_fluid_ + 1, 0);
   vghosts_.clear();
   if (!virtual_walls_ || virtual_walls_->empty()) return;
+  // The ghosts are made several times per step (at the predicted h, at the final h, with the
+  // final velocities) at the same positions, and most particles have no wall in reach. Each
+  // walk records how far the nearest virtual particle is at least; a later walk at the same
+  // position whose reach stays inside that would find nothing and is skipped. The probe
+  // reaches past 2 h by the search margin so that h growing in the density solve keeps the
+  // record useful.
+  constexpr double kNever = std::numeric_limits<double>::quiet_NaN();  // equal to no position
+  wall_clearance_.resize(n_fluid_, {kNever, kNever, 0.0});
   for (std::size_t i = 0; i < n_fluid_; ++i) {
+    WallClearance& c = wall_clearance_[i];
+    const double reach = 2.0 * f.h[i];
+    if (f.x[i] == c.x && f.y[i] == c.y && reach * reach <= c.r2) {
+      vghost_offsets_[i + 1] = vghosts_.size();
+      continue;
+    }
     const boundaries::FluidPoint p{Vec2(f.x[i], f.y[i]), Vec2(f.u_full[i], f.v_full[i]), f.h[i],
                                    f.h0[i], f.mass[i]};
-    virtual_walls_->append_ghosts(p, virtual_slip_, vghosts_);
+    c = {f.x[i], f.y[i],
+         virtual_walls_->append_ghosts_probing(p, virtual_slip_, p_.search_margin * reach, vghosts_)};
     vghost_offsets_[i + 1] = vghosts_.size();
   }
 }
@@ -326,11 +341,20 @@ void SweSolver::refresh_ghosts(particles::FluidParticles& f) {
   }
 }
 
-void SweSolver::build_neighbours(const particles::FluidParticles& f) {
-  const std::size_t n = f.size();
-  search_h_.resize(n);
+namespace {
+
+// margin h_i for every row: the smoothing lengths the neighbour grid is built on.
+void margin_h(std::span<const double> h, double margin, std::vector<double>& out) {
+  const std::size_t n = h.size();
+  out.resize(n);
 #pragma omp parallel for if (n > kParallelMin) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) search_h_[i] = p_.search_margin * f.h[i];
+  for (std::size_t i = 0; i < n; ++i) out[i] = margin * h[i];
+}
+
+}  // namespace
+
+void SweSolver::build_neighbours(const particles::FluidParticles& f) {
+  margin_h(f.h, p_.search_margin, search_h_);
   grid_.build(f.x, p_.dim == 2 ? std::span<const double>(f.y) : std::span<const double>(),
               search_h_, p_.dim);
   list_.build(grid_, neighbors::NeighborCriterion::kSymmetric);
@@ -344,7 +368,11 @@ void SweSolver::prepare(particles::FluidParticles& f, bool reorder) {
   strip_ghosts(f);
   n_fluid_ = f.size();
   if (reorder && n_fluid_ > 1) {
-    search_h_.assign(f.h.begin(), f.h.end());
+    // Ordered on the grid that build_neighbours makes of the same rows (the same margin h, so
+    // the same cells where there are no ghost rows): its scan then meets the particles in
+    // ascending index and the neighbour rows come out sorted but for the particles that
+    // changed cell since.
+    margin_h(f.h, p_.search_margin, search_h_);
     grid_.build(f.x, p_.dim == 2 ? std::span<const double>(f.y) : std::span<const double>(),
                 search_h_, p_.dim);
     f.reorder(grid_.order(), scratch_);
