@@ -13,6 +13,21 @@
 #include "sphflood/swe/swe_solver.hpp"
 
 namespace sphflood::transport {
+namespace {
+
+// Per-thread scratch of build_pairs: the candidates of one row within reach and their offsets
+// x_i - x_j, r^2, then t = dw / (r (r^2 + eta^2)) and g = dw / r.
+struct PairScratch {
+  std::vector<std::uint32_t> j;
+  std::vector<double> dx, dy, r2, t, g;
+  void fit(std::size_t candidates) {
+    if (j.size() >= candidates) return;
+    for (auto* a : {&dx, &dy, &r2, &t, &g}) a->resize(candidates);
+    j.resize(candidates);
+  }
+};
+
+}  // namespace
 
 PairMean pair_mean_from_name(const std::string& name) {
   if (name == "arithmetic") return PairMean::kArithmetic;
@@ -86,10 +101,8 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   row_sum_.resize(n);
   norm_.resize(n);
   inv_mass_.resize(n);
-  inv_h_.resize(rows);
-  dw_scale_.resize(rows);
-  volume_.resize(rows);
   rd_.resize(n);
+  row_data_.resize(rows);
   if (Tensor) {
     fit(gdx_);
     fit(gdy_);
@@ -100,16 +113,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     rxx_.resize(n);
     rxy_.resize(n);
     ryy_.resize(n);
-    krxx_.resize(n);
-    krxy_.resize(n);
-    kryy_.resize(n);
-  }
-#pragma omp parallel for if (parallel) schedule(static)
-  for (std::size_t r = 0; r < rows; ++r) {
-    const typename K::AtH at(f.h[r]);
-    inv_h_[r] = at.inv_h;
-    dw_scale_[r] = at.dw_scale;
-    volume_[r] = f.mass[r] / f.rho[r];
+    row_kr_.resize(rows);
   }
   // Per fluid particle: rho D (isotropic) or the tensor split D_i = lambda_i I + R_i, lambda_i
   // the smaller eigenvalue (D_T for a flow-aligned tensor), R_i = D_i - lambda_i I positive
@@ -127,9 +131,31 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     rxx_[i] = d.xx[i] - lambda;
     rxy_[i] = d.xy[i];
     ryy_[i] = d.yy[i] - lambda;
-    krxx_[i] = f.rho[i] * rxx_[i];
-    krxy_[i] = f.rho[i] * rxy_[i];
-    kryy_[i] = f.rho[i] * ryy_[i];
+  }
+  // Per row: what the pair loop reads of a neighbour, in one cache line. A periodic image takes
+  // h, m and rho of its original p (the ghost rows carry copies), so that the pair (i, j) and
+  // its mirror (p, image of i) see the same numbers; rho lambda and rho R are those of the flux
+  // partner p (zero for a wall ghost, which carries no flux).
+  const std::size_t n_source = row_source.size();
+#pragma omp parallel for if (parallel) schedule(static)
+  for (std::size_t r = 0; r < rows; ++r) {
+    const std::int32_t p = r < n_source ? row_source[r] : -1;
+    const std::size_t q = p >= 0 ? static_cast<std::size_t>(p) : r;
+    const typename K::AtH at(f.h[q]);
+    RowData& e = row_data_[r];
+    e.x = f.x[r];
+    e.y = Dim == 2 ? f.y[r] : 0.0;
+    e.h = f.h[q];
+    e.inv_h = at.inv_h;
+    e.dw_scale = at.dw_scale;
+    e.volume = f.mass[q] / f.rho[q];
+    e.rd = p >= 0 ? rd_[q] : 0.0;
+    e.source = p;
+    if (!Tensor) continue;
+    RowKr& k = row_kr_[r];
+    k.xx = p >= 0 ? f.rho[q] * rxx_[q] : 0.0;
+    k.xy = p >= 0 ? f.rho[q] * rxy_[q] : 0.0;
+    k.yy = p >= 0 ? f.rho[q] * ryy_[q] : 0.0;
   }
 
   // Pass 1. Lattice normalisation of the isotropic operator: on any particle arrangement the
@@ -145,23 +171,11 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   // beta_i. Any per-particle scaling of q_i keeps the pair fluxes antisymmetric (they are
   // symmetric in q_i, q_j). Where the support is truncated (a wet/dry edge: beta_i < 0.9) or B_i
   // is ill-conditioned, M_i = I. Wall ghosts count in B_i (the support is full there).
-  // A periodic image j takes h, m and rho of its original p (the ghost rows carry copies), so
-  // that the pair (i, j) and its mirror (p, image of i) see the same numbers.
   const bool harmonic = s_.mean == PairMean::kHarmonic && !Tensor;
   // Local restrict pointers: the compiler cannot otherwise tell that the stores into the pair
   // arrays leave the other arrays (and the vectors' own pointers) alone.
-  const double* __restrict x = f.x.data();
-  const double* __restrict y = f.y.data();
-  const double* __restrict h = f.h.data();
-  const double* __restrict inv_h = inv_h_.data();
-  const double* __restrict dw_scale = dw_scale_.data();
-  const double* __restrict volume = volume_.data();
-  const double* __restrict rd = rd_.data();
-  const double* __restrict krxx = krxx_.data();
-  const double* __restrict krxy = krxy_.data();
-  const double* __restrict kryy = kryy_.data();
-  const std::int32_t* __restrict source = row_source.data();
-  const std::size_t n_source = row_source.size();
+  const RowData* __restrict row = row_data_.data();
+  const RowKr* __restrict kr = row_kr_.data();
   std::int32_t* __restrict partner = partner_.data();
   double* __restrict weight = weight_.data();
   double* __restrict aniso = aniso_.data();
@@ -169,71 +183,83 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   double* __restrict gdy = gdy_.data();
 #pragma omp parallel if (parallel)
   {
-    static thread_local std::vector<std::uint32_t> within;  // grows to the longest list, then stays
+    static thread_local PairScratch w;  // grows to the longest list, then stays
 #pragma omp for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n; ++i) {
-      const double xi = x[i], yi = Dim == 2 ? y[i] : 0.0, hi = h[i];
-      const double inv_hi = inv_h[i], dw_scale_i = dw_scale[i], support_i2 = 4.0 * hi * hi;
-      const double vi = volume[i], rdi = rd[i];
+      const RowData& ri = row[i];
+      const double xi = ri.x, yi = ri.y, hi = ri.h;
+      const double inv_hi = ri.inv_h, dw_scale_i = ri.dw_scale, support_i2 = 4.0 * hi * hi;
+      const double vi = ri.volume, rdi = ri.rd;
       // The candidates within either support, found branch-free (about 40 % of the neighbour
-      // candidates lie beyond both, in no predictable pattern).
-      const std::size_t candidates = offsets[i + 1] - offsets[i];
-      if (within.size() < candidates) within.resize(candidates);
+      // candidates lie beyond both, in no predictable pattern), with their offsets.
+      w.fit(offsets[i + 1] - offsets[i]);
       std::size_t count = 0;
       for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
         const std::uint32_t j = pairs[o];
-        const double dx = xi - x[j], dy = Dim == 2 ? yi - y[j] : 0.0;
-        const double r2 = dx * dx + dy * dy, hj = h[j];
-        within[count] = j;
+        const double dx = xi - row[j].x, dy = Dim == 2 ? yi - row[j].y : 0.0;
+        const double r2 = dx * dx + dy * dy, hj = row[j].h;
+        w.j[count] = j;
+        w.dx[count] = dx;
+        w.dy[count] = dy;
+        w.r2[count] = r2;
         count += static_cast<std::size_t>((r2 > 0.0) & ((r2 < support_i2) | (r2 < 4.0 * hj * hj)));
+      }
+      // The kernel terms in a loop of their own: the square root and the division have long
+      // latencies, and with the rest of the pair work in the same loop too few pairs were in
+      // flight to hide them. F = -r dw / (r^2 + eta^2) and g = dw / r with one division.
+      for (std::size_t c = 0; c < count; ++c) {
+        const RowData& rj = row[w.j[c]];
+        const double r2 = w.r2[c];
+        const double r = std::sqrt(r2);
+        const double dw = 0.5 * (dw_scale_i * K::shape_derivative(r * inv_hi) +
+                                 rj.dw_scale * K::shape_derivative(r * rj.inv_h));  // <= 0
+        const double h_bar = 0.5 * (hi + rj.h);
+        const double eta_r2 = r2 + 0.01 * h_bar * h_bar;
+        const double t = dw / (r * eta_r2);
+        w.t[c] = t;
+        w.g[c] = t * eta_r2;
       }
       double sum = 0.0, bxx = 0.0, bxy = 0.0, byy = 0.0;
       std::size_t k = offsets[i];
       for (std::size_t c = 0; c < count; ++c) {
-        const std::size_t j = within[c];
-        const std::int32_t p = j < n_source ? source[j] : -1;
-        const std::size_t q = p >= 0 ? static_cast<std::size_t>(p) : j;
-        const double dx = xi - x[j], dy = Dim == 2 ? yi - y[j] : 0.0;
-        const double r2 = dx * dx + dy * dy;
-        const double r = std::sqrt(r2);
-        const double hj = h[q];
-        const double dw = 0.5 * (dw_scale_i * K::shape_derivative(r * inv_hi) +
-                                 dw_scale[q] * K::shape_derivative(r * inv_h[q]));  // <= 0
-        const double h_bar = 0.5 * (hi + hj);
-        // F = -r dw / (r^2 + eta^2) and g = dw / r with one division.
-        const double eta_r2 = r2 + 0.01 * h_bar * h_bar;
-        const double t = dw / (r * eta_r2);
+        const std::size_t j = w.j[c];
+        const RowData& rj = row[j];
+        const std::int32_t p = rj.source;
+        const double dx = w.dx[c], dy = w.dy[c], r2 = w.r2[c], t = w.t[c];
         const double F = -r2 * t;
-        const double vj = volume[q];
+        const double vj = rj.volume;
         sum += vj * r2 * F;
         double g = 0.0;
         if constexpr (Tensor) {
-          g = t * eta_r2;
+          g = w.g[c];
           const double v = -vj * g;
           bxx += v * dx * dx;
           bxy += v * dx * dy;
           byy += v * dy * dy;
         }
         // Wall ghosts and the particle's own periodic image carry no flux; their slot is
-        // overwritten by the next candidate, and i stands in as the partner so that every read
-        // stays in range.
+        // overwritten by the next candidate (or lies beyond the row's end), and i stands in as
+        // the partner so that every read stays in range.
         const bool flux = (p >= 0) & (static_cast<std::size_t>(p) != i);
         const std::size_t pf = flux ? static_cast<std::size_t>(p) : i;
         // Isotropic part without the normalisation (pass 2): Cleary-Monaghan with the pair mean
         // of rho D (rho lambda for a tensor).
-        const double rdj = rd[pf];
+        const double rdj = rj.rd;
         const double kij = !harmonic ? rdi + rdj : (rdi + rdj > 0.0 ? 4.0 * (rdi * rdj) / (rdi + rdj) : 0.0);
-        const double volumes = vi * volume[pf];
+        const double volumes = vi * vj;
         partner[k] = static_cast<std::int32_t>(pf);
         weight[k] = volumes * kij * F;  // times the normalisation in pass 2
         if constexpr (Tensor) {
           // Rank-one part: Espanol-Revenga weight clipped at zero (the monotone low-order flux),
           // with F_ij / r^2 = -t (F >= 0, so the clip commutes with the factor F).
-          const double kxx = 0.5 * (krxx[i] + krxx[pf]);
-          const double kxy = 0.5 * (krxy[i] + krxy[pf]);
-          const double kyy = 0.5 * (kryy[i] + kryy[pf]);
+          const double kxx = 0.5 * (kr[i].xx + kr[j].xx);
+          const double kxy = 0.5 * (kr[i].xy + kr[j].xy);
+          const double kyy = 0.5 * (kr[i].yy + kr[j].yy);
           const double quad = dx * dx * kxx + 2.0 * (dx * dy) * kxy + dy * dy * kyy;
-          aniso[k] = volumes * std::max(0.0, -((Dim + 2) * quad) * t - (kxx + kyy) * F);
+          // max(w, 0) as (w + |w|) / 2 (exact), branch-free: the sign follows the pair's angle
+          // to the flow, in no order the branch predictor could learn.
+          const double er = -((Dim + 2) * quad) * t - (kxx + kyy) * F;
+          aniso[k] = volumes * (0.5 * (er + std::abs(er)));
           gdx[k] = g * dx;
           gdy[k] = g * dy;
         }

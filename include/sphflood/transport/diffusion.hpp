@@ -110,9 +110,23 @@ class Diffusion {
   RowMatrix matrix_;  // backward-Euler system, storage reused across calls
   // Every array below is sized once and reused: no allocation in the step loop once the
   // particle and pair counts stop growing.
-  // Per row r of the flow solver's rows (fluid, ghosts, buffer rows), once per call:
-  std::vector<double> inv_h_, dw_scale_;  // 1 / h_r and sigma / h_r^(d+1) (kernel derivative)
-  std::vector<double> volume_;            // m_r / rho_r
+  // Per row r of the flow solver's rows (fluid, ghosts, buffer rows), once per call: what the
+  // pair loop reads of a neighbour, together (one cache line instead of one per array). h and
+  // the values after it are those of the fluid particle q the row carries (row_source[r], or r
+  // itself for a wall ghost); rd and RowKr are 0 for a wall ghost.
+  struct alignas(64) RowData {
+    double x, y;            // position of the row itself
+    double h, inv_h;        // h_q, 1 / h_q
+    double dw_scale;        // sigma / h_q^(d+1) (kernel derivative)
+    double volume;          // m_q / rho_q
+    double rd;              // rho_q D_q (isotropic) or rho_q lambda_q (tensor)
+    std::int32_t source;    // row_source[r]: the flux partner, -1 for a wall ghost
+  };
+  struct RowKr {
+    double xx, xy, yy;      // rho_q R_q (tensor only)
+  };
+  std::vector<RowData> row_data_;
+  std::vector<RowKr> row_kr_;
   // The flux pairs of fluid row i (fluid partner p = row_source[j] >= 0, p != i, within reach
   // of i or p) are packed at the start of its CSR segment: entries offsets[i] .. row_end_[i].
   std::vector<std::size_t> row_end_;
@@ -126,7 +140,6 @@ class Diffusion {
   std::vector<double> corr_xx_, corr_xy_, corr_yy_;  // tensor: gradient correction M_i
   std::vector<double> rd_;             // rho_i D_i (isotropic) or rho_i lambda_i (tensor)
   std::vector<double> rxx_, rxy_, ryy_;  // tensor split D_i = lambda_i I + R_i: R_i
-  std::vector<double> krxx_, krxy_, kryy_;  // rho_i R_i
   // Work arrays.
   std::vector<double> conc_, next_, low_, qx_, qy_, anti_, r_plus_, r_minus_, bound_lo_, bound_hi_;
 };
