@@ -329,86 +329,86 @@ template <int Dim>
 void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::vector<double>& c,
                                      std::size_t n,
                                      std::span<const std::size_t> offsets, double tau) {
-  low_.resize(n);
-  qx_.resize(n);
-  qy_.resize(n);
+  node_.resize(n);
   next_.resize(n);
-  r_plus_.resize(n);
-  r_minus_.resize(n);
   bound_lo_.resize(n);
   bound_hi_.resize(n);
   if (anti_.capacity() < offsets[n]) anti_.reserve(offsets[n] + offsets[n] / 8);
   anti_.resize(offsets[n]);
   const bool parallel = n > swe::kParallelMin;
-  const double* __restrict cc = c.data();
-  const double* __restrict mass = f.mass.data();
   const std::int32_t* __restrict partner = partner_.data();
   const double* __restrict w = weight_.data();
   const double* __restrict gdx = gdx_.data();
   const double* __restrict gdy = gdy_.data();
+  const double* __restrict aniso = aniso_.data();
+  double* __restrict anti = anti_.data();
+  // Every loop below reads the partners' values from node_ (one cache line per partner) and
+  // writes only its own particle's fields.
+  Node* node = node_.data();
 #pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    const double ci = cc[i];
+    node[i].c = c[i];
+    node[i].m = f.mass[i];
+  }
+#pragma omp parallel for if (parallel) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ci = node[i].c, mi = node[i].m;
     double flux = 0.0, gx = 0.0, gy = 0.0;
     for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
-      const std::size_t p = static_cast<std::size_t>(partner[k]);
-      const double dc = cc[p] - ci;
+      const Node& np = node[partner[k]];
+      const double dc = np.c - ci;
       flux += w[k] * dc;
-      const double s = mass[p] * dc;
+      const double s = np.m * dc;
       gx += s * gdx[k];
       gy += s * gdy[k];
     }
-    low_[i] = ci + tau * flux / mass[i];
+    node[i].low = ci + tau * flux / mi;
     // Corrected gradient M_i G_i (see build_pairs).
     const double gxr = gx / f.rho[i], gyr = gy / f.rho[i];
     gx = corr_xx_[i] * gxr + corr_xy_[i] * gyr;
     gy = corr_xy_[i] * gxr + corr_yy_[i] * gyr;
     // q_i / rho_i, stored directly.
-    qx_[i] = (rxx_[i] * gx + rxy_[i] * gy) / f.rho[i];
-    qy_[i] = Dim == 2 ? (rxy_[i] * gx + ryy_[i] * gy) / f.rho[i] : 0.0;
+    node[i].qx = (rxx_[i] * gx + rxy_[i] * gy) / f.rho[i];
+    node[i].qy = Dim == 2 ? (rxy_[i] * gx + ryy_[i] * gy) / f.rho[i] : 0.0;
   }
-  const double* __restrict low = low_.data();
-  const double* __restrict qx = qx_.data();
-  const double* __restrict qy = qy_.data();
-  const double* __restrict aniso = aniso_.data();
-  double* __restrict anti = anti_.data();
 #pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    const double ci = cc[i], m = mass[i], qxi = qx[i], qyi = qy[i];
+    const double ci = node[i].c, m = node[i].m, qxi = node[i].qx, qyi = node[i].qy, low_i = node[i].low;
     double pp = 0.0, pm = 0.0;
-    double c_max = std::max(ci, low[i]), c_min = std::min(ci, low[i]);
+    double c_max = std::max(ci, low_i), c_min = std::min(ci, low_i);
     for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
-      const std::size_t p = static_cast<std::size_t>(partner[k]);
-      const double high = (m * mass[p]) * ((qxi + qx[p]) * gdx[k] + (qyi + qy[p]) * gdy[k]);
-      const double a = tau * (high - aniso[k] * (cc[p] - ci));
+      const Node& np = node[partner[k]];
+      const double high = (m * np.m) * ((qxi + np.qx) * gdx[k] + (qyi + np.qy) * gdy[k]);
+      const double a = tau * (high - aniso[k] * (np.c - ci));
       anti[k] = a;
-      pp += std::max(a, 0.0);
-      pm += std::min(a, 0.0);
-      const double cp = cc[p], lp = low[p];
-      c_max = std::max(c_max, std::max(cp, lp));
-      c_min = std::min(c_min, std::min(cp, lp));
+      // max(a, 0) as (a + |a|) / 2 and min(a, 0) as the rest, both exact and branch-free (GCC
+      // made a branch of one of them, on a sign that follows no pattern).
+      const double a_plus = 0.5 * (a + std::abs(a));
+      pp += a_plus;
+      pm += a - a_plus;
+      c_max = std::max(c_max, std::max(np.c, np.low));
+      c_min = std::min(c_min, std::min(np.c, np.low));
     }
-    r_plus_[i] = pp > 0.0 ? std::min(1.0, m * (c_max - low[i]) / pp) : 1.0;
-    r_minus_[i] = pm < 0.0 ? std::min(1.0, m * (c_min - low[i]) / pm) : 1.0;
+    node[i].r_plus = pp > 0.0 ? std::min(1.0, m * (c_max - low_i) / pp) : 1.0;
+    node[i].r_minus = pm < 0.0 ? std::min(1.0, m * (c_min - low_i) / pm) : 1.0;
     bound_lo_[i] = c_min;
     bound_hi_[i] = c_max;
   }
-  const double* __restrict r_plus = r_plus_.data();
-  const double* __restrict r_minus = r_minus_.data();
 #pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    const double rp = r_plus[i], rm = r_minus[i];
+    const double rp = node[i].r_plus, rm = node[i].r_minus;
     double corr = 0.0;
     for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
-      const std::size_t p = static_cast<std::size_t>(partner[k]);
+      const Node& np = node[partner[k]];
       const double a = anti[k];
-      // Both candidates, then a select: the sign of a follows no pattern.
-      const double lim_plus = std::min(rp, r_minus[p]), lim_minus = std::min(rm, r_plus[p]);
-      corr += (a > 0.0 ? lim_plus : lim_minus) * a;
+      // Both limits, each applied to its part of a (one of them is 0): the sign of a follows
+      // no pattern, and GCC made a branch of a select.
+      const double a_plus = 0.5 * (a + std::abs(a));
+      corr += std::min(rp, np.r_minus) * a_plus + std::min(rm, np.r_plus) * (a - a_plus);
     }
     // The limiter keeps C_i within its bounds up to the rounding of the products above (~1e-16
     // of |C^L_i|, which could still leave -1e-105 where C ~ 0); the clamp removes that.
-    next_[i] = std::clamp(low[i] + corr / mass[i], bound_lo_[i], bound_hi_[i]);
+    next_[i] = std::clamp(node[i].low + corr / node[i].m, bound_lo_[i], bound_hi_[i]);
   }
   c.swap(next_);
 }

@@ -140,8 +140,14 @@ class Diffusion {
   std::vector<double> corr_xx_, corr_xy_, corr_yy_;  // tensor: gradient correction M_i
   std::vector<double> rd_;             // rho_i D_i (isotropic) or rho_i lambda_i (tensor)
   std::vector<double> rxx_, rxy_, ryy_;  // tensor split D_i = lambda_i I + R_i: R_i
+  // Per fluid particle in a flux-corrected sub-step, together: what the pair loops read of a
+  // partner (C, m, C^L, q / rho, Zalesak's R+ and R-) in one cache line.
+  struct alignas(64) Node {
+    double c, m, low, qx, qy, r_plus, r_minus;
+  };
+  std::vector<Node> node_;
   // Work arrays.
-  std::vector<double> conc_, next_, low_, qx_, qy_, anti_, r_plus_, r_minus_, bound_lo_, bound_hi_;
+  std::vector<double> conc_, next_, anti_, bound_lo_, bound_hi_;
 };
 
 }  // namespace sphflood::transport
