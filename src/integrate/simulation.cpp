@@ -17,6 +17,7 @@ namespace {
 swe::SweParameters solver_parameters(const SimulationConfig& config) {
   swe::SweParameters p = config.swe;
   if (config.refinement.enabled) p.scatter_density = true;
+  p.keep_within = config.diffusivity.active();  // the diffusion's pairs come from the force pass
   return p;
 }
 }  // namespace
@@ -441,7 +442,8 @@ void Simulation::diffuse(double dt) {
   const std::size_t n = solver_.fluid_count();
   transport::evaluate_diffusivity(config_.diffusivity, f_, n, config_.swe.dim, diffusivity_);
   diffusion_stats_ = diffusion_.advance(f_, n, diffusivity_, solver_.neighbour_offsets(),
-                                        solver_.neighbour_pairs(), solver_.row_source(), dt);
+                                        solver_.neighbour_pairs(), solver_.row_source(), dt,
+                                        solver_.within_candidates(), solver_.within_counts());
   solver_.refresh_ghosts(f_);
   auto& t = transport_totals_;
   if (diffusion_stats_.substeps == 0) return;

@@ -199,9 +199,21 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
     if (!by_spacing) return h;
     return Dim == 1 ? 1.2 * lattice * volume_[row] : 1.2 * std::sqrt(lattice * volume_[row]);
   };
+  // The candidates within either support go into the row's own segment of within_ when they
+  // are kept for the pollutant diffusion, else into a per-thread buffer. within_ gets 1/8
+  // headroom when it grows, like the diffusion's pair arrays (the candidate count creeps up).
+  const bool keep = p_.keep_within;
+  if (keep) {
+    const std::size_t entries = offsets_[n_fluid_];
+    if (within_.capacity() < entries) within_.reserve(entries + entries / 8);
+    within_.resize(entries);
+    within_count_.resize(n_fluid_);
+  } else {
+    within_count_.clear();
+  }
 #pragma omp parallel if (n_fluid_ > kParallelMin)
   {
-    static thread_local std::vector<neighbors::Index> within;  // grows to the longest list, then stays
+    static thread_local std::vector<neighbors::Index> local;  // grows to the longest list, then stays
 #pragma omp for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n_fluid_; ++i) {
       const double hi = hh[i], ui = uf[i], vi = Dim == 2 ? vf[i] : 0.0;
@@ -217,7 +229,8 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
       // lie beyond both, in no predictable pattern), so the pair loop below has no
       // unpredictable branch on the distance.
       const std::size_t nb = offsets_[i + 1] - offsets_[i];
-      if (within.size() < nb) within.resize(nb);
+      if (!keep && local.size() < nb) local.resize(nb);
+      neighbors::Index* within = keep ? within_.data() + offsets_[i] : local.data();
       std::size_t count = 0;
       for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
         const std::size_t j = pairs_[o];
@@ -226,6 +239,7 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
         within[count] = static_cast<neighbors::Index>(j);
         count += static_cast<std::size_t>((r2 > 0.0) & ((r2 < support_i2) | (r2 < 4.0 * hj * hj)));
       }
+      if (keep) within_count_[i] = static_cast<std::uint32_t>(count);
       double tx = 0.0, ty = 0.0, psi = 0.0;
       for (std::size_t c = 0; c < count; ++c) {
         const std::size_t j = within[c];

@@ -342,6 +342,7 @@ void SweSolver::build_neighbours(const particles::FluidParticles& f) {
 void SweSolver::prepare(particles::FluidParticles& f, bool reorder) {
   const PhaseTimer timer(times_.neighbours);
   strip_ghosts(f);
+  within_count_.clear();  // the force pass finds them again for the new positions
   n_fluid_ = f.size();
   if (reorder && n_fluid_ > 1) {
     search_h_.assign(f.h.begin(), f.h.end());

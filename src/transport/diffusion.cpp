@@ -6,6 +6,9 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "sphflood/core/error.hpp"
 #include "sphflood/core/types.hpp"
@@ -84,7 +87,9 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
                             const DiffusivityField& d,
                             std::span<const std::size_t> offsets,
                             std::span<const std::uint32_t> pairs,
-                            std::span<const std::int32_t> row_source) {
+                            std::span<const std::int32_t> row_source,
+                            std::span<const std::uint32_t> within,
+                            std::span<const std::uint32_t> within_count) {
   using K = kernels::CubicSpline<Dim>;
   const std::size_t entries = offsets[n];
   const std::size_t rows = f.size();
@@ -172,6 +177,9 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   // symmetric in q_i, q_j). Where the support is truncated (a wet/dry edge: beta_i < 0.9) or B_i
   // is ill-conditioned, M_i = I. Wall ghosts count in B_i (the support is full there).
   const bool harmonic = s_.mean == PairMean::kHarmonic && !Tensor;
+  const bool shared = !within_count.empty();
+  if (shared && (within_count.size() < n || within.size() < entries))
+    throw NumericalError("diffusion: the shared candidate lists do not match the neighbour lists");
   // Local restrict pointers: the compiler cannot otherwise tell that the stores into the pair
   // arrays leave the other arrays (and the vectors' own pointers) alone.
   const RowData* __restrict row = row_data_.data();
@@ -190,24 +198,72 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
       const double xi = ri.x, yi = ri.y, hi = ri.h;
       const double inv_hi = ri.inv_h, dw_scale_i = ri.dw_scale, support_i2 = 4.0 * hi * hi;
       const double vi = ri.volume, rdi = ri.rd;
-      // The candidates within either support, found branch-free (about 40 % of the neighbour
-      // candidates lie beyond both, in no predictable pattern), with their offsets.
+      // The candidates within either support with their offsets: from the force pass when it
+      // kept them, else found here, branch-free (about 40 % of the neighbour candidates lie
+      // beyond both, in no predictable pattern).
       w.fit(offsets[i + 1] - offsets[i]);
       std::size_t count = 0;
-      for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
-        const std::uint32_t j = pairs[o];
-        const double dx = xi - row[j].x, dy = Dim == 2 ? yi - row[j].y : 0.0;
-        const double r2 = dx * dx + dy * dy, hj = row[j].h;
-        w.j[count] = j;
-        w.dx[count] = dx;
-        w.dy[count] = dy;
-        w.r2[count] = r2;
-        count += static_cast<std::size_t>((r2 > 0.0) & ((r2 < support_i2) | (r2 < 4.0 * hj * hj)));
+      if (shared) {
+        count = within_count[i];
+        const std::uint32_t* __restrict near = within.data() + offsets[i];
+        for (std::size_t c = 0; c < count; ++c) {
+          const std::uint32_t j = near[c];
+          const double dx = xi - row[j].x, dy = Dim == 2 ? yi - row[j].y : 0.0;
+          w.j[c] = j;
+          w.dx[c] = dx;
+          w.dy[c] = dy;
+          w.r2[c] = dx * dx + dy * dy;
+        }
+      } else {
+        for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
+          const std::uint32_t j = pairs[o];
+          const double dx = xi - row[j].x, dy = Dim == 2 ? yi - row[j].y : 0.0;
+          const double r2 = dx * dx + dy * dy, hj = row[j].h;
+          w.j[count] = j;
+          w.dx[count] = dx;
+          w.dy[count] = dy;
+          w.r2[count] = r2;
+          count += static_cast<std::size_t>((r2 > 0.0) & ((r2 < support_i2) | (r2 < 4.0 * hj * hj)));
+        }
       }
       // The kernel terms in a loop of their own: the square root and the division have long
       // latencies, and with the rest of the pair work in the same loop too few pairs were in
       // flight to hide them. F = -r dw / (r^2 + eta^2) and g = dw / r with one division.
-      for (std::size_t c = 0; c < count; ++c) {
+      std::size_t c = 0;
+#if defined(__SSE2__)
+      // Two pairs at a time with SSE2 (part of every x86-64 CPU): the square root and the
+      // division bound this loop and take no longer for two lanes than for one. The operations
+      // are those of the scalar loop below in the same order (the ternary of shape_derivative
+      // a mask select), so the results are the same bit for bit.
+      {
+        const __m128d half = _mm_set1_pd(0.5), zero = _mm_setzero_pd();
+        const __m128d hi2 = _mm_set1_pd(hi), inv_hi2 = _mm_set1_pd(inv_hi), dw_scale_i2 = _mm_set1_pd(dw_scale_i);
+        const auto shape_derivative = [zero](__m128d q) {
+          const __m128d s = _mm_max_pd(_mm_sub_pd(_mm_set1_pd(2.0), q), zero);
+          const __m128d inner =
+              _mm_add_pd(_mm_mul_pd(_mm_set1_pd(-3.0), q), _mm_mul_pd(_mm_mul_pd(_mm_set1_pd(2.25), q), q));
+          const __m128d outer = _mm_mul_pd(_mm_mul_pd(_mm_set1_pd(-0.75), s), s);
+          const __m128d near = _mm_cmplt_pd(q, _mm_set1_pd(1.0));
+          return _mm_or_pd(_mm_and_pd(near, inner), _mm_andnot_pd(near, outer));
+        };
+        for (; c + 2 <= count; c += 2) {
+          const RowData& ra = row[w.j[c]];
+          const RowData& rb = row[w.j[c + 1]];
+          const __m128d r2 = _mm_loadu_pd(&w.r2[c]);
+          const __m128d r = _mm_sqrt_pd(r2);
+          const __m128d inv_hj = _mm_set_pd(rb.inv_h, ra.inv_h), hj = _mm_set_pd(rb.h, ra.h);
+          const __m128d dw_scale_j = _mm_set_pd(rb.dw_scale, ra.dw_scale);
+          const __m128d dw = _mm_mul_pd(half, _mm_add_pd(_mm_mul_pd(dw_scale_i2, shape_derivative(_mm_mul_pd(r, inv_hi2))),
+                                                         _mm_mul_pd(dw_scale_j, shape_derivative(_mm_mul_pd(r, inv_hj)))));
+          const __m128d h_bar = _mm_mul_pd(half, _mm_add_pd(hi2, hj));
+          const __m128d eta_r2 = _mm_add_pd(r2, _mm_mul_pd(_mm_mul_pd(_mm_set1_pd(0.01), h_bar), h_bar));
+          const __m128d t = _mm_div_pd(dw, _mm_mul_pd(r, eta_r2));
+          _mm_storeu_pd(&w.t[c], t);
+          _mm_storeu_pd(&w.g[c], _mm_mul_pd(t, eta_r2));
+        }
+      }
+#endif
+      for (; c < count; ++c) {
         const RowData& rj = row[w.j[c]];
         const double r2 = w.r2[c];
         const double r = std::sqrt(r2);
@@ -479,7 +535,9 @@ void Diffusion::implicit_step(const particles::FluidParticles& f, std::vector<do
 DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
                                   const DiffusivityField& d, std::span<const std::size_t> offsets,
                                   std::span<const std::uint32_t> pairs,
-                                  std::span<const std::int32_t> row_source, double dt) {
+                                  std::span<const std::int32_t> row_source, double dt,
+                                  std::span<const std::uint32_t> within,
+                                  std::span<const std::uint32_t> within_count) {
   DiffusionStats stats;
   if (dt <= 0.0 || n == 0 || d.max_trace <= 0.0) return stats;
   if (s_.op == DiffusionOperator::kIsotropic && !d.isotropic)
@@ -488,11 +546,11 @@ DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
   const bool tensor = s_.dim == 2 && (s_.op == DiffusionOperator::kTensor ||
                                       (s_.op == DiffusionOperator::kAuto && !d.isotropic));
   if (s_.dim == 1)
-    build_pairs<1, false>(f, n, d, offsets, pairs, row_source);
+    build_pairs<1, false>(f, n, d, offsets, pairs, row_source, within, within_count);
   else if (tensor)
-    build_pairs<2, true>(f, n, d, offsets, pairs, row_source);
+    build_pairs<2, true>(f, n, d, offsets, pairs, row_source, within, within_count);
   else
-    build_pairs<2, false>(f, n, d, offsets, pairs, row_source);
+    build_pairs<2, false>(f, n, d, offsets, pairs, row_source, within, within_count);
   const double max_sum = *std::max_element(row_sum_.begin(), row_sum_.end());
   if (!(max_sum > 0.0)) return stats;
   stats.tensor = tensor;

@@ -85,6 +85,9 @@ struct SweParameters {
   // the gather form's Newton-Raphson [formulation §1.4, §6.1]: for particles of unequal h side by
   // side, as after splitting (the integrator turns it on with refinement).
   bool scatter_density = false;
+  // Keep, from the force pass, the candidates within either support of every fluid row
+  // (within_candidates()): pollutant diffusion works on the same pairs and need not find them again.
+  bool keep_within = false;
 };
 
 // Wall-clock seconds the solver has spent in each phase since construction or reset_times()
@@ -204,6 +207,13 @@ class SweSolver {
   // the next strip_ghosts()/prepare(); refresh_ghosts() does not change it.
   std::span<const std::int32_t> row_source() const { return row_source_; }
 
+  // With keep_within, after compute_accelerations(): fluid row i's candidates within either
+  // support (0 < r_ij < 2 max(h_i, h_j)), in candidate order, at within_candidates()[offsets[i] ..
+  // offsets[i] + within_counts()[i]). Both are empty without keep_within and from prepare() to
+  // the next compute_accelerations() (the positions may have changed).
+  std::span<const neighbors::Index> within_candidates() const { return within_; }
+  std::span<const std::uint32_t> within_counts() const { return within_count_; }
+
   // Copies the fluid state (rho, h, Omega, depth, velocities, C, bed) into the ghost rows.
   void refresh_ghosts(particles::FluidParticles& f);
 
@@ -251,6 +261,8 @@ class SweSolver {
   std::vector<double> search_h_;            // h used to build the candidate lists
   std::span<const std::size_t> offsets_;    // candidates of particle i: pairs_[offsets_[i]..[i+1])
   std::span<const neighbors::Index> pairs_;
+  std::vector<neighbors::Index> within_;    // see within_candidates()
+  std::vector<std::uint32_t> within_count_;
 
   std::vector<double> grad_u_, grad_v_;     // MUSCL velocity gradients, Dim components each
   std::vector<double> grad_eta_;            // g-free surface gradient (balanced form)
