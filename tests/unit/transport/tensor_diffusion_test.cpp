@@ -190,6 +190,31 @@ TEST(TensorDiffusion, IsotropicOperatorRefusesAnisotropicD) {
   EXPECT_THROW(l.advance(d, k, 0.1), InputError);
 }
 
+// The candidates within support handed in (as the force pass keeps them) give the same
+// concentrations bit for bit as the diffusion's own search.
+TEST(TensorDiffusion, SharedCandidatesGiveTheSameResult) {
+  Lattice a(24, 0.3, gaussian), b(24, 0.3, gaussian);
+  const auto k = uniform_tensor(a.f.size(), 10.0, 1.0, 0.4);
+  const auto offsets = b.list.offsets();
+  const auto pairs = b.list.indices();
+  std::vector<std::uint32_t> within(offsets[b.f.size()]), count(b.f.size(), 0);
+  for (std::size_t i = 0; i < b.f.size(); ++i)
+    for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
+      const std::size_t j = pairs[o];
+      const double dx = b.f.x[i] - b.f.x[j], dy = b.f.y[i] - b.f.y[j], r2 = dx * dx + dy * dy;
+      const double h = std::max(b.f.h[i], b.f.h[j]);
+      if (r2 > 0.0 && r2 < 4.0 * h * h) within[offsets[i] + count[i]++] = static_cast<std::uint32_t>(j);
+    }
+  transport::Diffusion da{transport::DiffusionSettings{}}, db{transport::DiffusionSettings{}};
+  for (int step = 0; step < 3; ++step) {
+    const auto sa = a.advance(da, k, 0.2);
+    const auto sb = db.advance(b.f, b.f.size(), k, offsets, pairs, b.source, 0.2, within, count);
+    EXPECT_TRUE(sa.tensor);
+    EXPECT_EQ(sa.substeps, sb.substeps);
+  }
+  for (std::size_t i = 0; i < a.f.size(); ++i) ASSERT_EQ(a.f.conc[i], b.f.conc[i]) << i;
+}
+
 TEST(Diffusivity, ElderTensorAlignsWithTheFlow) {
   particles::FluidParticles f;
   f.add(0, 0, 1, 1000, 1);
