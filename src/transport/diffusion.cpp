@@ -6,6 +6,9 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "sphflood/core/error.hpp"
 #include "sphflood/core/types.hpp"
@@ -13,6 +16,21 @@
 #include "sphflood/swe/swe_solver.hpp"
 
 namespace sphflood::transport {
+namespace {
+
+// Per-thread scratch of build_pairs: the candidates of one row within reach and their offsets
+// x_i - x_j, r^2, then t = dw / (r (r^2 + eta^2)) and g = dw / r.
+struct PairScratch {
+  std::vector<std::uint32_t> j;
+  std::vector<double> dx, dy, r2, t, g;
+  void fit(std::size_t candidates) {
+    if (j.size() >= candidates) return;
+    for (auto* a : {&dx, &dy, &r2, &t, &g}) a->resize(candidates);
+    j.resize(candidates);
+  }
+};
+
+}  // namespace
 
 PairMean pair_mean_from_name(const std::string& name) {
   if (name == "arithmetic") return PairMean::kArithmetic;
@@ -69,7 +87,9 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
                             const DiffusivityField& d,
                             std::span<const std::size_t> offsets,
                             std::span<const std::uint32_t> pairs,
-                            std::span<const std::int32_t> row_source) {
+                            std::span<const std::int32_t> row_source,
+                            std::span<const std::uint32_t> within,
+                            std::span<const std::uint32_t> within_count) {
   using K = kernels::CubicSpline<Dim>;
   const std::size_t entries = offsets[n];
   const std::size_t rows = f.size();
@@ -86,10 +106,8 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   row_sum_.resize(n);
   norm_.resize(n);
   inv_mass_.resize(n);
-  inv_h_.resize(rows);
-  dw_scale_.resize(rows);
-  volume_.resize(rows);
   rd_.resize(n);
+  row_data_.resize(rows);
   if (Tensor) {
     fit(gdx_);
     fit(gdy_);
@@ -100,16 +118,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     rxx_.resize(n);
     rxy_.resize(n);
     ryy_.resize(n);
-    krxx_.resize(n);
-    krxy_.resize(n);
-    kryy_.resize(n);
-  }
-#pragma omp parallel for if (parallel) schedule(static)
-  for (std::size_t r = 0; r < rows; ++r) {
-    const typename K::AtH at(f.h[r]);
-    inv_h_[r] = at.inv_h;
-    dw_scale_[r] = at.dw_scale;
-    volume_[r] = f.mass[r] / f.rho[r];
+    row_kr_.resize(rows);
   }
   // Per fluid particle: rho D (isotropic) or the tensor split D_i = lambda_i I + R_i, lambda_i
   // the smaller eigenvalue (D_T for a flow-aligned tensor), R_i = D_i - lambda_i I positive
@@ -127,9 +136,31 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     rxx_[i] = d.xx[i] - lambda;
     rxy_[i] = d.xy[i];
     ryy_[i] = d.yy[i] - lambda;
-    krxx_[i] = f.rho[i] * rxx_[i];
-    krxy_[i] = f.rho[i] * rxy_[i];
-    kryy_[i] = f.rho[i] * ryy_[i];
+  }
+  // Per row: what the pair loop reads of a neighbour, in one cache line. A periodic image takes
+  // h, m and rho of its original p (the ghost rows carry copies), so that the pair (i, j) and
+  // its mirror (p, image of i) see the same numbers; rho lambda and rho R are those of the flux
+  // partner p (zero for a wall ghost, which carries no flux).
+  const std::size_t n_source = row_source.size();
+#pragma omp parallel for if (parallel) schedule(static)
+  for (std::size_t r = 0; r < rows; ++r) {
+    const std::int32_t p = r < n_source ? row_source[r] : -1;
+    const std::size_t q = p >= 0 ? static_cast<std::size_t>(p) : r;
+    const typename K::AtH at(f.h[q]);
+    RowData& e = row_data_[r];
+    e.x = f.x[r];
+    e.y = Dim == 2 ? f.y[r] : 0.0;
+    e.h = f.h[q];
+    e.inv_h = at.inv_h;
+    e.dw_scale = at.dw_scale;
+    e.volume = f.mass[q] / f.rho[q];
+    e.rd = p >= 0 ? rd_[q] : 0.0;
+    e.source = p;
+    if (!Tensor) continue;
+    RowKr& k = row_kr_[r];
+    k.xx = p >= 0 ? f.rho[q] * rxx_[q] : 0.0;
+    k.xy = p >= 0 ? f.rho[q] * rxy_[q] : 0.0;
+    k.yy = p >= 0 ? f.rho[q] * ryy_[q] : 0.0;
   }
 
   // Pass 1. Lattice normalisation of the isotropic operator: on any particle arrangement the
@@ -145,23 +176,14 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   // beta_i. Any per-particle scaling of q_i keeps the pair fluxes antisymmetric (they are
   // symmetric in q_i, q_j). Where the support is truncated (a wet/dry edge: beta_i < 0.9) or B_i
   // is ill-conditioned, M_i = I. Wall ghosts count in B_i (the support is full there).
-  // A periodic image j takes h, m and rho of its original p (the ghost rows carry copies), so
-  // that the pair (i, j) and its mirror (p, image of i) see the same numbers.
   const bool harmonic = s_.mean == PairMean::kHarmonic && !Tensor;
+  const bool shared = !within_count.empty();
+  if (shared && (within_count.size() < n || within.size() < entries))
+    throw NumericalError("diffusion: the shared candidate lists do not match the neighbour lists");
   // Local restrict pointers: the compiler cannot otherwise tell that the stores into the pair
   // arrays leave the other arrays (and the vectors' own pointers) alone.
-  const double* __restrict x = f.x.data();
-  const double* __restrict y = f.y.data();
-  const double* __restrict h = f.h.data();
-  const double* __restrict inv_h = inv_h_.data();
-  const double* __restrict dw_scale = dw_scale_.data();
-  const double* __restrict volume = volume_.data();
-  const double* __restrict rd = rd_.data();
-  const double* __restrict krxx = krxx_.data();
-  const double* __restrict krxy = krxy_.data();
-  const double* __restrict kryy = kryy_.data();
-  const std::int32_t* __restrict source = row_source.data();
-  const std::size_t n_source = row_source.size();
+  const RowData* __restrict row = row_data_.data();
+  const RowKr* __restrict kr = row_kr_.data();
   std::int32_t* __restrict partner = partner_.data();
   double* __restrict weight = weight_.data();
   double* __restrict aniso = aniso_.data();
@@ -169,71 +191,131 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   double* __restrict gdy = gdy_.data();
 #pragma omp parallel if (parallel)
   {
-    static thread_local std::vector<std::uint32_t> within;  // grows to the longest list, then stays
+    static thread_local PairScratch w;  // grows to the longest list, then stays
 #pragma omp for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n; ++i) {
-      const double xi = x[i], yi = Dim == 2 ? y[i] : 0.0, hi = h[i];
-      const double inv_hi = inv_h[i], dw_scale_i = dw_scale[i], support_i2 = 4.0 * hi * hi;
-      const double vi = volume[i], rdi = rd[i];
-      // The candidates within either support, found branch-free (about 40 % of the neighbour
-      // candidates lie beyond both, in no predictable pattern).
-      const std::size_t candidates = offsets[i + 1] - offsets[i];
-      if (within.size() < candidates) within.resize(candidates);
+      const RowData& ri = row[i];
+      const double xi = ri.x, yi = ri.y, hi = ri.h;
+      const double inv_hi = ri.inv_h, dw_scale_i = ri.dw_scale, support_i2 = 4.0 * hi * hi;
+      const double vi = ri.volume, rdi = ri.rd;
+      // The candidates within either support with their offsets: from the force pass when it
+      // kept them, else found here, branch-free (about 40 % of the neighbour candidates lie
+      // beyond both, in no predictable pattern).
+      w.fit(offsets[i + 1] - offsets[i]);
       std::size_t count = 0;
-      for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
-        const std::uint32_t j = pairs[o];
-        const double dx = xi - x[j], dy = Dim == 2 ? yi - y[j] : 0.0;
-        const double r2 = dx * dx + dy * dy, hj = h[j];
-        within[count] = j;
-        count += static_cast<std::size_t>((r2 > 0.0) & ((r2 < support_i2) | (r2 < 4.0 * hj * hj)));
+      if (shared) {
+        count = within_count[i];
+        const std::uint32_t* __restrict near = within.data() + offsets[i];
+        for (std::size_t c = 0; c < count; ++c) {
+          const std::uint32_t j = near[c];
+          const double dx = xi - row[j].x, dy = Dim == 2 ? yi - row[j].y : 0.0;
+          w.j[c] = j;
+          w.dx[c] = dx;
+          w.dy[c] = dy;
+          w.r2[c] = dx * dx + dy * dy;
+        }
+      } else {
+        for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
+          const std::uint32_t j = pairs[o];
+          const double dx = xi - row[j].x, dy = Dim == 2 ? yi - row[j].y : 0.0;
+          const double r2 = dx * dx + dy * dy, hj = row[j].h;
+          w.j[count] = j;
+          w.dx[count] = dx;
+          w.dy[count] = dy;
+          w.r2[count] = r2;
+          count += static_cast<std::size_t>((r2 > 0.0) & ((r2 < support_i2) | (r2 < 4.0 * hj * hj)));
+        }
+      }
+      // The kernel terms in a loop of their own: the square root and the division have long
+      // latencies, and with the rest of the pair work in the same loop too few pairs were in
+      // flight to hide them. F = -r dw / (r^2 + eta^2) and g = dw / r with one division.
+      std::size_t c = 0;
+#if defined(__SSE2__)
+      // Two pairs at a time with SSE2 (part of every x86-64 CPU): the square root and the
+      // division bound this loop and take no longer for two lanes than for one. The operations
+      // are those of the scalar loop below in the same order (the ternary of shape_derivative
+      // a mask select), so the results are the same bit for bit.
+      {
+        const __m128d half = _mm_set1_pd(0.5), zero = _mm_setzero_pd();
+        const __m128d hi2 = _mm_set1_pd(hi), inv_hi2 = _mm_set1_pd(inv_hi), dw_scale_i2 = _mm_set1_pd(dw_scale_i);
+        const auto shape_derivative = [zero](__m128d q) {
+          const __m128d s = _mm_max_pd(_mm_sub_pd(_mm_set1_pd(2.0), q), zero);
+          const __m128d inner =
+              _mm_add_pd(_mm_mul_pd(_mm_set1_pd(-3.0), q), _mm_mul_pd(_mm_mul_pd(_mm_set1_pd(2.25), q), q));
+          const __m128d outer = _mm_mul_pd(_mm_mul_pd(_mm_set1_pd(-0.75), s), s);
+          const __m128d near = _mm_cmplt_pd(q, _mm_set1_pd(1.0));
+          return _mm_or_pd(_mm_and_pd(near, inner), _mm_andnot_pd(near, outer));
+        };
+        for (; c + 2 <= count; c += 2) {
+          const RowData& ra = row[w.j[c]];
+          const RowData& rb = row[w.j[c + 1]];
+          const __m128d r2 = _mm_loadu_pd(&w.r2[c]);
+          const __m128d r = _mm_sqrt_pd(r2);
+          const __m128d inv_hj = _mm_set_pd(rb.inv_h, ra.inv_h), hj = _mm_set_pd(rb.h, ra.h);
+          const __m128d dw_scale_j = _mm_set_pd(rb.dw_scale, ra.dw_scale);
+          const __m128d dw = _mm_mul_pd(half, _mm_add_pd(_mm_mul_pd(dw_scale_i2, shape_derivative(_mm_mul_pd(r, inv_hi2))),
+                                                         _mm_mul_pd(dw_scale_j, shape_derivative(_mm_mul_pd(r, inv_hj)))));
+          const __m128d h_bar = _mm_mul_pd(half, _mm_add_pd(hi2, hj));
+          const __m128d eta_r2 = _mm_add_pd(r2, _mm_mul_pd(_mm_mul_pd(_mm_set1_pd(0.01), h_bar), h_bar));
+          const __m128d t = _mm_div_pd(dw, _mm_mul_pd(r, eta_r2));
+          _mm_storeu_pd(&w.t[c], t);
+          _mm_storeu_pd(&w.g[c], _mm_mul_pd(t, eta_r2));
+        }
+      }
+#endif
+      for (; c < count; ++c) {
+        const RowData& rj = row[w.j[c]];
+        const double r2 = w.r2[c];
+        const double r = std::sqrt(r2);
+        const double dw = 0.5 * (dw_scale_i * K::shape_derivative(r * inv_hi) +
+                                 rj.dw_scale * K::shape_derivative(r * rj.inv_h));  // <= 0
+        const double h_bar = 0.5 * (hi + rj.h);
+        const double eta_r2 = r2 + 0.01 * h_bar * h_bar;
+        const double t = dw / (r * eta_r2);
+        w.t[c] = t;
+        w.g[c] = t * eta_r2;
       }
       double sum = 0.0, bxx = 0.0, bxy = 0.0, byy = 0.0;
       std::size_t k = offsets[i];
       for (std::size_t c = 0; c < count; ++c) {
-        const std::size_t j = within[c];
-        const std::int32_t p = j < n_source ? source[j] : -1;
-        const std::size_t q = p >= 0 ? static_cast<std::size_t>(p) : j;
-        const double dx = xi - x[j], dy = Dim == 2 ? yi - y[j] : 0.0;
-        const double r2 = dx * dx + dy * dy;
-        const double r = std::sqrt(r2);
-        const double hj = h[q];
-        const double dw = 0.5 * (dw_scale_i * K::shape_derivative(r * inv_hi) +
-                                 dw_scale[q] * K::shape_derivative(r * inv_h[q]));  // <= 0
-        const double h_bar = 0.5 * (hi + hj);
-        // F = -r dw / (r^2 + eta^2) and g = dw / r with one division.
-        const double eta_r2 = r2 + 0.01 * h_bar * h_bar;
-        const double t = dw / (r * eta_r2);
+        const std::size_t j = w.j[c];
+        const RowData& rj = row[j];
+        const std::int32_t p = rj.source;
+        const double dx = w.dx[c], dy = w.dy[c], r2 = w.r2[c], t = w.t[c];
         const double F = -r2 * t;
-        const double vj = volume[q];
+        const double vj = rj.volume;
         sum += vj * r2 * F;
         double g = 0.0;
         if constexpr (Tensor) {
-          g = t * eta_r2;
+          g = w.g[c];
           const double v = -vj * g;
           bxx += v * dx * dx;
           bxy += v * dx * dy;
           byy += v * dy * dy;
         }
         // Wall ghosts and the particle's own periodic image carry no flux; their slot is
-        // overwritten by the next candidate, and i stands in as the partner so that every read
-        // stays in range.
+        // overwritten by the next candidate (or lies beyond the row's end), and i stands in as
+        // the partner so that every read stays in range.
         const bool flux = (p >= 0) & (static_cast<std::size_t>(p) != i);
         const std::size_t pf = flux ? static_cast<std::size_t>(p) : i;
         // Isotropic part without the normalisation (pass 2): Cleary-Monaghan with the pair mean
         // of rho D (rho lambda for a tensor).
-        const double rdj = rd[pf];
+        const double rdj = rj.rd;
         const double kij = !harmonic ? rdi + rdj : (rdi + rdj > 0.0 ? 4.0 * (rdi * rdj) / (rdi + rdj) : 0.0);
-        const double volumes = vi * volume[pf];
+        const double volumes = vi * vj;
         partner[k] = static_cast<std::int32_t>(pf);
         weight[k] = volumes * kij * F;  // times the normalisation in pass 2
         if constexpr (Tensor) {
           // Rank-one part: Espanol-Revenga weight clipped at zero (the monotone low-order flux),
           // with F_ij / r^2 = -t (F >= 0, so the clip commutes with the factor F).
-          const double kxx = 0.5 * (krxx[i] + krxx[pf]);
-          const double kxy = 0.5 * (krxy[i] + krxy[pf]);
-          const double kyy = 0.5 * (kryy[i] + kryy[pf]);
+          const double kxx = 0.5 * (kr[i].xx + kr[j].xx);
+          const double kxy = 0.5 * (kr[i].xy + kr[j].xy);
+          const double kyy = 0.5 * (kr[i].yy + kr[j].yy);
           const double quad = dx * dx * kxx + 2.0 * (dx * dy) * kxy + dy * dy * kyy;
-          aniso[k] = volumes * std::max(0.0, -((Dim + 2) * quad) * t - (kxx + kyy) * F);
+          // max(w, 0) as (w + |w|) / 2 (exact), branch-free: the sign follows the pair's angle
+          // to the flow, in no order the branch predictor could learn.
+          const double er = -((Dim + 2) * quad) * t - (kxx + kyy) * F;
+          aniso[k] = volumes * (0.5 * (er + std::abs(er)));
           gdx[k] = g * dx;
           gdy[k] = g * dy;
         }
@@ -303,86 +385,86 @@ template <int Dim>
 void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::vector<double>& c,
                                      std::size_t n,
                                      std::span<const std::size_t> offsets, double tau) {
-  low_.resize(n);
-  qx_.resize(n);
-  qy_.resize(n);
+  node_.resize(n);
   next_.resize(n);
-  r_plus_.resize(n);
-  r_minus_.resize(n);
   bound_lo_.resize(n);
   bound_hi_.resize(n);
   if (anti_.capacity() < offsets[n]) anti_.reserve(offsets[n] + offsets[n] / 8);
   anti_.resize(offsets[n]);
   const bool parallel = n > swe::kParallelMin;
-  const double* __restrict cc = c.data();
-  const double* __restrict mass = f.mass.data();
   const std::int32_t* __restrict partner = partner_.data();
   const double* __restrict w = weight_.data();
   const double* __restrict gdx = gdx_.data();
   const double* __restrict gdy = gdy_.data();
+  const double* __restrict aniso = aniso_.data();
+  double* __restrict anti = anti_.data();
+  // Every loop below reads the partners' values from node_ (one cache line per partner) and
+  // writes only its own particle's fields.
+  Node* node = node_.data();
 #pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    const double ci = cc[i];
+    node[i].c = c[i];
+    node[i].m = f.mass[i];
+  }
+#pragma omp parallel for if (parallel) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ci = node[i].c, mi = node[i].m;
     double flux = 0.0, gx = 0.0, gy = 0.0;
     for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
-      const std::size_t p = static_cast<std::size_t>(partner[k]);
-      const double dc = cc[p] - ci;
+      const Node& np = node[partner[k]];
+      const double dc = np.c - ci;
       flux += w[k] * dc;
-      const double s = mass[p] * dc;
+      const double s = np.m * dc;
       gx += s * gdx[k];
       gy += s * gdy[k];
     }
-    low_[i] = ci + tau * flux / mass[i];
+    node[i].low = ci + tau * flux / mi;
     // Corrected gradient M_i G_i (see build_pairs).
     const double gxr = gx / f.rho[i], gyr = gy / f.rho[i];
     gx = corr_xx_[i] * gxr + corr_xy_[i] * gyr;
     gy = corr_xy_[i] * gxr + corr_yy_[i] * gyr;
     // q_i / rho_i, stored directly.
-    qx_[i] = (rxx_[i] * gx + rxy_[i] * gy) / f.rho[i];
-    qy_[i] = Dim == 2 ? (rxy_[i] * gx + ryy_[i] * gy) / f.rho[i] : 0.0;
+    node[i].qx = (rxx_[i] * gx + rxy_[i] * gy) / f.rho[i];
+    node[i].qy = Dim == 2 ? (rxy_[i] * gx + ryy_[i] * gy) / f.rho[i] : 0.0;
   }
-  const double* __restrict low = low_.data();
-  const double* __restrict qx = qx_.data();
-  const double* __restrict qy = qy_.data();
-  const double* __restrict aniso = aniso_.data();
-  double* __restrict anti = anti_.data();
 #pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    const double ci = cc[i], m = mass[i], qxi = qx[i], qyi = qy[i];
+    const double ci = node[i].c, m = node[i].m, qxi = node[i].qx, qyi = node[i].qy, low_i = node[i].low;
     double pp = 0.0, pm = 0.0;
-    double c_max = std::max(ci, low[i]), c_min = std::min(ci, low[i]);
+    double c_max = std::max(ci, low_i), c_min = std::min(ci, low_i);
     for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
-      const std::size_t p = static_cast<std::size_t>(partner[k]);
-      const double high = (m * mass[p]) * ((qxi + qx[p]) * gdx[k] + (qyi + qy[p]) * gdy[k]);
-      const double a = tau * (high - aniso[k] * (cc[p] - ci));
+      const Node& np = node[partner[k]];
+      const double high = (m * np.m) * ((qxi + np.qx) * gdx[k] + (qyi + np.qy) * gdy[k]);
+      const double a = tau * (high - aniso[k] * (np.c - ci));
       anti[k] = a;
-      pp += std::max(a, 0.0);
-      pm += std::min(a, 0.0);
-      const double cp = cc[p], lp = low[p];
-      c_max = std::max(c_max, std::max(cp, lp));
-      c_min = std::min(c_min, std::min(cp, lp));
+      // max(a, 0) as (a + |a|) / 2 and min(a, 0) as the rest, both exact and branch-free (GCC
+      // made a branch of one of them, on a sign that follows no pattern).
+      const double a_plus = 0.5 * (a + std::abs(a));
+      pp += a_plus;
+      pm += a - a_plus;
+      c_max = std::max(c_max, std::max(np.c, np.low));
+      c_min = std::min(c_min, std::min(np.c, np.low));
     }
-    r_plus_[i] = pp > 0.0 ? std::min(1.0, m * (c_max - low[i]) / pp) : 1.0;
-    r_minus_[i] = pm < 0.0 ? std::min(1.0, m * (c_min - low[i]) / pm) : 1.0;
+    node[i].r_plus = pp > 0.0 ? std::min(1.0, m * (c_max - low_i) / pp) : 1.0;
+    node[i].r_minus = pm < 0.0 ? std::min(1.0, m * (c_min - low_i) / pm) : 1.0;
     bound_lo_[i] = c_min;
     bound_hi_[i] = c_max;
   }
-  const double* __restrict r_plus = r_plus_.data();
-  const double* __restrict r_minus = r_minus_.data();
 #pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    const double rp = r_plus[i], rm = r_minus[i];
+    const double rp = node[i].r_plus, rm = node[i].r_minus;
     double corr = 0.0;
     for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
-      const std::size_t p = static_cast<std::size_t>(partner[k]);
+      const Node& np = node[partner[k]];
       const double a = anti[k];
-      // Both candidates, then a select: the sign of a follows no pattern.
-      const double lim_plus = std::min(rp, r_minus[p]), lim_minus = std::min(rm, r_plus[p]);
-      corr += (a > 0.0 ? lim_plus : lim_minus) * a;
+      // Both limits, each applied to its part of a (one of them is 0): the sign of a follows
+      // no pattern, and GCC made a branch of a select.
+      const double a_plus = 0.5 * (a + std::abs(a));
+      corr += std::min(rp, np.r_minus) * a_plus + std::min(rm, np.r_plus) * (a - a_plus);
     }
     // The limiter keeps C_i within its bounds up to the rounding of the products above (~1e-16
     // of |C^L_i|, which could still leave -1e-105 where C ~ 0); the clamp removes that.
-    next_[i] = std::clamp(low[i] + corr / mass[i], bound_lo_[i], bound_hi_[i]);
+    next_[i] = std::clamp(node[i].low + corr / node[i].m, bound_lo_[i], bound_hi_[i]);
   }
   c.swap(next_);
 }
@@ -453,7 +535,9 @@ void Diffusion::implicit_step(const particles::FluidParticles& f, std::vector<do
 DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
                                   const DiffusivityField& d, std::span<const std::size_t> offsets,
                                   std::span<const std::uint32_t> pairs,
-                                  std::span<const std::int32_t> row_source, double dt) {
+                                  std::span<const std::int32_t> row_source, double dt,
+                                  std::span<const std::uint32_t> within,
+                                  std::span<const std::uint32_t> within_count) {
   DiffusionStats stats;
   if (dt <= 0.0 || n == 0 || d.max_trace <= 0.0) return stats;
   if (s_.op == DiffusionOperator::kIsotropic && !d.isotropic)
@@ -462,11 +546,11 @@ DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
   const bool tensor = s_.dim == 2 && (s_.op == DiffusionOperator::kTensor ||
                                       (s_.op == DiffusionOperator::kAuto && !d.isotropic));
   if (s_.dim == 1)
-    build_pairs<1, false>(f, n, d, offsets, pairs, row_source);
+    build_pairs<1, false>(f, n, d, offsets, pairs, row_source, within, within_count);
   else if (tensor)
-    build_pairs<2, true>(f, n, d, offsets, pairs, row_source);
+    build_pairs<2, true>(f, n, d, offsets, pairs, row_source, within, within_count);
   else
-    build_pairs<2, false>(f, n, d, offsets, pairs, row_source);
+    build_pairs<2, false>(f, n, d, offsets, pairs, row_source, within, within_count);
   const double max_sum = *std::max_element(row_sum_.begin(), row_sum_.end());
   if (!(max_sum > 0.0)) return stats;
   stats.tensor = tensor;
