@@ -59,6 +59,24 @@ CHANGES = [
     "parallel with d^(1/6) as cbrt(sqrt(d)) instead of pow. Round-off changes only; mass stays "
     "conserved to the last bits (the pair terms are still written symmetrically in i and j) and "
     "1 and 2 threads give identical concentrations (tests/unit/transport/threads_test.cpp).",
+    "Bed sampling, second pass: the 6 x 6 normal matrix from its 15 distinct moments, the kernel "
+    "at one h (no division per bed particle), the system by Eigen's fixed-size Cholesky (LLT) "
+    "instead of the pivoting LDLT, with the condition bound from the comparison matrix of L (two "
+    "vector solves) deciding as Eigen's estimate would, the estimate itself only where the bound is "
+    "doubtful, and one step of iterative refinement only where the bound allows cond_1(A) >= 1e4.",
+    "Neighbour search: the particles reordered on the grid the search then builds (margin h), so "
+    "its rows come out sorted but for the particles that changed cell, sorted by insertion; the "
+    "virtual-wall ghosts walk records the distance to the nearest virtual particle, and a later "
+    "walk in the step at the same position whose reach stays inside it is skipped (same ghosts).",
+    "Pollutant transport, second pass: the diffusion takes the candidates within support from the "
+    "force pass instead of searching them again (kept only when transport is active), each row's "
+    "neighbour data in one 64-byte record, the square roots and divisions in a loop of their own, "
+    "the Zalesak limiter's partner data in one record per particle and its max/min/select "
+    "branch-free; concentrations bit for bit unchanged (tests/unit/transport).",
+    "Build: for the build machine's CPU by default (`SPHFLOOD_NATIVE`, -march=native; AVX-512 "
+    "here), with fused multiply-add contraction off so that a pair's term rounds alike in both "
+    "rows and the pairwise exchanges still cancel exactly; results change by round-off only "
+    "(vectorised library code sums in another order).",
     "Results: the lists are the same; the kernel, limiter and per-row terms change round-off "
     "only (a multiplication by 1/h for a division by h); every unit and validation test passes "
     "unchanged and 1 and 2 threads stay bit-identical (tests/unit/swe/threads_test.cpp).",
