@@ -86,7 +86,6 @@ template <int Dim, bool Tensor>
 void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
                             const DiffusivityField& d,
                             std::span<const std::size_t> offsets,
-                            std::span<const std::uint32_t> pairs,
                             std::span<const std::int32_t> row_source,
                             std::span<const std::uint32_t> within,
                             std::span<const std::uint32_t> within_count) {
@@ -177,8 +176,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   // symmetric in q_i, q_j). Where the support is truncated (a wet/dry edge: beta_i < 0.9) or B_i
   // is ill-conditioned, M_i = I. Wall ghosts count in B_i (the support is full there).
   const bool harmonic = s_.mean == PairMean::kHarmonic && !Tensor;
-  const bool shared = !within_count.empty();
-  if (shared && (within_count.size() < n || within.size() < entries))
+  if (within_count.size() < n || within.size() < entries)
     throw NumericalError("diffusion: the shared candidate lists do not match the neighbour lists");
   // Local restrict pointers: the compiler cannot otherwise tell that the stores into the pair
   // arrays leave the other arrays (and the vectors' own pointers) alone.
@@ -196,35 +194,19 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     for (std::size_t i = 0; i < n; ++i) {
       const RowData& ri = row[i];
       const double xi = ri.x, yi = ri.y, hi = ri.h;
-      const double inv_hi = ri.inv_h, dw_scale_i = ri.dw_scale, support_i2 = 4.0 * hi * hi;
+      const double inv_hi = ri.inv_h, dw_scale_i = ri.dw_scale;
       const double vi = ri.volume, rdi = ri.rd;
-      // The candidates within either support with their offsets: from the force pass when it
-      // kept them, else found here, branch-free (about 40 % of the neighbour candidates lie
-      // beyond both, in no predictable pattern).
+      // The candidates within either support, as the force pass found them, with their offsets.
       w.fit(offsets[i + 1] - offsets[i]);
-      std::size_t count = 0;
-      if (shared) {
-        count = within_count[i];
-        const std::uint32_t* __restrict near = within.data() + offsets[i];
-        for (std::size_t c = 0; c < count; ++c) {
-          const std::uint32_t j = near[c];
-          const double dx = xi - row[j].x, dy = Dim == 2 ? yi - row[j].y : 0.0;
-          w.j[c] = j;
-          w.dx[c] = dx;
-          w.dy[c] = dy;
-          w.r2[c] = dx * dx + dy * dy;
-        }
-      } else {
-        for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
-          const std::uint32_t j = pairs[o];
-          const double dx = xi - row[j].x, dy = Dim == 2 ? yi - row[j].y : 0.0;
-          const double r2 = dx * dx + dy * dy, hj = row[j].h;
-          w.j[count] = j;
-          w.dx[count] = dx;
-          w.dy[count] = dy;
-          w.r2[count] = r2;
-          count += static_cast<std::size_t>((r2 > 0.0) & ((r2 < support_i2) | (r2 < 4.0 * hj * hj)));
-        }
+      const std::size_t count = within_count[i];
+      const std::uint32_t* __restrict near = within.data() + offsets[i];
+      for (std::size_t c = 0; c < count; ++c) {
+        const std::uint32_t j = near[c];
+        const double dx = xi - row[j].x, dy = Dim == 2 ? yi - row[j].y : 0.0;
+        w.j[c] = j;
+        w.dx[c] = dx;
+        w.dy[c] = dy;
+        w.r2[c] = dx * dx + dy * dy;
       }
       // The kernel terms in a loop of their own: the square root and the division have long
       // latencies, and with the rest of the pair work in the same loop too few pairs were in
@@ -534,7 +516,6 @@ void Diffusion::implicit_step(const particles::FluidParticles& f, std::vector<do
 
 DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
                                   const DiffusivityField& d, std::span<const std::size_t> offsets,
-                                  std::span<const std::uint32_t> pairs,
                                   std::span<const std::int32_t> row_source, double dt,
                                   std::span<const std::uint32_t> within,
                                   std::span<const std::uint32_t> within_count) {
@@ -546,11 +527,11 @@ DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
   const bool tensor = s_.dim == 2 && (s_.op == DiffusionOperator::kTensor ||
                                       (s_.op == DiffusionOperator::kAuto && !d.isotropic));
   if (s_.dim == 1)
-    build_pairs<1, false>(f, n, d, offsets, pairs, row_source, within, within_count);
+    build_pairs<1, false>(f, n, d, offsets, row_source, within, within_count);
   else if (tensor)
-    build_pairs<2, true>(f, n, d, offsets, pairs, row_source, within, within_count);
+    build_pairs<2, true>(f, n, d, offsets, row_source, within, within_count);
   else
-    build_pairs<2, false>(f, n, d, offsets, pairs, row_source, within, within_count);
+    build_pairs<2, false>(f, n, d, offsets, row_source, within, within_count);
   const double max_sum = *std::max_element(row_sum_.begin(), row_sum_.end());
   if (!(max_sum > 0.0)) return stats;
   stats.tensor = tensor;

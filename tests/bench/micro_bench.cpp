@@ -45,10 +45,18 @@ const State& state(std::size_t n) {
 }
 
 // A solver on a copy of the state, prepared (ghosts, grid, lists) and solved once.
+// `keep_within`: the force pass keeps the candidates within support for the diffusion.
+swe::SweParameters solver_parameters(const State& s, bool keep_within) {
+  swe::SweParameters p = s.config.swe;
+  p.keep_within = keep_within;
+  return p;
+}
+
 struct Prepared {
   particles::FluidParticles f;
   swe::SweSolver solver;
-  explicit Prepared(const State& s) : f(s.f), solver(s.config.swe, s.config.walls, nullptr) {
+  explicit Prepared(const State& s, bool keep_within = false)
+      : f(s.f), solver(solver_parameters(s, keep_within), s.config.walls, nullptr) {
     solver.set_reference_h(1.2 * 1.0);
     solver.prepare(f, true);
     solver.solve_density(f);
@@ -127,7 +135,7 @@ void BM_Forces(benchmark::State& st) {
 void BM_Diffusion(benchmark::State& st) {
   set_threads(st);
   const State& s = state(static_cast<std::size_t>(st.range(0)));
-  Prepared p(s);
+  Prepared p(s, true);
   p.solver.compute_accelerations(p.f);
   const bool elder = st.range(2) != 0;
   const auto params = elder ? s.config.diffusivity : transport::DiffusivityParameters::isotropic_constant(0.1);
@@ -138,8 +146,8 @@ void BM_Diffusion(benchmark::State& st) {
   const double dt = 0.05;  // s, about the dam break's flow step at dx = 1 m
   for (auto _ : st) {
     transport::evaluate_diffusivity(params, p.f, n, 2, field);
-    benchmark::DoNotOptimize(diffusion.advance(p.f, n, field, p.solver.neighbour_offsets(),
-                                               p.solver.neighbour_pairs(), p.solver.row_source(), dt));
+    benchmark::DoNotOptimize(diffusion.advance(p.f, n, field, p.solver.neighbour_offsets(), p.solver.row_source(), dt,
+                                               p.solver.within_candidates(), p.solver.within_counts()));
   }
   report(st, n);
 }

@@ -87,23 +87,22 @@ class Diffusion {
 
   const DiffusionSettings& settings() const { return s_; }
 
-  // `within` and `within_count` (optional, both or neither): the candidates of each fluid row
-  // i within either support (0 < r_ij < 2 max(h_i, h_j)), in candidate order, at
-  // within[offsets[i] .. offsets[i] + within_count[i]), as the flow solver's force pass found
-  // them for the same positions and h (swe::SweSolver::within_candidates()); without them the
-  // pairs are searched here.
+  // The pairs: `offsets` the CSR row starts of the flow solver's neighbour lists, and for each
+  // fluid row i its candidates within either support (0 < r_ij < 2 max(h_i, h_j)), in
+  // candidate order, at within[offsets[i] .. offsets[i] + within_count[i]), as the force pass
+  // found them for the same positions and h (swe::SweSolver::within_candidates(), kept with
+  // SweParameters::keep_within). Throws NumericalError when the lists are shorter than the rows.
   DiffusionStats advance(particles::FluidParticles& f, std::size_t n_fluid,
                          const DiffusivityField& d, std::span<const std::size_t> offsets,
-                         std::span<const std::uint32_t> pairs,
                          std::span<const std::int32_t> row_source, double dt,
-                         std::span<const std::uint32_t> within = {},
-                         std::span<const std::uint32_t> within_count = {});
+                         std::span<const std::uint32_t> within,
+                         std::span<const std::uint32_t> within_count);
 
  private:
   template <int Dim, bool Tensor>
   void build_pairs(const particles::FluidParticles& f, std::size_t n_fluid,
                    const DiffusivityField& d, std::span<const std::size_t> offsets,
-                   std::span<const std::uint32_t> pairs, std::span<const std::int32_t> row_source,
+                   std::span<const std::int32_t> row_source,
                    std::span<const std::uint32_t> within, std::span<const std::uint32_t> within_count);
   void explicit_isotropic_step(std::vector<double>& c, std::size_t n, std::span<const std::size_t> offsets,
                                double tau);

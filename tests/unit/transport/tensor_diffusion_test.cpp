@@ -23,6 +23,8 @@ struct Lattice {
   neighbors::CellGrid grid;
   neighbors::NeighborList list;
   std::vector<std::int32_t> source;
+  // The candidates within either support, as the flow solver's force pass hands them over.
+  std::vector<std::uint32_t> within, within_count;
 
   Lattice(int n, double jitter, double (*c0)(double, double)) {
     std::mt19937 rng(11);
@@ -38,9 +40,20 @@ struct Lattice {
     list.build(grid, neighbors::NeighborCriterion::kSymmetric);
     source.resize(f.size());
     for (std::size_t i = 0; i < f.size(); ++i) source[i] = static_cast<std::int32_t>(i);
+    const auto offsets = list.offsets();
+    const auto pairs = list.indices();
+    within.assign(offsets[f.size()], 0);
+    within_count.assign(f.size(), 0);
+    for (std::size_t i = 0; i < f.size(); ++i)
+      for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
+        const std::size_t j = pairs[o];
+        const double dx = f.x[i] - f.x[j], dy = f.y[i] - f.y[j], r2 = dx * dx + dy * dy;
+        const double h = std::max(f.h[i], f.h[j]);
+        if (r2 > 0.0 && r2 < 4.0 * h * h) within[offsets[i] + within_count[i]++] = static_cast<std::uint32_t>(j);
+      }
   }
   transport::DiffusionStats advance(transport::Diffusion& d, const transport::DiffusivityField& k, double dt) {
-    return d.advance(f, f.size(), k, list.offsets(), list.indices(), source, dt);
+    return d.advance(f, f.size(), k, list.offsets(), source, dt, within, within_count);
   }
   double mass() const {
     double m = 0.0;
@@ -192,27 +205,17 @@ TEST(TensorDiffusion, IsotropicOperatorRefusesAnisotropicD) {
 
 // The candidates within support handed in (as the force pass keeps them) give the same
 // concentrations bit for bit as the diffusion's own search.
-TEST(TensorDiffusion, SharedCandidatesGiveTheSameResult) {
-  Lattice a(24, 0.3, gaussian), b(24, 0.3, gaussian);
-  const auto k = uniform_tensor(a.f.size(), 10.0, 1.0, 0.4);
-  const auto offsets = b.list.offsets();
-  const auto pairs = b.list.indices();
-  std::vector<std::uint32_t> within(offsets[b.f.size()]), count(b.f.size(), 0);
-  for (std::size_t i = 0; i < b.f.size(); ++i)
-    for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
-      const std::size_t j = pairs[o];
-      const double dx = b.f.x[i] - b.f.x[j], dy = b.f.y[i] - b.f.y[j], r2 = dx * dx + dy * dy;
-      const double h = std::max(b.f.h[i], b.f.h[j]);
-      if (r2 > 0.0 && r2 < 4.0 * h * h) within[offsets[i] + count[i]++] = static_cast<std::uint32_t>(j);
-    }
-  transport::Diffusion da{transport::DiffusionSettings{}}, db{transport::DiffusionSettings{}};
-  for (int step = 0; step < 3; ++step) {
-    const auto sa = a.advance(da, k, 0.2);
-    const auto sb = db.advance(b.f, b.f.size(), k, offsets, pairs, b.source, 0.2, within, count);
-    EXPECT_TRUE(sa.tensor);
-    EXPECT_EQ(sa.substeps, sb.substeps);
-  }
-  for (std::size_t i = 0; i < a.f.size(); ++i) ASSERT_EQ(a.f.conc[i], b.f.conc[i]) << i;
+// Candidate lists that do not cover the rows (a caller that forgot keep_within, or lists of an
+// older step) are refused rather than read past their end.
+TEST(TensorDiffusion, ShortCandidateListsAreRefused) {
+  Lattice l(8, 0.0, gaussian);
+  const auto k = uniform_tensor(l.f.size(), 10.0, 1.0, 0.4);
+  transport::Diffusion d{transport::DiffusionSettings{}};
+  const std::vector<std::uint32_t> none;
+  EXPECT_THROW(d.advance(l.f, l.f.size(), k, l.list.offsets(), l.source, 0.1, none, none), NumericalError);
+  const std::vector<std::uint32_t> short_count(l.f.size() - 1, 0);
+  EXPECT_THROW(d.advance(l.f, l.f.size(), k, l.list.offsets(), l.source, 0.1, l.within, short_count), NumericalError);
+  EXPECT_NO_THROW(l.advance(d, k, 0.1));
 }
 
 TEST(Diffusivity, ElderTensorAlignsWithTheFlow) {
