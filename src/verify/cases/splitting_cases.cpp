@@ -329,6 +329,16 @@ CaseRecord lake_record(const std::string& name, const LakeRun& r, double dx, con
 // zone's edge sliding by ~1 mm/s) stayed, the residual stalled at ~5e-3 m/s^2, moving flows
 // did not converge (the cylindrical bore's sector spread 0.013 -> 0.038) and split-heavy runs
 // cost 2-5 times more; momentum was also no longer conserved to round-off after the moves.
+// Also tried and dropped: splitting gradually. The vertex daughters were born with the parent's
+// h and 1 % of their mass, and over k wave periods h / sqrt(g d) of the parent the rest of their
+// mass moved to them from the centre (velocities and C mixed by mass, so water, momentum and
+// pollutant stayed exact) while every daughter's h went to alpha h, along a smooth step. At
+// 0.5 m, with the vertex joins off in both runs to compare like with like (max|u| over the run /
+// over 15-20 s): at once 5.3e-2 / 7.1e-3 m/s; k = 4: 1.7e-1 / 6.5e-3; k = 16: 7.2e-2 / 6.7e-3.
+// With joins (a gradual vertex cannot join a daughter still receiving) k = 4 gave 1.6e-1 /
+// 1.2e-2 against 3.2e-3 / 6.2e-4 at once. The light daughters are probes off the lattice that
+// the SPH pressure gradient accelerates as much as full ones, so a slow ramp moves them more, not
+// less.
 // The peak bounds guard the measured values against regressions at the spacing they were
 // measured at.
 CaseRecord lake_split_zone(double dx) {
