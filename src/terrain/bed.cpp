@@ -153,39 +153,62 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
   // 1 / h and the normalisation once per sample instead of three divisions per bed particle.
   const Kernel::AtH kernel(h);
 
-  // First pass: Shepard sums, the weighted centroid and a reference elevation. The bed
-  // particles in the support are kept (offset, weight, elevation), so the second pass does
-  // not find them, and their distances and weights, again.
+  // First pass: the weights of the bed particles in the box around p, then the Shepard sums,
+  // the weighted centroid and a reference elevation. x_b - p splits into a column and a row
+  // offset (the lattice position's coordinates are first + col dx and first + row dy), formed
+  // once per column and per row. The box is scanned branch-free: every candidate is written,
+  // and the write position advances only for one that is valid, within the support and of
+  // positive weight (which candidates of the box lie beyond the support follows p in no pattern
+  // that the branch predictor learns). The slack of beyond2 makes sure that W would be 0 there
+  // up to round-off (|r| / h >= 2 (1 - 1e-12)); the root and the kernel of those are computed
+  // and discarded. The kept ones stay in lattice order, so every sum below adds the same terms
+  // in the same order as a scan that skips the others.
   struct Neighbour {
-    Vec2 r;
-    double w, b;
+    double rx, ry, w, b, n;
   };
-  static thread_local std::vector<Neighbour> near;  // grows to the largest support, then stays
-  near.clear();
+  // Grow to the largest box, then stay.
+  static thread_local std::vector<Neighbour> near;
+  static thread_local std::vector<double> column_rx;
   BedSample s;
-  double weighted_n = 0.0, weighted_b = 0.0;
-  Vec2 centroid = Vec2::Zero();
-  double b_ref = 0.0;
-  for (int row = row0; row <= row1; ++row)
-    for (int col = col0; col <= col1; ++col) {
-      if (!bed_.valid(col, row)) continue;
-      const Vec2 r = bed_.position(col, row) - p;
-      // A quarter of the box lies beyond the support: skipped before the root. The slack
-      // makes sure that W would be 0 there up to round-off (|r| / h >= 2 (1 - 1e-12)).
-      if (r.squaredNorm() >= beyond2) continue;
-      const double w = bed_.area() * kernel.value(r.norm());
-      if (w <= 0.0) continue;
-      if (s.neighbours == 0) b_ref = bed_.elevation(col, row);
-      s.shepard_sum += w;
-      weighted_n += w * bed_.manning(col, row);
-      weighted_b += w * (bed_.elevation(col, row) - b_ref);
-      centroid += w * r;
-      ++s.neighbours;
-      near.push_back({r, w, bed_.elevation(col, row)});
+  if (col0 > col1 || row0 > row1) return s;
+  const std::size_t box_cols = static_cast<std::size_t>(col1 - col0 + 1);
+  const std::size_t box = box_cols * static_cast<std::size_t>(row1 - row0 + 1);
+  if (near.size() < box) near.resize(box);
+  if (column_rx.size() < box_cols) column_rx.resize(box_cols);
+  Neighbour* __restrict kept = near.data();
+  double* __restrict rx_of = column_rx.data();
+  for (int col = col0; col <= col1; ++col) rx_of[col - col0] = bed_.position(col, 0).x() - p.x();
+  const double area = bed_.area();
+  std::size_t count = 0;
+  for (int row = row0; row <= row1; ++row) {
+    const double ry = bed_.position(0, row).y() - p.y(), ry2 = ry * ry;
+    const std::size_t at = bed_.index(col0, row);
+    const std::uint8_t* __restrict valid = bed_.valid_data() + at;
+    const double* __restrict elevation = bed_.elevation_data() + at;
+    const double* __restrict manning = bed_.manning_data() + at;
+    for (std::size_t c = 0; c < box_cols; ++c) {
+      const double rx = rx_of[c];
+      const double r2 = rx * rx + ry2;
+      const double w = area * kernel.value(std::sqrt(r2));
+      kept[count] = {rx, ry, w, elevation[c], manning[c]};
+      count += static_cast<std::size_t>((valid[c] != 0) & (r2 < beyond2) & (w > 0.0));
     }
-  if (s.neighbours == 0) return s;
-  s.manning = weighted_n / s.shepard_sum;
-  centroid /= s.shepard_sum;
+  }
+  if (count == 0) return s;
+  s.neighbours = static_cast<int>(count);
+  const double b_ref = kept[0].b;
+  double shepard = 0.0, weighted_n = 0.0, weighted_b = 0.0, centroid_x = 0.0, centroid_y = 0.0;
+  for (std::size_t k = 0; k < count; ++k) {
+    const Neighbour& e = kept[k];
+    shepard += e.w;
+    weighted_n += e.w * e.n;
+    weighted_b += e.w * (e.b - b_ref);
+    centroid_x += e.w * e.rx;
+    centroid_y += e.w * e.ry;
+  }
+  s.shepard_sum = shepard;
+  s.manning = weighted_n / shepard;
+  const Vec2 centroid(centroid_x / shepard, centroid_y / shepard);
 
   // Second pass: normal equations of the fit in offsets from the centroid, scaled by h_b.
   // Centring keeps the system well conditioned beside holes and edges, where p is far from
@@ -194,21 +217,30 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
   // m_ab = sum w qx^a qy^b (a + b <= 4), and b = sum w (b_b - b_ref) phi of 6 more: summing
   // those (14 products and 21 sums per bed particle) instead of the 27 multiply-adds of the
   // entries themselves. The halves and quarters are powers of two and so exact.
-  const double inv_h = kernel.inv_h;
-  double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0, m30 = 0, m21 = 0, m12 = 0, m03 = 0;
-  double m40 = 0, m31 = 0, m22 = 0, m13 = 0, m04 = 0;
-  double r00 = 0, r10 = 0, r01 = 0, r20 = 0, r11 = 0, r02 = 0;
-  for (const Neighbour& e : near) {
-    const double x = (e.r.x() - centroid.x()) * inv_h, y = (e.r.y() - centroid.y()) * inv_h;
-    const double w = e.w, wx = w * x, wy = w * y;
-    const double wxx = wx * x, wxy = wx * y, wyy = wy * y;
-    const double wxxx = wxx * x, wxxy = wxx * y, wxyy = wxy * y, wyyy = wyy * y;
-    m00 += w, m10 += wx, m01 += wy, m20 += wxx, m11 += wxy, m02 += wyy;
-    m30 += wxxx, m21 += wxxy, m12 += wxyy, m03 += wyyy;
-    m40 += wxxx * x, m31 += wxxx * y, m22 += wxxy * y, m13 += wxyy * y, m04 += wyyy * y;
-    const double wb = w * (e.b - b_ref), wbx = wb * x, wby = wb * y;
-    r00 += wb, r10 += wbx, r01 += wby, r20 += wbx * x, r11 += wbx * y, r02 += wby * y;
+  // The products of one bed particle form a tree (each is an earlier one times x or y), four
+  // of them at a time in a 4-lane vector, and the 21 sums run in lanes of 4: every lane adds
+  // the same product in the same order as 21 scalar sums would, so the bits are the same.
+  using V4 = double __attribute__((vector_size(32)));
+  const double inv_h = kernel.inv_h, cx = centroid.x(), cy = centroid.y();
+  V4 s1 = {0, 0, 0, 0}, s2 = s1, s3 = s1, s4 = s1, s0 = s1;
+  double m04 = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    const Neighbour& e = kept[k];
+    const double x = (e.rx - cx) * inv_h, y = (e.ry - cy) * inv_h;
+    const double w = e.w, wb = w * (e.b - b_ref);
+    const V4 l1 = V4{w, w, wb, wb} * V4{x, y, x, y};             // wx wy wbx wby
+    const V4 l2 = V4{l1[0], l1[0], l1[1], l1[2]} * V4{x, y, y, x};  // wxx wxy wyy wbxx
+    const V4 l3 = V4{l2[0], l2[0], l2[1], l2[2]} * V4{x, y, y, y};  // wxxx wxxy wxyy wyyy
+    const V4 l4 = V4{l3[0], l3[0], l3[1], l3[2]} * V4{x, y, y, y};  // wxxxx wxxxy wxxyy wxyyy
+    const V4 l0 = V4{w, wb, l1[2], l1[3]} * V4{1.0, 1.0, y, y};     // w wb wbxy wbyy
+    s0 += l0, s1 += l1, s2 += l2, s3 += l3, s4 += l4;
+    m04 += l3[3] * y;
   }
+  const double m00 = s0[0], r00 = s0[1], r11 = s0[2], r02 = s0[3];
+  const double m10 = s1[0], m01 = s1[1], r10 = s1[2], r01 = s1[3];
+  const double m20 = s2[0], m11 = s2[1], m02 = s2[2], r20 = s2[3];
+  const double m30 = s3[0], m21 = s3[1], m12 = s3[2], m03 = s3[3];
+  const double m40 = s4[0], m31 = s4[1], m22 = s4[2], m13 = s4[3];
   Mat6 A;
   A << m00, 0, 0, 0, 0, 0,
        m10, m20, 0, 0, 0, 0,

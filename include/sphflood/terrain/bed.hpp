@@ -46,6 +46,10 @@ class BedParticles {
   bool valid(int col, int row) const { return valid_[index(col, row)] != 0; }
   double elevation(int col, int row) const { return b_[index(col, row)]; }
   double manning(int col, int row) const { return n_[index(col, row)]; }
+  // The per-cell arrays in lattice order (index(col, row)), for scans of a row of cells.
+  const std::uint8_t* valid_data() const { return valid_.data(); }
+  const double* elevation_data() const { return b_.data(); }
+  const double* manning_data() const { return n_.data(); }
   Vec2 position(int col, int row) const {
     return Vec2(first_.x() + col * step_x_, first_.y() + row * step_y_);
   }
