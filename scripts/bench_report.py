@@ -195,6 +195,14 @@ def main():
         w(f"| {name} | {sci(med(rs, 'particle_steps_per_s'))} | {sci(med(rs, 'particle_steps_per_cpu_s'))} | "
           f"{share:.3f} | {100 * share / (1.0 - share):+.1f} % | {100 * extra:+.1f} % |")
     w("")
+    if base and len(base) > 1:
+        rates = sorted(r["particle_steps_per_cpu_s"] for r in base)
+        spread = (rates[-1] - rates[0]) / med(base, "particle_steps_per_cpu_s")
+        w(f"Noise: the {len(rates)} hydrodynamics-only runs above (same binary, same work) ranged over "
+          f"{100 * spread:.0f} % of their median rate per CPU second. A difference between runs smaller "
+          "than that is not a measurement (the D = 0 row does exactly the work of `none`); the costs *in "
+          "the run* are not affected by it.")
+        w("")
     w("## Reservoir sample scene (`--scene data_samples/reservoir/scene.toml`)")
     w("")
     w("| particles | threads | steps | particle-steps/s | per CPU s | neighbours | density | forces | transport | bookkeeping |")
