@@ -217,30 +217,22 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
   // m_ab = sum w qx^a qy^b (a + b <= 4), and b = sum w (b_b - b_ref) phi of 6 more: summing
   // those (14 products and 21 sums per bed particle) instead of the 27 multiply-adds of the
   // entries themselves. The halves and quarters are powers of two and so exact.
-  // The products of one bed particle form a tree (each is an earlier one times x or y), four
-  // of them at a time in a 4-lane vector, and the 21 sums run in lanes of 4: every lane adds
-  // the same product in the same order as 21 scalar sums would, so the bits are the same.
-  using V4 = double __attribute__((vector_size(32)));
-  const double inv_h = kernel.inv_h, cx = centroid.x(), cy = centroid.y();
-  V4 s1 = {0, 0, 0, 0}, s2 = s1, s3 = s1, s4 = s1, s0 = s1;
-  double m04 = 0;
+  const double inv_h = kernel.inv_h;
+  double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0, m30 = 0, m21 = 0, m12 = 0, m03 = 0;
+  double m40 = 0, m31 = 0, m22 = 0, m13 = 0, m04 = 0;
+  double r00 = 0, r10 = 0, r01 = 0, r20 = 0, r11 = 0, r02 = 0;
   for (std::size_t k = 0; k < count; ++k) {
     const Neighbour& e = kept[k];
-    const double x = (e.rx - cx) * inv_h, y = (e.ry - cy) * inv_h;
-    const double w = e.w, wb = w * (e.b - b_ref);
-    const V4 l1 = V4{w, w, wb, wb} * V4{x, y, x, y};             // wx wy wbx wby
-    const V4 l2 = V4{l1[0], l1[0], l1[1], l1[2]} * V4{x, y, y, x};  // wxx wxy wyy wbxx
-    const V4 l3 = V4{l2[0], l2[0], l2[1], l2[2]} * V4{x, y, y, y};  // wxxx wxxy wxyy wyyy
-    const V4 l4 = V4{l3[0], l3[0], l3[1], l3[2]} * V4{x, y, y, y};  // wxxxx wxxxy wxxyy wxyyy
-    const V4 l0 = V4{w, wb, l1[2], l1[3]} * V4{1.0, 1.0, y, y};     // w wb wbxy wbyy
-    s0 += l0, s1 += l1, s2 += l2, s3 += l3, s4 += l4;
-    m04 += l3[3] * y;
+    const double x = (e.rx - centroid.x()) * inv_h, y = (e.ry - centroid.y()) * inv_h;
+    const double w = e.w, wx = w * x, wy = w * y;
+    const double wxx = wx * x, wxy = wx * y, wyy = wy * y;
+    const double wxxx = wxx * x, wxxy = wxx * y, wxyy = wxy * y, wyyy = wyy * y;
+    m00 += w, m10 += wx, m01 += wy, m20 += wxx, m11 += wxy, m02 += wyy;
+    m30 += wxxx, m21 += wxxy, m12 += wxyy, m03 += wyyy;
+    m40 += wxxx * x, m31 += wxxx * y, m22 += wxxy * y, m13 += wxyy * y, m04 += wyyy * y;
+    const double wb = w * (e.b - b_ref), wbx = wb * x, wby = wb * y;
+    r00 += wb, r10 += wbx, r01 += wby, r20 += wbx * x, r11 += wbx * y, r02 += wby * y;
   }
-  const double m00 = s0[0], r00 = s0[1], r11 = s0[2], r02 = s0[3];
-  const double m10 = s1[0], m01 = s1[1], r10 = s1[2], r01 = s1[3];
-  const double m20 = s2[0], m11 = s2[1], m02 = s2[2], r20 = s2[3];
-  const double m30 = s3[0], m21 = s3[1], m12 = s3[2], m03 = s3[3];
-  const double m40 = s4[0], m31 = s4[1], m22 = s4[2], m13 = s4[3];
   Mat6 A;
   A << m00, 0, 0, 0, 0, 0,
        m10, m20, 0, 0, 0, 0,

@@ -7,10 +7,14 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <cmath>
 #include <memory>
 #include <optional>
+#include <random>
+#include <vector>
 
 #include "sphflood/bench/bench.hpp"
+#include "sphflood/terrain/bed.hpp"
 #include "sphflood/transport/diffusion.hpp"
 #include "sphflood/transport/diffusivity.hpp"
 
@@ -152,6 +156,23 @@ void BM_Diffusion(benchmark::State& st) {
   report(st, n);
 }
 
+// The bed fit (MLS, every fluid particle every step) at 10 000 random points of a smooth
+// 200 x 200 cell DEM (10 m cells, hills of 20 m): time per sample.
+void BM_BedSample(benchmark::State& st) {
+  const terrain::Dem dem = terrain::Dem::from_function(200, 200, 10.0, [](double x, double y) {
+    return 100.0 + 20.0 * std::sin(x / 150.0) * std::cos(y / 110.0);
+  });
+  const terrain::BedParticles bed(dem, terrain::Roughness{0.03, {}, "constant"});
+  const terrain::BedSampler sampler(bed);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(50.0, 1950.0);
+  std::vector<Vec2> points(10000);
+  for (Vec2& p : points) p = Vec2(u(rng), u(rng));
+  for (auto _ : st)
+    for (const Vec2& p : points) benchmark::DoNotOptimize(sampler.sample(p).elevation);
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations()) * static_cast<std::int64_t>(points.size()));
+}
+
 void sizes(benchmark::internal::Benchmark* b) {
   for (long n : {10000L, 100000L})
     for (long t : {1L, 2L}) b->Args({n, t});
@@ -167,6 +188,7 @@ BENCHMARK(BM_Prepare)->Apply(sizes)->Unit(benchmark::kMillisecond)->UseRealTime(
 BENCHMARK(BM_DensitySolve)->Apply(sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Forces)->Apply(sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Diffusion)->Apply(diffusion_sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BedSample)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
