@@ -74,9 +74,9 @@ CHANGES = [
     "the Zalesak limiter's partner data in one record per particle and its max/min/select "
     "branch-free; concentrations bit for bit unchanged (tests/unit/transport).",
     "Bed sampling, first pass (this session's only change on the timed paths): the box of bed "
-    "particles scanned branch-free with the offsets formed once per column and per row, and the "
-    "21 moment sums in 4-lane vectors, each lane adding in the scalar order; the same bits "
-    "(measured +2 to +4 % on the reservoir scene, within the machine's noise).",
+    "particles scanned branch-free with the offsets formed once per column and per row; the same "
+    "bits, about 6 % less time per sample (sphflood_micro_bench BM_BedSample), +2 to +4 % on the "
+    "reservoir scene, within the machine's noise.",
     "Build: for the build machine's CPU by default (`SPHFLOOD_NATIVE`, -march=native; AVX-512 "
     "here), with fused multiply-add contraction off so that a pair's term rounds alike in both "
     "rows and the pairwise exchanges still cancel exactly; results change by round-off only "
