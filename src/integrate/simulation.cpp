@@ -438,7 +438,7 @@ void Simulation::diffuse(double dt) {
   const std::size_t n = solver_.fluid_count();
   transport::evaluate_diffusivity(config_.diffusivity, f_, n, config_.swe.dim, diffusivity_);
   diffusion_stats_ = diffusion_.advance(f_, n, diffusivity_, solver_.neighbour_offsets(), solver_.row_source(), dt,
-                                        solver_.within_candidates(), solver_.within_counts());
+                                        {solver_.within_candidates(), solver_.within_counts(), solver_.within_gradients()});
   solver_.refresh_ghosts(f_);
   auto& t = transport_totals_;
   if (diffusion_stats_.substeps == 0) return;

@@ -206,11 +206,14 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
   if (keep) {
     const std::size_t entries = offsets_[n_fluid_];
     if (within_.capacity() < entries) within_.reserve(entries + entries / 8);
+    if (within_grad_.capacity() < entries) within_grad_.reserve(entries + entries / 8);
     within_.resize(entries);
+    within_grad_.resize(entries);
     within_count_.resize(n_fluid_);
   } else {
     within_count_.clear();
   }
+  double* __restrict within_grad = keep ? within_grad_.data() : nullptr;
 #pragma omp parallel if (n_fluid_ > kParallelMin)
   {
     static thread_local std::vector<neighbors::Index> local;  // grows to the longest list, then stays
@@ -250,6 +253,7 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
         // grad W = dw x_ij, dw = W'(r, h) / r, for either smoothing length
         const double dwi = r2 < support_i2 ? dw_scale[i] * K::shape_derivative(r * inv_h[i]) * inv_r : 0.0;
         const double dwj = r2 < support_j2 ? dw_scale[j] * K::shape_derivative(r * inv_h[j]) * inv_r : 0.0;
+        if (keep) within_grad[offsets_[i] + c] = 0.5 * (dwi + dwj);
         const double uj = uf[j], vj = Dim == 2 ? vf[j] : 0.0;
         const double du = ui - uj, dv = vi - vj;
 

@@ -6,9 +6,6 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 
 #include "sphflood/core/error.hpp"
 #include "sphflood/core/types.hpp"
@@ -19,13 +16,13 @@ namespace sphflood::transport {
 namespace {
 
 // Per-thread scratch of build_pairs: the candidates of one row within reach and their offsets
-// x_i - x_j, r^2, then t = dw / (r (r^2 + eta^2)) and g = dw / r.
+// x_i - x_j, r^2, r^2 + eta^2, then t = g / (r^2 + eta^2) with g = dw / r.
 struct PairScratch {
   std::vector<std::uint32_t> j;
-  std::vector<double> dx, dy, r2, t, g;
+  std::vector<double> dx, dy, r2, eta_r2, t;
   void fit(std::size_t candidates) {
     if (j.size() >= candidates) return;
-    for (auto* a : {&dx, &dy, &r2, &t, &g}) a->resize(candidates);
+    for (auto* a : {&dx, &dy, &r2, &eta_r2, &t}) a->resize(candidates);
     j.resize(candidates);
   }
 };
@@ -74,8 +71,9 @@ Diffusion::Diffusion(DiffusionSettings settings) : s_(settings) {
 // with K_ij the pair mean of rho D (isotropic), or for a tensor the Espanol-Revenga weight
 // (d + 2) e.K.e - tr K with K = (rho_i D_i + rho_j D_j) / 2, clipped at zero (§7.3).
 //
-// Two passes over the pairs. The first finds the candidates within either support
-// (branch-free), evaluates their geometry once (r, the kernel derivative, F_ij, g_ij), sums the
+// Two passes over the pairs. The first takes the candidates within either support and their
+// kernel-gradient factor g_ij from the force pass (same positions and h: the kernels are not
+// evaluated again), forms F_ij and grad_bar W_ij = g_ij x_ij, sums the
 // per-particle lattice factors N_i and B_i over them, and writes every pair term that does not
 // need N_j: the isotropic weight before normalisation, the clipped rank-one weight b_ij and
 // grad_bar W_ij. The flux pairs are packed at the start of each row's CSR segment, branch-free
@@ -87,9 +85,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
                             const DiffusivityField& d,
                             std::span<const std::size_t> offsets,
                             std::span<const std::int32_t> row_source,
-                            std::span<const std::uint32_t> within,
-                            std::span<const std::uint32_t> within_count) {
-  using K = kernels::CubicSpline<Dim>;
+                            const CandidatePairs& pairs) {
   const std::size_t entries = offsets[n];
   const std::size_t rows = f.size();
   const bool parallel = n > swe::kParallelMin;
@@ -145,13 +141,10 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   for (std::size_t r = 0; r < rows; ++r) {
     const std::int32_t p = r < n_source ? row_source[r] : -1;
     const std::size_t q = p >= 0 ? static_cast<std::size_t>(p) : r;
-    const typename K::AtH at(f.h[q]);
     RowData& e = row_data_[r];
     e.x = f.x[r];
     e.y = Dim == 2 ? f.y[r] : 0.0;
     e.h = f.h[q];
-    e.inv_h = at.inv_h;
-    e.dw_scale = at.dw_scale;
     e.volume = f.mass[q] / f.rho[q];
     e.rd = p >= 0 ? rd_[q] : 0.0;
     e.source = p;
@@ -176,7 +169,9 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   // symmetric in q_i, q_j). Where the support is truncated (a wet/dry edge: beta_i < 0.9) or B_i
   // is ill-conditioned, M_i = I. Wall ghosts count in B_i (the support is full there).
   const bool harmonic = s_.mean == PairMean::kHarmonic && !Tensor;
-  if (within_count.size() < n || within.size() < entries)
+  const std::span<const std::uint32_t> within = pairs.index, within_count = pairs.count;
+  const std::span<const double> within_grad = pairs.gradient;
+  if (within_count.size() < n || within.size() < entries || within_grad.size() < entries)
     throw NumericalError("diffusion: the shared candidate lists do not match the neighbour lists");
   // Local restrict pointers: the compiler cannot otherwise tell that the stores into the pair
   // arrays leave the other arrays (and the vectors' own pointers) alone.
@@ -194,69 +189,25 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     for (std::size_t i = 0; i < n; ++i) {
       const RowData& ri = row[i];
       const double xi = ri.x, yi = ri.y, hi = ri.h;
-      const double inv_hi = ri.inv_h, dw_scale_i = ri.dw_scale;
       const double vi = ri.volume, rdi = ri.rd;
-      // The candidates within either support, as the force pass found them, with their offsets.
+      // The candidates within either support, as the force pass found them, with their offsets
+      // and its kernel-gradient factor g = dw / r: t = g / (r^2 + eta^2), so F = -r^2 t. The
+      // division has a long latency; in a loop of its own, with nothing else, GCC vectorises it.
       w.fit(offsets[i + 1] - offsets[i]);
       const std::size_t count = within_count[i];
       const std::uint32_t* __restrict near = within.data() + offsets[i];
+      const double* __restrict grad = within_grad.data() + offsets[i];
       for (std::size_t c = 0; c < count; ++c) {
-        const std::uint32_t j = near[c];
-        const double dx = xi - row[j].x, dy = Dim == 2 ? yi - row[j].y : 0.0;
-        w.j[c] = j;
+        const RowData& rj = row[near[c]];
+        const double dx = xi - rj.x, dy = Dim == 2 ? yi - rj.y : 0.0;
+        const double h_bar = 0.5 * (hi + rj.h);
+        w.j[c] = near[c];
         w.dx[c] = dx;
         w.dy[c] = dy;
         w.r2[c] = dx * dx + dy * dy;
+        w.eta_r2[c] = w.r2[c] + 0.01 * h_bar * h_bar;
       }
-      // The kernel terms in a loop of their own: the square root and the division have long
-      // latencies, and with the rest of the pair work in the same loop too few pairs were in
-      // flight to hide them. F = -r dw / (r^2 + eta^2) and g = dw / r with one division.
-      std::size_t c = 0;
-#if defined(__SSE2__)
-      // Two pairs at a time with SSE2 (part of every x86-64 CPU): the square root and the
-      // division bound this loop and take no longer for two lanes than for one. The operations
-      // are those of the scalar loop below in the same order (the ternary of shape_derivative
-      // a mask select), so the results are the same bit for bit.
-      {
-        const __m128d half = _mm_set1_pd(0.5), zero = _mm_setzero_pd();
-        const __m128d hi2 = _mm_set1_pd(hi), inv_hi2 = _mm_set1_pd(inv_hi), dw_scale_i2 = _mm_set1_pd(dw_scale_i);
-        const auto shape_derivative = [zero](__m128d q) {
-          const __m128d s = _mm_max_pd(_mm_sub_pd(_mm_set1_pd(2.0), q), zero);
-          const __m128d inner =
-              _mm_add_pd(_mm_mul_pd(_mm_set1_pd(-3.0), q), _mm_mul_pd(_mm_mul_pd(_mm_set1_pd(2.25), q), q));
-          const __m128d outer = _mm_mul_pd(_mm_mul_pd(_mm_set1_pd(-0.75), s), s);
-          const __m128d near = _mm_cmplt_pd(q, _mm_set1_pd(1.0));
-          return _mm_or_pd(_mm_and_pd(near, inner), _mm_andnot_pd(near, outer));
-        };
-        for (; c + 2 <= count; c += 2) {
-          const RowData& ra = row[w.j[c]];
-          const RowData& rb = row[w.j[c + 1]];
-          const __m128d r2 = _mm_loadu_pd(&w.r2[c]);
-          const __m128d r = _mm_sqrt_pd(r2);
-          const __m128d inv_hj = _mm_set_pd(rb.inv_h, ra.inv_h), hj = _mm_set_pd(rb.h, ra.h);
-          const __m128d dw_scale_j = _mm_set_pd(rb.dw_scale, ra.dw_scale);
-          const __m128d dw = _mm_mul_pd(half, _mm_add_pd(_mm_mul_pd(dw_scale_i2, shape_derivative(_mm_mul_pd(r, inv_hi2))),
-                                                         _mm_mul_pd(dw_scale_j, shape_derivative(_mm_mul_pd(r, inv_hj)))));
-          const __m128d h_bar = _mm_mul_pd(half, _mm_add_pd(hi2, hj));
-          const __m128d eta_r2 = _mm_add_pd(r2, _mm_mul_pd(_mm_mul_pd(_mm_set1_pd(0.01), h_bar), h_bar));
-          const __m128d t = _mm_div_pd(dw, _mm_mul_pd(r, eta_r2));
-          _mm_storeu_pd(&w.t[c], t);
-          _mm_storeu_pd(&w.g[c], _mm_mul_pd(t, eta_r2));
-        }
-      }
-#endif
-      for (; c < count; ++c) {
-        const RowData& rj = row[w.j[c]];
-        const double r2 = w.r2[c];
-        const double r = std::sqrt(r2);
-        const double dw = 0.5 * (dw_scale_i * K::shape_derivative(r * inv_hi) +
-                                 rj.dw_scale * K::shape_derivative(r * rj.inv_h));  // <= 0
-        const double h_bar = 0.5 * (hi + rj.h);
-        const double eta_r2 = r2 + 0.01 * h_bar * h_bar;
-        const double t = dw / (r * eta_r2);
-        w.t[c] = t;
-        w.g[c] = t * eta_r2;
-      }
+      for (std::size_t c = 0; c < count; ++c) w.t[c] = grad[c] / w.eta_r2[c];
       double sum = 0.0, bxx = 0.0, bxy = 0.0, byy = 0.0;
       std::size_t k = offsets[i];
       for (std::size_t c = 0; c < count; ++c) {
@@ -269,7 +220,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
         sum += vj * r2 * F;
         double g = 0.0;
         if constexpr (Tensor) {
-          g = w.g[c];
+          g = grad[c];
           const double v = -vj * g;
           bxx += v * dx * dx;
           bxy += v * dx * dy;
@@ -517,8 +468,7 @@ void Diffusion::implicit_step(const particles::FluidParticles& f, std::vector<do
 DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
                                   const DiffusivityField& d, std::span<const std::size_t> offsets,
                                   std::span<const std::int32_t> row_source, double dt,
-                                  std::span<const std::uint32_t> within,
-                                  std::span<const std::uint32_t> within_count) {
+                                  const CandidatePairs& pairs) {
   DiffusionStats stats;
   if (dt <= 0.0 || n == 0 || d.max_trace <= 0.0) return stats;
   if (s_.op == DiffusionOperator::kIsotropic && !d.isotropic)
@@ -527,11 +477,11 @@ DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
   const bool tensor = s_.dim == 2 && (s_.op == DiffusionOperator::kTensor ||
                                       (s_.op == DiffusionOperator::kAuto && !d.isotropic));
   if (s_.dim == 1)
-    build_pairs<1, false>(f, n, d, offsets, row_source, within, within_count);
+    build_pairs<1, false>(f, n, d, offsets, row_source, pairs);
   else if (tensor)
-    build_pairs<2, true>(f, n, d, offsets, row_source, within, within_count);
+    build_pairs<2, true>(f, n, d, offsets, row_source, pairs);
   else
-    build_pairs<2, false>(f, n, d, offsets, row_source, within, within_count);
+    build_pairs<2, false>(f, n, d, offsets, row_source, pairs);
   const double max_sum = *std::max_element(row_sum_.begin(), row_sum_.end());
   if (!(max_sum > 0.0)) return stats;
   stats.tensor = tensor;

@@ -151,7 +151,8 @@ void BM_Diffusion(benchmark::State& st) {
   for (auto _ : st) {
     transport::evaluate_diffusivity(params, p.f, n, 2, field);
     benchmark::DoNotOptimize(diffusion.advance(p.f, n, field, p.solver.neighbour_offsets(), p.solver.row_source(), dt,
-                                               p.solver.within_candidates(), p.solver.within_counts()));
+                                               {p.solver.within_candidates(), p.solver.within_counts(),
+                                                p.solver.within_gradients()}));
   }
   report(st, n);
 }

@@ -212,8 +212,12 @@ class SweSolver {
   // support (0 < r_ij < 2 max(h_i, h_j)), in candidate order, at within_candidates()[offsets[i] ..
   // offsets[i] + within_counts()[i]). Both are empty without keep_within and from prepare() to
   // the next compute_accelerations() (the positions may have changed).
+  // At the same slots, within_gradients(): the pair's mean kernel-gradient factor
+  // 0.5 (W'(r, h_i) + W'(r, h_j)) / r (<= 0; the mean of the two kernels' gradients is that
+  // factor times x_i - x_j), so that the diffusion need not evaluate the kernels again.
   std::span<const neighbors::Index> within_candidates() const { return within_; }
   std::span<const std::uint32_t> within_counts() const { return within_count_; }
+  std::span<const double> within_gradients() const { return within_grad_; }
 
   // Copies the fluid state (rho, h, Omega, depth, velocities, C, bed) into the ghost rows.
   void refresh_ghosts(particles::FluidParticles& f);
@@ -269,6 +273,7 @@ class SweSolver {
   std::span<const std::size_t> offsets_;    // candidates of particle i: pairs_[offsets_[i]..[i+1])
   std::span<const neighbors::Index> pairs_;
   std::vector<neighbors::Index> within_;    // see within_candidates()
+  std::vector<double> within_grad_;         // see within_gradients()
   std::vector<std::uint32_t> within_count_;
 
   std::vector<double> grad_u_, grad_v_;     // MUSCL velocity gradients, Dim components each

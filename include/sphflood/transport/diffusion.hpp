@@ -81,29 +81,35 @@ struct DiffusionStats {
 // Pairs come from the flow solver's CSR neighbour lists over all rows (fluid first, then ghosts).
 // `row_source[r]` names the fluid particle whose C row r carries as a real neighbour: r itself for
 // fluid rows, the original for a periodic image, -1 for a wall ghost (walls carry no flux).
+// For each fluid row i, its candidates within either support (0 < r_ij < 2 max(h_i, h_j)) at
+// index[offsets[i] .. offsets[i] + count[i]), in candidate order, and at the same slots of
+// `gradient` the mean kernel-gradient factor 0.5 (W'(r_ij, h_i) + W'(r_ij, h_j)) / r_ij (<= 0):
+// the pair's grad_bar W_ij is that factor times x_i - x_j.
+struct CandidatePairs {
+  std::span<const std::uint32_t> index;
+  std::span<const std::uint32_t> count;
+  std::span<const double> gradient;
+};
+
 class Diffusion {
  public:
   explicit Diffusion(DiffusionSettings settings);
 
   const DiffusionSettings& settings() const { return s_; }
 
-  // The pairs: `offsets` the CSR row starts of the flow solver's neighbour lists, and for each
-  // fluid row i its candidates within either support (0 < r_ij < 2 max(h_i, h_j)), in
-  // candidate order, at within[offsets[i] .. offsets[i] + within_count[i]), as the force pass
-  // found them for the same positions and h (swe::SweSolver::within_candidates(), kept with
-  // SweParameters::keep_within). Throws NumericalError when the lists are shorter than the rows.
+  // The pairs: `offsets` the CSR row starts of the flow solver's neighbour lists, and `pairs`
+  // the candidates the force pass found within either support for the same positions and h
+  // (swe::SweSolver::within_candidates() and the rest, kept with SweParameters::keep_within).
+  // Throws NumericalError when the lists are shorter than the rows.
   DiffusionStats advance(particles::FluidParticles& f, std::size_t n_fluid,
                          const DiffusivityField& d, std::span<const std::size_t> offsets,
-                         std::span<const std::int32_t> row_source, double dt,
-                         std::span<const std::uint32_t> within,
-                         std::span<const std::uint32_t> within_count);
+                         std::span<const std::int32_t> row_source, double dt, const CandidatePairs& pairs);
 
  private:
   template <int Dim, bool Tensor>
   void build_pairs(const particles::FluidParticles& f, std::size_t n_fluid,
                    const DiffusivityField& d, std::span<const std::size_t> offsets,
-                   std::span<const std::int32_t> row_source,
-                   std::span<const std::uint32_t> within, std::span<const std::uint32_t> within_count);
+                   std::span<const std::int32_t> row_source, const CandidatePairs& pairs);
   void explicit_isotropic_step(std::vector<double>& c, std::size_t n, std::span<const std::size_t> offsets,
                                double tau);
   template <int Dim>
@@ -123,8 +129,7 @@ class Diffusion {
   // itself for a wall ghost); rd and RowKr are 0 for a wall ghost.
   struct alignas(64) RowData {
     double x, y;            // position of the row itself
-    double h, inv_h;        // h_q, 1 / h_q
-    double dw_scale;        // sigma / h_q^(d+1) (kernel derivative)
+    double h;               // h_q
     double volume;          // m_q / rho_q
     double rd;              // rho_q D_q (isotropic) or rho_q lambda_q (tensor)
     std::int32_t source;    // row_source[r]: the flux partner, -1 for a wall ghost

@@ -25,6 +25,7 @@ struct Lattice {
   std::vector<std::int32_t> source;
   // The candidates within either support, as the flow solver's force pass hands them over.
   std::vector<std::uint32_t> within, within_count;
+  std::vector<double> within_grad;  // 0.5 (W'(r, h_i) + W'(r, h_j)) / r
 
   Lattice(int n, double jitter, double (*c0)(double, double)) {
     std::mt19937 rng(11);
@@ -43,17 +44,22 @@ struct Lattice {
     const auto offsets = list.offsets();
     const auto pairs = list.indices();
     within.assign(offsets[f.size()], 0);
+    within_grad.assign(offsets[f.size()], 0.0);
     within_count.assign(f.size(), 0);
+    using K = kernels::CubicSpline<2>;
     for (std::size_t i = 0; i < f.size(); ++i)
       for (std::size_t o = offsets[i]; o < offsets[i + 1]; ++o) {
         const std::size_t j = pairs[o];
         const double dx = f.x[i] - f.x[j], dy = f.y[i] - f.y[j], r2 = dx * dx + dy * dy;
         const double h = std::max(f.h[i], f.h[j]);
-        if (r2 > 0.0 && r2 < 4.0 * h * h) within[offsets[i] + within_count[i]++] = static_cast<std::uint32_t>(j);
+        if (!(r2 > 0.0 && r2 < 4.0 * h * h)) continue;
+        const double r = std::sqrt(r2);
+        within_grad[offsets[i] + within_count[i]] = 0.5 * (K::derivative(r, f.h[i]) + K::derivative(r, f.h[j])) / r;
+        within[offsets[i] + within_count[i]++] = static_cast<std::uint32_t>(j);
       }
   }
   transport::DiffusionStats advance(transport::Diffusion& d, const transport::DiffusivityField& k, double dt) {
-    return d.advance(f, f.size(), k, list.offsets(), source, dt, within, within_count);
+    return d.advance(f, f.size(), k, list.offsets(), source, dt, {within, within_count, within_grad});
   }
   double mass() const {
     double m = 0.0;
@@ -203,18 +209,20 @@ TEST(TensorDiffusion, IsotropicOperatorRefusesAnisotropicD) {
   EXPECT_THROW(l.advance(d, k, 0.1), InputError);
 }
 
-// The candidates within support handed in (as the force pass keeps them) give the same
-// concentrations bit for bit as the diffusion's own search.
 // Candidate lists that do not cover the rows (a caller that forgot keep_within, or lists of an
 // older step) are refused rather than read past their end.
 TEST(TensorDiffusion, ShortCandidateListsAreRefused) {
   Lattice l(8, 0.0, gaussian);
   const auto k = uniform_tensor(l.f.size(), 10.0, 1.0, 0.4);
   transport::Diffusion d{transport::DiffusionSettings{}};
-  const std::vector<std::uint32_t> none;
-  EXPECT_THROW(d.advance(l.f, l.f.size(), k, l.list.offsets(), l.source, 0.1, none, none), NumericalError);
+  const auto advance = [&](const transport::CandidatePairs& pairs) {
+    return d.advance(l.f, l.f.size(), k, l.list.offsets(), l.source, 0.1, pairs);
+  };
+  EXPECT_THROW(advance({}), NumericalError);
   const std::vector<std::uint32_t> short_count(l.f.size() - 1, 0);
-  EXPECT_THROW(d.advance(l.f, l.f.size(), k, l.list.offsets(), l.source, 0.1, l.within, short_count), NumericalError);
+  EXPECT_THROW(advance({l.within, short_count, l.within_grad}), NumericalError);
+  const std::vector<double> short_grad(l.within_grad.begin(), l.within_grad.end() - 1);
+  EXPECT_THROW(advance({l.within, l.within_count, short_grad}), NumericalError);
   EXPECT_NO_THROW(l.advance(d, k, 0.1));
 }
 
