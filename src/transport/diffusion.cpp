@@ -99,7 +99,12 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   fit(weight_);
   row_end_.resize(n);
   row_sum_.resize(n);
-  norm_.resize(n);
+  node_.resize(n);
+  first_flux_.resize(n);
+  if (Tensor) {
+    first_gx_.resize(n);
+    first_gy_.resize(n);
+  }
   inv_mass_.resize(n);
   rd_.resize(n);
   row_data_.resize(rows);
@@ -255,7 +260,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
         k += flux ? 1 : 0;
       }
       row_end_[i] = k;
-      norm_[i] = s_.lattice_correction ? std::clamp(Dim / sum, 2.0 / 3.0, 1.5) : 1.0;
+      node_[i].norm = s_.lattice_correction ? std::clamp(Dim / sum, 2.0 / 3.0, 1.5) : 1.0;
       if (!Tensor) continue;
       corr_xx_[i] = 1.0;
       corr_xy_[i] = 0.0;
@@ -269,25 +274,47 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     }
   }
 
-  // Pass 2: the normalisation of the isotropic part, which needs N_j of the neighbours.
-  const double* __restrict norm = norm_.data();
+  // Pass 2: the normalisation of the isotropic part, which needs N_j of the neighbours. The
+  // sums of the first sub-step need no tau and are formed here with the final weights, in the
+  // order and with the operations of the sub-step's own loop (so the bits are the same): the
+  // sub-step then skips that pass over the pairs.
+  Node* __restrict node = node_.data();
 #pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    const double norm_i = norm_[i];
-    double sum = 0.0;
+    node[i].c = f.conc[i];
+    node[i].m = f.mass[i];
+  }
+#pragma omp parallel for if (parallel) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double norm_i = node[i].norm, ci = node[i].c;
+    double sum = 0.0, flux = 0.0, gx = 0.0, gy = 0.0;
     for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
-      double a = weight[k] * (0.5 * (norm_i + norm[partner[k]]));
+      const Node& np = node[partner[k]];
+      double a = weight[k] * (0.5 * (norm_i + np.norm));
       if constexpr (Tensor) a += aniso[k];
       weight[k] = a;
       sum += a;
+      const double dc = np.c - ci;
+      flux += a * dc;
+      if constexpr (Tensor) {
+        const double s = np.m * dc;
+        gx += s * gdx[k];
+        gy += s * gdy[k];
+      }
     }
     row_sum_[i] = sum / f.mass[i];
+    first_flux_[i] = flux;
+    if constexpr (Tensor) {
+      first_gx_[i] = gx;
+      first_gy_[i] = gy;
+    }
   }
 }
 
 // C_i <- C_i + (tau / m_i) sum_j a_ij (C_j - C_i): a convex combination for tau sum_j w_ij <= 1.
+// `first`: c is the C that build_pairs saw, whose pair sums it formed.
 void Diffusion::explicit_isotropic_step(std::vector<double>& c, std::size_t n,
-                                        std::span<const std::size_t> offsets, double tau) {
+                                        std::span<const std::size_t> offsets, double tau, bool first) {
   next_.resize(n);
   const double* __restrict cc = c.data();
   const double* __restrict w = weight_.data();
@@ -296,7 +323,10 @@ void Diffusion::explicit_isotropic_step(std::vector<double>& c, std::size_t n,
   for (std::size_t i = 0; i < n; ++i) {
     const double ci = cc[i];
     double flux = 0.0;
-    for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) flux += w[k] * (cc[partner[k]] - ci);
+    if (first)
+      flux = first_flux_[i];
+    else
+      for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) flux += w[k] * (cc[partner[k]] - ci);
     next_[i] = ci + tau * flux * inv_mass_[i];
   }
   c.swap(next_);
@@ -317,8 +347,7 @@ void Diffusion::explicit_isotropic_step(std::vector<double>& c, std::size_t n,
 template <int Dim>
 void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::vector<double>& c,
                                      std::size_t n,
-                                     std::span<const std::size_t> offsets, double tau) {
-  node_.resize(n);
+                                     std::span<const std::size_t> offsets, double tau, bool first) {
   next_.resize(n);
   bound_lo_.resize(n);
   bound_hi_.resize(n);
@@ -333,23 +362,30 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
   double* __restrict anti = anti_.data();
   // Every loop below reads the partners' values from node_ (one cache line per partner) and
   // writes only its own particle's fields.
+  // `first`: c is the C that build_pairs saw, which also set node_'s C and m and formed the
+  // first loop's pair sums.
   Node* node = node_.data();
+  if (!first) {
 #pragma omp parallel for if (parallel) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    node[i].c = c[i];
-    node[i].m = f.mass[i];
+    for (std::size_t i = 0; i < n; ++i) node[i].c = c[i];
   }
 #pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const double ci = node[i].c, mi = node[i].m;
     double flux = 0.0, gx = 0.0, gy = 0.0;
-    for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
-      const Node& np = node[partner[k]];
-      const double dc = np.c - ci;
-      flux += w[k] * dc;
-      const double s = np.m * dc;
-      gx += s * gdx[k];
-      gy += s * gdy[k];
+    if (first) {
+      flux = first_flux_[i];
+      gx = first_gx_[i];
+      gy = first_gy_[i];
+    } else {
+      for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
+        const Node& np = node[partner[k]];
+        const double dc = np.c - ci;
+        flux += w[k] * dc;
+        const double s = np.m * dc;
+        gx += s * gdx[k];
+        gy += s * gdy[k];
+      }
     }
     node[i].low = ci + tau * flux / mi;
     // Corrected gradient M_i G_i (see build_pairs).
@@ -503,9 +539,9 @@ DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
     const double tau = dt / stats.substeps;
     for (int k = 0; k < stats.substeps; ++k) {
       if (tensor)
-        explicit_tensor_step<2>(f, c, n, offsets, tau);
+        explicit_tensor_step<2>(f, c, n, offsets, tau, k == 0);
       else
-        explicit_isotropic_step(c, n, offsets, tau);
+        explicit_isotropic_step(c, n, offsets, tau, k == 0);
     }
   }
   std::copy(c.begin(), c.end(), f.conc.begin());

@@ -111,10 +111,10 @@ class Diffusion {
                    const DiffusivityField& d, std::span<const std::size_t> offsets,
                    std::span<const std::int32_t> row_source, const CandidatePairs& pairs);
   void explicit_isotropic_step(std::vector<double>& c, std::size_t n, std::span<const std::size_t> offsets,
-                               double tau);
+                               double tau, bool first);
   template <int Dim>
   void explicit_tensor_step(const particles::FluidParticles& f, std::vector<double>& c, std::size_t n,
-                            std::span<const std::size_t> offsets, double tau);
+                            std::span<const std::size_t> offsets, double tau, bool first);
   void implicit_step(const particles::FluidParticles& f, std::vector<double>& c, std::size_t n,
                      std::span<const std::size_t> offsets, double tau, DiffusionStats& stats);
 
@@ -148,14 +148,18 @@ class Diffusion {
   std::vector<double> aniso_;          // the clipped rank-one part of weight_ (tensor only)
   std::vector<double> row_sum_;        // sum_o a_o / m_i (the positivity bound is its inverse)
   std::vector<double> inv_mass_;       // 1 / m_i
-  std::vector<double> norm_;           // lattice normalisation 1 / N_i of the isotropic operator
+  // The first sub-step's pair sums, formed in build_pairs' second pass while it finalises the
+  // weights (they need no tau): sum_j a_ij (C_j - C_i) and the gradient sum of G_i.
+  std::vector<double> first_flux_, first_gx_, first_gy_;
   std::vector<double> corr_xx_, corr_xy_, corr_yy_;  // tensor: gradient correction M_i
   std::vector<double> rd_;             // rho_i D_i (isotropic) or rho_i lambda_i (tensor)
   std::vector<double> rxx_, rxy_, ryy_;  // tensor split D_i = lambda_i I + R_i: R_i
-  // Per fluid particle in a flux-corrected sub-step, together: what the pair loops read of a
-  // partner (C, m, C^L, q / rho, Zalesak's R+ and R-) in one cache line.
+  // Per fluid particle, together: what the pair loops read of a partner in one cache line. C
+  // and m (set in build_pairs for the first sub-step), the lattice normalisation 1 / N_i of the
+  // isotropic operator (build_pairs), and in a flux-corrected sub-step C^L, q / rho and
+  // Zalesak's R+ and R-.
   struct alignas(64) Node {
-    double c, m, low, qx, qy, r_plus, r_minus;
+    double c, m, norm, low, qx, qy, r_plus, r_minus;
   };
   std::vector<Node> node_;
   // Work arrays.
