@@ -59,27 +59,104 @@ std::pair<double, double> inverse_triangle_norms(const Eigen::Matrix<double, N, 
 // have accepted too and the Cholesky solution is taken; only the doubtful rest runs Eigen's
 // LDLT and its estimate. Which fit is taken is therefore the estimate's decision in every case.
 template <int N>
+double condition_bound(const Eigen::Matrix<double, N, N>& a, const Eigen::LLT<Eigen::Matrix<double, N, N>>& llt) {
+  const double a_l1 = l1_norm(a);
+  if (llt.info() != Eigen::Success || !(a_l1 > 0.0)) return 0.0;
+  const auto [inv_l_inf, inv_l_1] = inverse_triangle_norms<N>(llt.matrixLLT());
+  return 1.0 / (a_l1 * inv_l_inf * inv_l_1);
+}
+
+// `trusted`: the caller knows that the bound is above kRefineBelow (a full support, see
+// BedSampler::BedSampler), so the Cholesky solution is taken without computing it: the same
+// solution as below.
+template <int N>
 std::optional<Eigen::Matrix<double, N, 1>> solve_fit(const Eigen::Matrix<double, N, N>& a,
-                                                     const Eigen::Matrix<double, N, 1>& b) {
+                                                     const Eigen::Matrix<double, N, 1>& b, bool trusted = false) {
   using Matrix = Eigen::Matrix<double, N, N>;
   const Eigen::LLT<Matrix> llt(a);
-  const double a_l1 = l1_norm(a);
-  if (llt.info() == Eigen::Success && a_l1 > 0.0) {
-    const auto [inv_l_inf, inv_l_1] = inverse_triangle_norms<N>(llt.matrixLLT());
-    const double bound = 1.0 / (a_l1 * inv_l_inf * inv_l_1);
-    if (bound > 2.0 * kMinRcond) {
-      // One step of iterative refinement brings the solution of a poorly conditioned fit (a
-      // one-sided support at a raster edge or a nodata hole) back to the accuracy of the
-      // pivoted LDLT; it costs one product and two triangular solves. Where the bound shows
-      // cond_1(A) < 1e4, the solution is within 1e4 eps of it without, already round-off.
-      Eigen::Matrix<double, N, 1> c = llt.solve(b);
-      if (bound < kRefineBelow) c += llt.solve(b - a * c);
-      return c;
-    }
+  if (trusted && llt.info() == Eigen::Success) return Eigen::Matrix<double, N, 1>(llt.solve(b));
+  const double bound = condition_bound<N>(a, llt);
+  if (bound > 2.0 * kMinRcond) {
+    // One step of iterative refinement brings the solution of a poorly conditioned fit (a
+    // one-sided support at a raster edge or a nodata hole) back to the accuracy of the
+    // pivoted LDLT; it costs one product and two triangular solves. Where the bound shows
+    // cond_1(A) < 1e4, the solution is within 1e4 eps of it without, already round-off.
+    Eigen::Matrix<double, N, 1> c = llt.solve(b);
+    if (bound < kRefineBelow) c += llt.solve(b - a * c);
+    return c;
   }
   const Eigen::LDLT<Matrix> ldlt(a);
   if (ldlt.info() == Eigen::Success && ldlt.rcond() > kMinRcond) return ldlt.solve(b);
   return std::nullopt;
+}
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+// A bed particle within reach of the sample point: offset x_b - p, weight V_b W, elevation, n.
+struct Neighbour {
+  double rx, ry, w, b, n;
+};
+
+// Normal equations of the quadratic fit in offsets from the centroid, scaled by 1 / h_b.
+// With phi = (1, qx, qy, qx^2 / 2, qx qy, qy^2 / 2) the 21 distinct entries of
+// A = sum w phi phi^T are made of only the 15 moments m_ab = sum w qx^a qy^b (a + b <= 4), and
+// b = sum w (b_b - b_ref) phi of 6 more: summing those (14 products and 21 sums per bed
+// particle) instead of the 27 multiply-adds of the entries themselves. The halves and quarters
+// are powers of two and so exact.
+void normal_equations(const Neighbour* kept, std::size_t count, const Vec2& centroid, double inv_h, double b_ref,
+                      Mat6& A, Vec6& rhs) {
+  double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0, m30 = 0, m21 = 0, m12 = 0, m03 = 0;
+  double m40 = 0, m31 = 0, m22 = 0, m13 = 0, m04 = 0;
+  double r00 = 0, r10 = 0, r01 = 0, r20 = 0, r11 = 0, r02 = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    const Neighbour& e = kept[k];
+    const double x = (e.rx - centroid.x()) * inv_h, y = (e.ry - centroid.y()) * inv_h;
+    const double w = e.w, wx = w * x, wy = w * y;
+    const double wxx = wx * x, wxy = wx * y, wyy = wy * y;
+    const double wxxx = wxx * x, wxxy = wxx * y, wxyy = wxy * y, wyyy = wyy * y;
+    m00 += w, m10 += wx, m01 += wy, m20 += wxx, m11 += wxy, m02 += wyy;
+    m30 += wxxx, m21 += wxxy, m12 += wxyy, m03 += wyyy;
+    m40 += wxxx * x, m31 += wxxx * y, m22 += wxxy * y, m13 += wxyy * y, m04 += wyyy * y;
+    const double wb = w * (e.b - b_ref), wbx = wb * x, wby = wb * y;
+    r00 += wb, r10 += wbx, r01 += wby, r20 += wbx * x, r11 += wbx * y, r02 += wby * y;
+  }
+  A << m00, 0, 0, 0, 0, 0,
+       m10, m20, 0, 0, 0, 0,
+       m01, m11, m02, 0, 0, 0,
+       0.5 * m20, 0.5 * m30, 0.5 * m21, 0.25 * m40, 0, 0,
+       m11, m21, m12, 0.5 * m31, m22, 0,
+       0.5 * m02, 0.5 * m12, 0.5 * m03, 0.25 * m22, 0.5 * m13, 0.25 * m04;
+  A = A.selfadjointView<Eigen::Lower>();
+  rhs << r00, r10, r01, 0.5 * r20, r11, 0.5 * r02;
+}
+
+// The condition bound of the quadratic fit on a full support: every lattice position within
+// reach of the point at `offset` (in steps of the lattice, from a lattice position), all of
+// them valid. It depends on the lattice geometry and kappa_b only.
+double full_support_bound(const BedParticles& bed, const Vec2& offset) {
+  const double h = bed.smoothing_length(), radius = Kernel::kSupport * h;
+  const double beyond2 = radius * radius * (1.0 + 1e-12);
+  const Kernel::AtH kernel(h);
+  const double sx = bed.position(1, 0).x() - bed.position(0, 0).x();
+  const double sy = bed.position(0, 1).y() - bed.position(0, 0).y();
+  const int reach_x = static_cast<int>(std::ceil(radius / std::abs(sx))) + 1;
+  const int reach_y = static_cast<int>(std::ceil(radius / std::abs(sy))) + 1;
+  std::vector<Neighbour> kept;
+  double shepard = 0.0, cx = 0.0, cy = 0.0;
+  for (int row = -reach_y; row <= reach_y; ++row)
+    for (int col = -reach_x; col <= reach_x; ++col) {
+      const double rx = (col - offset.x()) * sx, ry = (row - offset.y()) * sy, r2 = rx * rx + ry * ry;
+      const double w = bed.area() * kernel.value(std::sqrt(r2));
+      if (!(r2 < beyond2 && w > 0.0)) continue;
+      kept.push_back({rx, ry, w, 0.0, 0.0});
+      shepard += w, cx += w * rx, cy += w * ry;
+    }
+  if (kept.size() < 6) return 0.0;
+  Mat6 A;
+  Vec6 rhs;
+  normal_equations(kept.data(), kept.size(), Vec2(cx / shepard, cy / shepard), kernel.inv_h, 0.0, A, rhs);
+  return condition_bound<6>(A, Eigen::LLT<Mat6>(A));
 }
 
 }  // namespace
@@ -105,7 +182,7 @@ BedParticles::BedParticles(const Dem& dem, const Roughness& roughness, double ka
   count_ = dem.valid_count();
 }
 
-void BedParticles::cell_range(const Vec2& p, double radius, int& col0, int& col1, int& row0,
+bool BedParticles::cell_range(const Vec2& p, double radius, int& col0, int& col1, int& row0,
                               int& row1) const {
   const double ca = (p.x() - radius - first_.x()) / step_x_;
   const double cb = (p.x() + radius - first_.x()) / step_x_;
@@ -117,10 +194,13 @@ void BedParticles::cell_range(const Vec2& p, double radius, int& col0, int& col1
   const auto clamp_ceil = [](double v, int n) {
     return static_cast<int>(std::clamp(std::ceil(v), -1.0, static_cast<double>(n)));
   };
-  col0 = std::max(0, clamp_ceil(std::min(ca, cb), width_));
-  col1 = std::min(width_ - 1, clamp_floor(std::max(ca, cb), width_));
-  row0 = std::max(0, clamp_ceil(std::min(ra, rb), height_));
-  row1 = std::min(height_ - 1, clamp_floor(std::max(ra, rb), height_));
+  const int c0 = clamp_ceil(std::min(ca, cb), width_), c1 = clamp_floor(std::max(ca, cb), width_);
+  const int r0 = clamp_ceil(std::min(ra, rb), height_), r1 = clamp_floor(std::max(ra, rb), height_);
+  col0 = std::max(0, c0);
+  col1 = std::min(width_ - 1, c1);
+  row0 = std::max(0, r0);
+  row1 = std::min(height_ - 1, r1);
+  return c0 < 0 || c1 > width_ - 1 || r0 < 0 || r1 > height_ - 1;
 }
 
 BedOperator bed_operator_from_name(const std::string& name) {
@@ -131,8 +211,22 @@ BedOperator bed_operator_from_name(const std::string& name) {
 
 std::string to_string(BedOperator op) { return op == BedOperator::kMls ? "mls" : "sph"; }
 
+// The full-support shortcut: a sample whose support is full takes the Cholesky solution of
+// its quadratic fit without the condition bound, where the bound of a full support is known to
+// be far above kRefineBelow (the solution is then the one solve_fit would return). The bound of
+// a full support depends only on the lattice (steps, kappa_b) and on where the point sits in
+// its cell; it is evaluated here at 9 x 9 positions over a cell and must be at least
+// 100 kRefineBelow at every one (measured with kappa_b = 1.2 on square cells: 0.0229 to 0.0254,
+// smooth in the position; at the edges of the reservoir sample and beside its nodata blocks,
+// 0.0012 and up). Otherwise (a small kappa_b, very elongated cells) every sample computes it.
 BedSampler::BedSampler(const BedParticles& bed, BedOperator op, double eta_factor)
-    : bed_(bed), op_(op), eta2_(std::pow(eta_factor * bed.smoothing_length(), 2)) {}
+    : bed_(bed), op_(op), eta2_(std::pow(eta_factor * bed.smoothing_length(), 2)) {
+  if (op_ != BedOperator::kMls) return;
+  double worst = std::numeric_limits<double>::infinity();
+  for (int a = 0; a <= 8; ++a)
+    for (int c = 0; c <= 8; ++c) worst = std::min(worst, full_support_bound(bed_, Vec2(a / 8.0, c / 8.0)));
+  full_support_good_ = worst >= 100.0 * kRefineBelow;
+}
 
 BedSample BedSampler::sample(const Vec2& p) const {
   return op_ == BedOperator::kMls ? sample_mls(p) : sample_sph(p);
@@ -143,12 +237,10 @@ BedSample BedSampler::sample(const Vec2& p) const {
 // matrix well conditioned, and elevations are taken relative to the first neighbour's so that
 // large absolute heights (3000 m) do not cost digits.
 BedSample BedSampler::sample_mls(const Vec2& p) const {
-  using Vec6 = Eigen::Matrix<double, 6, 1>;
-  using Mat6 = Eigen::Matrix<double, 6, 6>;
   const double h = bed_.smoothing_length();
   const double radius = Kernel::kSupport * h;
   int col0, col1, row0, row1;
-  bed_.cell_range(p, radius, col0, col1, row0, row1);
+  const bool clipped = bed_.cell_range(p, radius, col0, col1, row0, row1);
   const double beyond2 = radius * radius * (1.0 + 1e-12);
   // 1 / h and the normalisation once per sample instead of three divisions per bed particle.
   const Kernel::AtH kernel(h);
@@ -163,9 +255,6 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
   // up to round-off (|r| / h >= 2 (1 - 1e-12)); the root and the kernel of those are computed
   // and discarded. The kept ones stay in lattice order, so every sum below adds the same terms
   // in the same order as a scan that skips the others.
-  struct Neighbour {
-    double rx, ry, w, b, n;
-  };
   // Grow to the largest box, then stay.
   static thread_local std::vector<Neighbour> near;
   static thread_local std::vector<double> column_rx;
@@ -179,7 +268,7 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
   double* __restrict rx_of = column_rx.data();
   for (int col = col0; col <= col1; ++col) rx_of[col - col0] = bed_.position(col, 0).x() - p.x();
   const double area = bed_.area();
-  std::size_t count = 0;
+  std::size_t count = 0, reached = 0;  // valid and within the support; within the support
   for (int row = row0; row <= row1; ++row) {
     const double ry = bed_.position(0, row).y() - p.y(), ry2 = ry * ry;
     const std::size_t at = bed_.index(col0, row);
@@ -191,9 +280,12 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
       const double r2 = rx * rx + ry2;
       const double w = area * kernel.value(std::sqrt(r2));
       kept[count] = {rx, ry, w, elevation[c], manning[c]};
-      count += static_cast<std::size_t>((valid[c] != 0) & (r2 < beyond2) & (w > 0.0));
+      const bool reach = (r2 < beyond2) & (w > 0.0);
+      count += static_cast<std::size_t>((valid[c] != 0) & reach);
+      reached += static_cast<std::size_t>(reach);
     }
   }
+  const bool full = full_support_good_ && !clipped && count == reached;
   if (count == 0) return s;
   s.neighbours = static_cast<int>(count);
   const double b_ref = kept[0].b;
@@ -210,44 +302,18 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
   s.manning = weighted_n / shepard;
   const Vec2 centroid(centroid_x / shepard, centroid_y / shepard);
 
-  // Second pass: normal equations of the fit in offsets from the centroid, scaled by h_b.
-  // Centring keeps the system well conditioned beside holes and edges, where p is far from
-  // the middle of its bed particles. With phi = (1, qx, qy, qx^2 / 2, qx qy, qy^2 / 2) the 21
-  // distinct entries of A = sum w phi phi^T are made of only the 15 moments
-  // m_ab = sum w qx^a qy^b (a + b <= 4), and b = sum w (b_b - b_ref) phi of 6 more: summing
-  // those (14 products and 21 sums per bed particle) instead of the 27 multiply-adds of the
-  // entries themselves. The halves and quarters are powers of two and so exact.
+  // Second pass: the normal equations in offsets from the centroid, scaled by h_b. Centring
+  // keeps the system well conditioned beside holes and edges, where p is far from the middle
+  // of its bed particles.
   const double inv_h = kernel.inv_h;
-  double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0, m30 = 0, m21 = 0, m12 = 0, m03 = 0;
-  double m40 = 0, m31 = 0, m22 = 0, m13 = 0, m04 = 0;
-  double r00 = 0, r10 = 0, r01 = 0, r20 = 0, r11 = 0, r02 = 0;
-  for (std::size_t k = 0; k < count; ++k) {
-    const Neighbour& e = kept[k];
-    const double x = (e.rx - centroid.x()) * inv_h, y = (e.ry - centroid.y()) * inv_h;
-    const double w = e.w, wx = w * x, wy = w * y;
-    const double wxx = wx * x, wxy = wx * y, wyy = wy * y;
-    const double wxxx = wxx * x, wxxy = wxx * y, wxyy = wxy * y, wyyy = wyy * y;
-    m00 += w, m10 += wx, m01 += wy, m20 += wxx, m11 += wxy, m02 += wyy;
-    m30 += wxxx, m21 += wxxy, m12 += wxyy, m03 += wyyy;
-    m40 += wxxx * x, m31 += wxxx * y, m22 += wxxy * y, m13 += wxyy * y, m04 += wyyy * y;
-    const double wb = w * (e.b - b_ref), wbx = wb * x, wby = wb * y;
-    r00 += wb, r10 += wbx, r01 += wby, r20 += wbx * x, r11 += wbx * y, r02 += wby * y;
-  }
   Mat6 A;
-  A << m00, 0, 0, 0, 0, 0,
-       m10, m20, 0, 0, 0, 0,
-       m01, m11, m02, 0, 0, 0,
-       0.5 * m20, 0.5 * m30, 0.5 * m21, 0.25 * m40, 0, 0,
-       m11, m21, m12, 0.5 * m31, m22, 0,
-       0.5 * m02, 0.5 * m12, 0.5 * m03, 0.25 * m22, 0.5 * m13, 0.25 * m04;
-  A = A.selfadjointView<Eigen::Lower>();
   Vec6 rhs;
-  rhs << r00, r10, r01, 0.5 * r20, r11, 0.5 * r02;
+  normal_equations(kept, count, centroid, inv_h, b_ref, A, rhs);
   const Vec2 q0 = -centroid * inv_h;  // p in the fit's coordinates
 
   // Try the quadratic, then the linear, then the constant fit, each only where well conditioned.
   if (s.neighbours >= 6) {
-    if (const auto solution = solve_fit<6>(A, rhs)) {
+    if (const auto solution = solve_fit<6>(A, rhs, full)) {
       const Vec6& c = *solution;
       Mat2 H;
       H << c[3], c[4], c[4], c[5];

@@ -55,8 +55,9 @@ class BedParticles {
   }
 
   // Range of lattice columns/rows whose particles can lie within distance `radius` of p
-  // (clamped to the lattice; empty when first > last).
-  void cell_range(const Vec2& p, double radius, int& col0, int& col1, int& row0,
+  // (clamped to the lattice; empty when first > last). Returns true when the clamp cut the
+  // range (part of the box around p lies beyond the raster).
+  bool cell_range(const Vec2& p, double radius, int& col0, int& col1, int& row0,
                   int& row1) const;
 
  private:
@@ -108,6 +109,12 @@ class BedSampler {
   const BedParticles& particles() const { return bed_; }
   BedOperator op() const { return op_; }
 
+  // Whether MLS samples with a full support (every lattice position within reach on the
+  // raster and valid) skip the fit's condition bound (see the constructor), and a switch to
+  // turn that off, for tests and benchmarks that compare the two paths.
+  bool full_support_shortcut() const { return full_support_good_; }
+  void disable_full_support_shortcut() { full_support_good_ = false; }
+
  private:
   BedSample sample_mls(const Vec2& p) const;
   BedSample sample_sph(const Vec2& p) const;
@@ -115,6 +122,7 @@ class BedSampler {
   const BedParticles& bed_;
   BedOperator op_;
   double eta2_;
+  bool full_support_good_ = false;
 };
 
 }  // namespace sphflood::terrain

@@ -166,6 +166,43 @@ TEST(BedSampler, CurvatureConvergesOnSmoothTerrain) {
   EXPECT_GT(order2, 1.8);
 }
 
+// The full-support shortcut (samples whose support is full skip the fit's condition bound)
+// changes no bit: on rough terrain with a nodata hole, sampled everywhere (interior, beside the
+// hole, at the raster edge, beyond it), every field equals the one without the shortcut.
+TEST(BedSampler, FullSupportShortcutChangesNoBit) {
+  Dem dem = Dem::from_function(60, 40, 5.0, [](double x, double y) {
+    return 2500.0 + 20.0 * std::sin(x / 17.0) * std::cos(y / 13.0) + 0.05 * x * y / 10.0;
+  });
+  for (int row = 18; row <= 20; ++row)
+    for (int col = 30; col <= 33; ++col) dem.valid[dem.index(col, row)] = 0;
+  const BedParticles bed(dem, Roughness{0.03, {}, "constant"});
+  const BedSampler fast(bed);
+  BedSampler plain(bed);
+  plain.disable_full_support_shortcut();
+  ASSERT_TRUE(fast.full_support_shortcut());  // kappa_b 1.2 on square cells
+  ASSERT_FALSE(plain.full_support_shortcut());
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> ux(-10.0, 310.0), uy(-10.0, 210.0);
+  for (int k = 0; k < 3000; ++k) {
+    const Vec2 p(ux(rng), uy(rng));
+    const BedSample a = fast.sample(p), b = plain.sample(p);
+    ASSERT_EQ(a.order, b.order) << p.transpose();
+    EXPECT_EQ(a.elevation, b.elevation) << p.transpose();
+    EXPECT_EQ(a.gradient, b.gradient) << p.transpose();
+    EXPECT_EQ(a.curvature, b.curvature) << p.transpose();
+    EXPECT_EQ(a.manning, b.manning) << p.transpose();
+  }
+}
+
+// Where a full support holds too few bed particles for a quadratic fit (kappa_b 0.5: radius one
+// spacing, 4 or 5 particles), the bound cannot be known in advance and the shortcut is off.
+TEST(BedSampler, FullSupportShortcutOffWhereTheSupportIsThin) {
+  const Dem dem = Dem::from_function(20, 20, 5.0, plane);
+  const BedParticles thin(dem, Roughness{}, 0.5);
+  EXPECT_FALSE(BedSampler(thin).full_support_shortcut());
+  EXPECT_FALSE(BedSampler(BedParticles(dem, Roughness{}), BedOperator::kSph).full_support_shortcut());
+}
+
 TEST(BedParticles, CellRangeCoversEveryParticleInReach) {
   const Dem dem = Dem::from_function(30, 20, 3.0, plane);
   const BedParticles bed(dem, Roughness{});
