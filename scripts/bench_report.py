@@ -73,10 +73,21 @@ CHANGES = [
     "neighbour data in one 64-byte record, the square roots and divisions in a loop of their own, "
     "the Zalesak limiter's partner data in one record per particle and its max/min/select "
     "branch-free; concentrations bit for bit unchanged (tests/unit/transport).",
-    "Bed sampling, first pass (this session's only change on the timed paths): the box of bed "
-    "particles scanned branch-free with the offsets formed once per column and per row; the same "
-    "bits, about 6 % less time per sample (sphflood_micro_bench BM_BedSample), +2 to +4 % on the "
-    "reservoir scene, within the machine's noise.",
+    "Bed sampling, first pass: the box of bed particles scanned branch-free with the offsets "
+    "formed once per column and per row; the same bits, about 6 % less time per sample "
+    "(sphflood_micro_bench BM_BedSample).",
+    "Pollutant transport, third pass (this session): the force pass hands each candidate's mean "
+    "kernel-gradient factor 0.5 (W'(r, h_i) + W'(r, h_j)) / r to the diffusion with the "
+    "candidate, so the diffusion evaluates no kernel and no square root (its SSE2 kernel loop is "
+    "gone; round-off changes only); the first sub-step's pair sums (the flux and the tensor "
+    "gradient's sum) are formed in the normalisation pass with the final weights, so that "
+    "sub-step skips one pass over the pairs (same bits). Elder transport over the rest of the "
+    "step, medians of 5 alternated runs: 0.421 at the session's start, 0.371 after.",
+    "Bed sampling, full supports (this session): a sample whose support is full (every lattice "
+    "position in reach on the raster and valid) takes the Cholesky solution without the "
+    "condition bound, where the sampler has checked at construction that a full support's bound "
+    "is at least 100 times the refinement threshold at 9 x 9 positions over a cell; the same "
+    "bits, BM_BedSample 4.51 -> 4.03 ms.",
     "Build: for the build machine's CPU by default (`SPHFLOOD_NATIVE`, -march=native; AVX-512 "
     "here), with fused multiply-add contraction off so that a pair's term rounds alike in both "
     "rows and the pairwise exchanges still cancel exactly; results change by round-off only "
