@@ -473,6 +473,9 @@ void Simulation::reflect_through_virtual_walls(std::size_t n) {
       // let an isolated particle with a grown h find itself "behind" a building 400 m away and
       // be flung across the valley.)
       const double reach = std::max(std::min(2.0 * f_.h[i], 2.0 * f_.h0[i]), 1e-12);
+      // No virtual particle within reach (most particles, by the ghost walk's record): nothing
+      // to search. The margin covers the rounding of the bound.
+      if (solver_.wall_distance_at_least(i, p.x(), p.y()) > reach * (1.0 + 1e-9)) break;
       walls.for_each_within(p, reach, [&](std::size_t v) {
         const auto& vp = walls[v];
         if (vp.corner_extension) return;

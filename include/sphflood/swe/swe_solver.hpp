@@ -1,7 +1,9 @@
 // SPH shallow-water operators: ghosts and neighbours, density/h by Newton-Raphson, accelerations.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -218,6 +220,17 @@ class SweSolver {
   std::span<const neighbors::Index> within_candidates() const { return within_; }
   std::span<const std::uint32_t> within_counts() const { return within_count_; }
   std::span<const double> within_gradients() const { return within_grad_; }
+
+  // A lower bound on the distance from (x, y) to every virtual wall particle: the distance that
+  // the last ghost walk made for row i recorded from the point it walked from, less the distance
+  // from that point to (x, y) (the triangle inequality; it holds whichever particle the record
+  // is now, only more loosely after a reorder); 0 where nothing is known.
+  double wall_distance_at_least(std::size_t i, double x, double y) const {
+    if (i >= wall_clearance_.size()) return 0.0;
+    const WallClearance& c = wall_clearance_[i];
+    const double moved = std::hypot(x - c.x, y - c.y);
+    return moved == moved ? std::max(0.0, std::sqrt(c.r2) - moved) : 0.0;  // NaN: never walked
+  }
 
   // Copies the fluid state (rho, h, Omega, depth, velocities, C, bed) into the ghost rows.
   void refresh_ghosts(particles::FluidParticles& f);
