@@ -88,6 +88,9 @@ CHANGES = [
     "condition bound, where the sampler has checked at construction that a full support's bound "
     "is at least 100 times the refinement threshold at 9 x 9 positions over a cell; the same "
     "bits, BM_BedSample 4.51 -> 4.03 ms.",
+    "Virtual-wall reflection (this session): a particle whose distance to every virtual "
+    "particle is known to exceed its reach (the ghost walk's recorded clearance less the "
+    "distance moved since) is not searched; the same bits.",
     "Build: for the build machine's CPU by default (`SPHFLOOD_NATIVE`, -march=native; AVX-512 "
     "here), with fused multiply-add contraction off so that a pair's term rounds alike in both "
     "rows and the pairwise exchanges still cancel exactly; results change by round-off only "
