@@ -20,9 +20,12 @@ constexpr double kBoxSlack = 1.0 + 1e-12;
 // Below this many particles the build runs on one thread: waking the team costs more than
 // the work (and much more on an oversubscribed machine, where spinning threads get parked).
 constexpr std::size_t kMinParallel = 2048;
-// Rows per chunk of the forward pass: large enough that the ordered hand-over is rare, small
-// enough that a thread's buffer stays in cache (512 rows x ~30 entries x 4 bytes = 60 kB).
-constexpr std::size_t kChunkRows = 512;
+// Rows per chunk of the forward pass: large enough that the ordered hand-over is rare (a
+// waiting thread sleeps under OMP_WAIT_POLICY=PASSIVE and takes time to wake), small enough
+// that a thread's buffer stays in L2 (4096 rows x ~30 entries x 4 bytes = 480 kB). Against 512
+// rows: BM_NeighborList at N = 1e5 on 2 threads 11.6-12.5 -> 10.7-11.4 ms, medians of 4
+// alternated rounds; 1 thread unchanged.
+constexpr std::size_t kChunkRows = 4096;
 
 // Rows up to this long are sorted by insertion (see sort_row).
 constexpr std::ptrdiff_t kInsertionSortMax = 64;
