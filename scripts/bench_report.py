@@ -91,6 +91,10 @@ CHANGES = [
     "Virtual-wall reflection (this session): a particle whose distance to every virtual "
     "particle is known to exceed its reach (the ghost walk's recorded clearance less the "
     "distance moved since) is not searched; the same bits.",
+    "Neighbour lists (this session): the forward pass in chunks of 4096 rows instead of 512, so "
+    "the ordered hand-over between the threads comes 8 times less often (a waiting thread "
+    "sleeps under OMP_WAIT_POLICY=PASSIVE); the same lists. 2-thread speed-up at N = 1e5, "
+    "medians of 5 alternated pairs of runs: 1.73 -> 1.82.",
     "Build: for the build machine's CPU by default (`SPHFLOOD_NATIVE`, -march=native; AVX-512 "
     "here), with fused multiply-add contraction off so that a pair's term rounds alike in both "
     "rows and the pairwise exchanges still cancel exactly; results change by round-off only "
