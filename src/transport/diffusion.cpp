@@ -9,7 +9,6 @@
 
 #include "sphflood/core/error.hpp"
 #include "sphflood/core/types.hpp"
-#include "sphflood/kernels/cubic_spline.hpp"
 #include "sphflood/swe/swe_solver.hpp"
 
 namespace sphflood::transport {
