@@ -14,15 +14,13 @@
 namespace sphflood::transport {
 namespace {
 
-// Per-thread scratch of build_pairs: the candidates of one row within reach and their offsets
-// x_i - x_j, r^2, r^2 + eta^2, then t = g / (r^2 + eta^2) with g = dw / r.
+// Per-thread scratch of build_pairs: one row's candidates' offsets x_i - x_j, r^2,
+// r^2 + eta^2, then t = g / (r^2 + eta^2) with g = dw / r.
 struct PairScratch {
-  std::vector<std::uint32_t> j;
   std::vector<double> dx, dy, r2, eta_r2, t;
   void fit(std::size_t candidates) {
-    if (j.size() >= candidates) return;
+    if (dx.size() >= candidates) return;
     for (auto* a : {&dx, &dy, &r2, &eta_r2, &t}) a->resize(candidates);
-    j.resize(candidates);
   }
 };
 
@@ -205,7 +203,6 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
         const RowData& rj = row[near[c]];
         const double dx = xi - rj.x, dy = Dim == 2 ? yi - rj.y : 0.0;
         const double h_bar = 0.5 * (hi + rj.h);
-        w.j[c] = near[c];
         w.dx[c] = dx;
         w.dy[c] = dy;
         w.r2[c] = dx * dx + dy * dy;
@@ -215,7 +212,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
       double sum = 0.0, bxx = 0.0, bxy = 0.0, byy = 0.0;
       std::size_t k = offsets[i];
       for (std::size_t c = 0; c < count; ++c) {
-        const std::size_t j = w.j[c];
+        const std::size_t j = near[c];
         const RowData& rj = row[j];
         const std::int32_t p = rj.source;
         const double dx = w.dx[c], dy = w.dy[c], r2 = w.r2[c], t = w.t[c];
