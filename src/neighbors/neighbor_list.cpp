@@ -125,19 +125,22 @@ class Search {
   bool wide(std::size_t k) const { return !block(k).contains(support_box(k)); }
 
   // Every m != k in the cells k's scan visits with accept(k, m), as original indices order[m],
-  // appended to `out`; returns how many. In a row of the grid the cells [x0, x1] are
-  // consecutive in cell order, so each row is one contiguous range. Branch-free: every candidate is written and the write position advances only when
+  // written to `out` from position `used` on, sorted ascending; returns how many. `out` only
+  // grows (never shrinks, so its elements are not zeroed again for every chunk). In a row of
+  // the grid the cells [x0, x1] are consecutive in cell order, so each row is one contiguous
+  // range. Branch-free: every candidate is written and the write position advances only when
   // the pair is accepted. About a third of the candidates of the scanned box are accepted, in
-  // no predictable pattern, so a branch per candidate would be mispredicted often.
-  std::size_t append_forward(std::size_t k, std::span<const Index> order, std::vector<Index>& out) const {
+  // no predictable pattern, so a branch per candidate would be mispredicted often. The row is
+  // sorted here, while it is still in the cache, rather than in a pass over the whole list.
+  std::size_t append_forward(std::size_t k, std::span<const Index> order, std::vector<Index>& out,
+                             std::size_t used) const {
     const Box b = scanned(k);
-    std::size_t used = out.size();
     const std::size_t first = used;
     for (int cy = b.y0; cy <= b.y1; ++cy) {
       const std::size_t row = static_cast<std::size_t>(cy) * static_cast<std::size_t>(nx_);
       const std::size_t lo = start_[row + static_cast<std::size_t>(b.x0)];
       const std::size_t hi = start_[row + static_cast<std::size_t>(b.x1) + 1];
-      if (out.size() < used + (hi - lo)) out.resize(used + (hi - lo));
+      if (out.size() < used + (hi - lo)) out.resize(2 * (used + (hi - lo)));
       Index* __restrict dst = out.data() + used;
       std::size_t c = 0;
       for (std::size_t m = lo; m < hi; ++m) {
@@ -146,7 +149,7 @@ class Search {
       }
       used += c;
     }
-    out.resize(used);
+    sort_row(out.data() + first, out.data() + used);
     return used - first;
   }
 
@@ -253,9 +256,11 @@ void NeighborList::build_impl(const CellGrid& grid) {
 #pragma omp for ordered schedule(static, 1)
     for (std::size_t c = 0; c < chunks; ++c) {
       const std::size_t i0 = c * kChunkRows, i1 = std::min(n, i0 + kChunkRows);
-      local.clear();
-      for (std::size_t i = i0; i < i1; ++i)
-        forward_count_[i] = static_cast<Index>(search.append_forward(position_[i], order, local));
+      std::size_t used = 0;
+      for (std::size_t i = i0; i < i1; ++i) {
+        forward_count_[i] = static_cast<Index>(search.append_forward(position_[i], order, local, used));
+        used += forward_count_[i];
+      }
 #pragma omp ordered
       {
         std::size_t end = running;
@@ -295,9 +300,14 @@ void NeighborList::build_impl(const CellGrid& grid) {
   }
 
   // Ascending order makes the lists independent of the thread count and scan order, and
-  // gives the solver monotone memory access over j.
-#pragma omp parallel for schedule(dynamic, 256) if (n >= kMinParallel)
-  for (std::size_t i = 0; i < n; ++i) sort_row(indices_.data() + offsets_[i], indices_.data() + offsets_[i + 1]);
+  // gives the solver monotone memory access over j. The forward entries are sorted already;
+  // only the rows with reverse entries (of the few wide particles) are sorted again. The
+  // reverse entries were found from the wide particles' side, so wide_ lists the rows that
+  // may have some only indirectly; the test on the row's length finds them exactly.
+#pragma omp parallel for schedule(static) if (n >= kMinParallel)
+  for (std::size_t i = 0; i < n; ++i)
+    if (offsets_[i + 1] - offsets_[i] > forward_count_[i])
+      sort_row(indices_.data() + offsets_[i], indices_.data() + offsets_[i + 1]);
 }
 
 }  // namespace sphflood::neighbors
