@@ -66,15 +66,11 @@ double condition_bound(const Eigen::Matrix<double, N, N>& a, const Eigen::LLT<Ei
   return 1.0 / (a_l1 * inv_l_inf * inv_l_1);
 }
 
-// `trusted`: the caller knows that the bound is above kRefineBelow (a full support, see
-// BedSampler::BedSampler), so the Cholesky solution is taken without computing it: the same
-// solution as below.
 template <int N>
 std::optional<Eigen::Matrix<double, N, 1>> solve_fit(const Eigen::Matrix<double, N, N>& a,
-                                                     const Eigen::Matrix<double, N, 1>& b, bool trusted = false) {
+                                                     const Eigen::Matrix<double, N, 1>& b) {
   using Matrix = Eigen::Matrix<double, N, N>;
   const Eigen::LLT<Matrix> llt(a);
-  if (trusted && llt.info() == Eigen::Success) return Eigen::Matrix<double, N, 1>(llt.solve(b));
   const double bound = condition_bound<N>(a, llt);
   if (bound > 2.0 * kMinRcond) {
     // One step of iterative refinement brings the solution of a poorly conditioned fit (a
@@ -92,6 +88,27 @@ std::optional<Eigen::Matrix<double, N, 1>> solve_fit(const Eigen::Matrix<double,
 
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+// The quadratic fit's system A c = b on a full support, whose reciprocal condition number is
+// known to be at least 100 kRefineBelow (BedSampler::BedSampler), by its 3 x 3 blocks
+// A = [P Q; Q^T R]: with the Schur complement S = R - Q^T P^-1 Q, the quadratic coefficients
+// solve S c2 = b2 - Q^T P^-1 b1 and the others are c1 = P^-1 (b1 - Q c2). P (the moments up to
+// order 2) and S (cond S <= cond A) are well conditioned there, so Eigen's closed-form 3 x 3
+// inverses lose no more than the Cholesky factorisation would (measured: within 1e-12 of it
+// relative to the sample's magnitudes), at a fraction of the cost: the 6 x 6 factorisation and
+// its triangular solves run Eigen's general-size loops with a division and a square root on the
+// critical path of every column.
+Vec6 solve_by_blocks(const Mat6& a, const Vec6& b) {
+  const Eigen::Matrix3d p_inv = a.topLeftCorner<3, 3>().inverse();
+  const Eigen::Matrix3d q = a.topRightCorner<3, 3>();
+  const Eigen::Matrix3d p_inv_q = p_inv * q;
+  const Eigen::Matrix3d s = a.bottomRightCorner<3, 3>() - q.transpose() * p_inv_q;
+  const Eigen::Vector3d y = p_inv * b.head<3>();
+  const Eigen::Vector3d c2 = s.inverse() * (b.tail<3>() - q.transpose() * y);
+  Vec6 c;
+  c << y - p_inv_q * c2, c2;
+  return c;
+}
 
 // A bed particle within reach of the sample point: offset x_b - p, weight V_b W, elevation, n.
 struct Neighbour {
@@ -211,9 +228,10 @@ BedOperator bed_operator_from_name(const std::string& name) {
 
 std::string to_string(BedOperator op) { return op == BedOperator::kMls ? "mls" : "sph"; }
 
-// The full-support shortcut: a sample whose support is full takes the Cholesky solution of
-// its quadratic fit without the condition bound, where the bound of a full support is known to
-// be far above kRefineBelow (the solution is then the one solve_fit would return). The bound of
+// The full-support shortcut: a sample whose support is full solves its quadratic fit by
+// blocks (solve_by_blocks) without the condition bound, where the bound of a full support is
+// known to be far above kRefineBelow (solve_fit would take the Cholesky solution unrefined
+// there, which the blocks' solution equals to round-off). The bound of
 // a full support depends only on the lattice (steps, kappa_b) and on where the point sits in
 // its cell; it is evaluated here at 9 x 9 positions over a cell and must be at least
 // 100 kRefineBelow at every one (measured with kappa_b = 1.2 on square cells: 0.0229 to 0.0254,
@@ -313,7 +331,7 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
 
   // Try the quadratic, then the linear, then the constant fit, each only where well conditioned.
   if (s.neighbours >= 6) {
-    if (const auto solution = solve_fit<6>(A, rhs, full)) {
+    if (const auto solution = full ? std::optional<Vec6>(solve_by_blocks(A, rhs)) : solve_fit<6>(A, rhs)) {
       const Vec6& c = *solution;
       Mat2 H;
       H << c[3], c[4], c[4], c[5];

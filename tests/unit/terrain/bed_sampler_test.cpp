@@ -166,10 +166,15 @@ TEST(BedSampler, CurvatureConvergesOnSmoothTerrain) {
   EXPECT_GT(order2, 1.8);
 }
 
-// The full-support shortcut (samples whose support is full skip the fit's condition bound)
-// changes no bit: on rough terrain with a nodata hole, sampled everywhere (interior, beside the
-// hole, at the raster edge, beyond it), every field equals the one without the shortcut.
-TEST(BedSampler, FullSupportShortcutChangesNoBit) {
+// The full-support shortcut (samples whose support is full solve the quadratic fit by 3 x 3
+// blocks without its condition bound) agrees with the Cholesky solution to round-off: on rough
+// terrain (2500 m +- 20 m) with a nodata hole, sampled everywhere (interior, beside the hole,
+// at the raster edge, beyond it), the same fit order and Manning value everywhere, and the
+// elevation, gradient and curvature equal to round-off. Measured on these 3000 samples (1822 of
+// them differ in some bit): at most 4.55e-13 m in elevation (one ulp of 2500 m), 1.8e-15 in
+// slope and 1.3e-15 1/m in curvature; the bounds below leave a factor of about 10, and are
+// still 1e-12 of the MLS truncation error on this terrain (see the convergence test above).
+TEST(BedSampler, FullSupportShortcutAgreesToRoundOff) {
   Dem dem = Dem::from_function(60, 40, 5.0, [](double x, double y) {
     return 2500.0 + 20.0 * std::sin(x / 17.0) * std::cos(y / 13.0) + 0.05 * x * y / 10.0;
   });
@@ -183,15 +188,24 @@ TEST(BedSampler, FullSupportShortcutChangesNoBit) {
   ASSERT_FALSE(plain.full_support_shortcut());
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> ux(-10.0, 310.0), uy(-10.0, 210.0);
+  double de = 0.0, dg = 0.0, dk = 0.0;
+  int differ = 0;
   for (int k = 0; k < 3000; ++k) {
     const Vec2 p(ux(rng), uy(rng));
     const BedSample a = fast.sample(p), b = plain.sample(p);
     ASSERT_EQ(a.order, b.order) << p.transpose();
-    EXPECT_EQ(a.elevation, b.elevation) << p.transpose();
-    EXPECT_EQ(a.gradient, b.gradient) << p.transpose();
-    EXPECT_EQ(a.curvature, b.curvature) << p.transpose();
     EXPECT_EQ(a.manning, b.manning) << p.transpose();
+    de = std::max(de, std::abs(a.elevation - b.elevation));
+    dg = std::max(dg, (a.gradient - b.gradient).cwiseAbs().maxCoeff());
+    dk = std::max(dk, (a.curvature - b.curvature).cwiseAbs().maxCoeff());
+    differ += a.elevation != b.elevation || a.gradient != b.gradient;
   }
+  std::printf("shortcut against Cholesky: max |d elevation| %.3g m, |d slope| %.3g, |d curvature| %.3g 1/m, %d of 3000 differ\n",
+              de, dg, dk, differ);
+  EXPECT_LT(de, 5e-12);
+  EXPECT_LT(dg, 2e-14);
+  EXPECT_LT(dk, 1.5e-14);
+  EXPECT_GT(differ, 0);  // the shortcut was taken (it rounds differently from the Cholesky solve)
 }
 
 // Where a full support holds too few bed particles for a quadratic fit (kappa_b 0.5: radius one
