@@ -195,9 +195,12 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
   // motion (measured 7.9e-2 m/s; the spacing-based one leaves them at rest).
   const bool by_spacing = p_.scatter_density;
   const double lattice = kernels::lattice_sum<Dim>(1.2);
-  const auto guard_length = [&](std::size_t row, double h) {
+  // Captured by value: the pair loop then keeps by_spacing in a register instead of reading it
+  // through the parallel region's shared data at every pair (the stores in the loop keep GCC
+  // from proving that it does not change).
+  const auto guard_length = [by_spacing, lattice, volume](std::size_t row, double h) {
     if (!by_spacing) return h;
-    return Dim == 1 ? 1.2 * lattice * volume_[row] : 1.2 * std::sqrt(lattice * volume_[row]);
+    return Dim == 1 ? 1.2 * lattice * volume[row] : 1.2 * std::sqrt(lattice * volume[row]);
   };
   // The candidates within either support go into the row's own segment of within_ when they
   // are kept for the pollutant diffusion, else into a per-thread buffer. within_ gets 1/8
@@ -228,6 +231,7 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
       const bool classical = p_.bed_model == BedModel::kClassical;
       const double pi_i = pressure[i];
       const double support_i2 = 4.0 * hi * hi;
+      const double guard_i = guard_length(i, hi);
       // The candidates within either support, found branch-free (about 40 % of the candidates
       // lie beyond both, in no predictable pattern), so the pair loop below has no
       // unpredictable branch on the distance.
@@ -293,7 +297,7 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
         // particles then collapse onto each other until h -> 0 (measured on the sample
         // reservoir: a 3000 m "depth" and a time step of 1e-5 s after 68 s). Undisturbed lattices
         // never come this close, so lakes at rest and the regular validation cases are unchanged.
-        const double rc = guard * 0.5 * (guard_length(i, hi) + guard_length(j, hj));
+        const double rc = guard * 0.5 * (guard_i + guard_length(j, hj));
         if (r < rc) {
           const double q = 1.0 - r / rc;
           const double d_bar = 0.5 * (depth[i] + depth[j]);
