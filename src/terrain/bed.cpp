@@ -120,8 +120,9 @@ struct Neighbour {
 // A = sum w phi phi^T are made of only the 15 moments m_ab = sum w qx^a qy^b (a + b <= 4), and
 // b = sum w (b_b - b_ref) phi of 6 more: summing those (14 products and 21 sums per bed
 // particle) instead of the 27 multiply-adds of the entries themselves. The halves and quarters
-// are powers of two and so exact.
-void normal_equations(const Neighbour* kept, std::size_t count, const Vec2& centroid, double inv_h, double b_ref,
+// are powers of two and so exact. Inlined into sample_mls on purpose: GCC kept it out of line
+// there (a call per sample, the 21 sums spilled), and BM_BedSample takes 13 % less inlined.
+[[gnu::always_inline]] inline void normal_equations(const Neighbour* kept, std::size_t count, const Vec2& centroid, double inv_h, double b_ref,
                       Mat6& A, Vec6& rhs) {
   double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0, m30 = 0, m21 = 0, m12 = 0, m03 = 0;
   double m40 = 0, m31 = 0, m22 = 0, m13 = 0, m04 = 0;
