@@ -276,30 +276,41 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
   // in the same order as a scan that skips the others.
   // Grow to the largest box, then stay.
   static thread_local std::vector<Neighbour> near;
-  static thread_local std::vector<double> column_rx;
+  static thread_local std::vector<double> column_rx, box_r2, box_w;
   BedSample s;
   if (col0 > col1 || row0 > row1) return s;
   const std::size_t box_cols = static_cast<std::size_t>(col1 - col0 + 1);
   const std::size_t box = box_cols * static_cast<std::size_t>(row1 - row0 + 1);
-  if (near.size() < box) near.resize(box);
+  if (near.size() < box) near.resize(box), box_r2.resize(box), box_w.resize(box);
   if (column_rx.size() < box_cols) column_rx.resize(box_cols);
   Neighbour* __restrict kept = near.data();
   double* __restrict rx_of = column_rx.data();
+  double* __restrict r2_of = box_r2.data();
+  double* __restrict w_of = box_w.data();
   for (int col = col0; col <= col1; ++col) rx_of[col - col0] = bed_.position(col, 0).x() - p.x();
-  const double area = bed_.area();
-  std::size_t count = 0, reached = 0;  // valid and within the support; within the support
+  std::size_t k = 0;
   for (int row = row0; row <= row1; ++row) {
     const double ry = bed_.position(0, row).y() - p.y(), ry2 = ry * ry;
+    for (std::size_t c = 0; c < box_cols; ++c, ++k) r2_of[k] = rx_of[c] * rx_of[c] + ry2;
+  }
+  // The weights of the whole box in one loop without a branch, which GCC vectorises (this file
+  // is compiled with -fno-math-errno, so std::sqrt needs no error path; the same results): the
+  // scalar kernel's selection between its two pieces compiled to branches on q < 1 and q < 2,
+  // mispredicted for a good share of the box.
+  const double area = bed_.area();
+  for (k = 0; k < box; ++k) w_of[k] = area * kernel.value(std::sqrt(r2_of[k]));
+  std::size_t count = 0, reached = 0;  // valid and within the support; within the support
+  k = 0;
+  for (int row = row0; row <= row1; ++row) {
+    const double ry = bed_.position(0, row).y() - p.y();
     const std::size_t at = bed_.index(col0, row);
     const std::uint8_t* __restrict valid = bed_.valid_data() + at;
     const double* __restrict elevation = bed_.elevation_data() + at;
     const double* __restrict manning = bed_.manning_data() + at;
-    for (std::size_t c = 0; c < box_cols; ++c) {
-      const double rx = rx_of[c];
-      const double r2 = rx * rx + ry2;
-      const double w = area * kernel.value(std::sqrt(r2));
-      kept[count] = {rx, ry, w, elevation[c], manning[c]};
-      const bool reach = (r2 < beyond2) & (w > 0.0);
+    for (std::size_t c = 0; c < box_cols; ++c, ++k) {
+      const double w = w_of[k];
+      kept[count] = {rx_of[c], ry, w, elevation[c], manning[c]};
+      const bool reach = (r2_of[k] < beyond2) & (w > 0.0);
       count += static_cast<std::size_t>((valid[c] != 0) & reach);
       reached += static_cast<std::size_t>(reach);
     }
