@@ -46,9 +46,11 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
     reduction(|| : outgrown)
     for (std::size_t i = 0; i < n_fluid_; ++i) {
       const std::size_t nb = offsets_[i + 1] - offsets_[i], nv = vghost_offsets_[i + 1] - vghost_offsets_[i];
-      if (buffer.size() < 2 * (nb + nv)) buffer.resize(2 * (nb + nv));
+      if (buffer.size() < 4 * (nb + nv)) buffer.resize(4 * (nb + nv));
       double* __restrict rr = buffer.data();
       double* __restrict mm = rr + nb + nv;
+      double* __restrict ws = mm + nb + nv;  // m_j W(r_ij, h) of the current iteration
+      double* __restrict wd = ws + nb + nv;  // m_j r_ij W'(r_ij, h)
       std::size_t count = 0;
       for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o, ++count) {
         const std::size_t j = pairs_[o];
@@ -80,11 +82,18 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
         double S = mass[i] * kernel.value(0.0);
         alpha = 0.0;
         // No test against the support: beyond 2h the branch-free kernel is exactly 0, and
-        // adding +0 leaves the sums bit for bit as they were.
+        // adding +0 leaves the sums bit for bit as they were. The terms first, in a loop GCC
+        // vectorises (compiled as scalar code, the kernel's choice between its two pieces
+        // became branches, mispredicted for a good share of the pairs); then the sums, in
+        // order (the same bits as summing the terms where they are formed).
         for (std::size_t c = 0; c < count; ++c) {
           const double r = rr[c];
-          S += mm[c] * kernel.value(r);
-          alpha -= mm[c] * r * kernel.derivative(r);
+          ws[c] = mm[c] * kernel.value(r);
+          wd[c] = mm[c] * r * kernel.derivative(r);
+        }
+        for (std::size_t c = 0; c < count; ++c) {
+          S += ws[c];
+          alpha -= wd[c];
         }
         const double R = rho - S;
         if (std::abs(R) <= p_.nr_tolerance * rho) {
