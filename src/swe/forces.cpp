@@ -55,6 +55,7 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
 #pragma omp parallel if (n_fluid_ > kParallelMin)
   {
     static thread_local std::vector<neighbors::Index> within;  // grows to the longest list, then stays
+    static thread_local std::vector<double> pair_terms;        // likewise
 #pragma omp for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n_fluid_; ++i) {
       const double h = f.h[i], support = 2.0 * h, support2 = support * support;
@@ -66,22 +67,35 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
       // The candidates within i's support, found branch-free as in forces_impl.
       const std::size_t nb = offsets_[i + 1] - offsets_[i];
       if (within.size() < nb) within.resize(nb);
+      if (pair_terms.size() < 4 * nb) pair_terms.resize(4 * nb);
+      double* __restrict dx_of = pair_terms.data();
+      double* __restrict dy_of = dx_of + nb;
+      double* __restrict r2_of = dy_of + nb;
+      double* __restrict w_of = r2_of + nb;
       std::size_t count = 0;
       for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
         const std::size_t j = pairs_[o];
         const double dx = x[i] - x[j], dy = Dim == 2 ? y[i] - y[j] : 0.0;
         const double r2 = dx * dx + dy * dy;
         within[count] = static_cast<neighbors::Index>(j);
+        dx_of[count] = dx;
+        dy_of[count] = dy;
+        r2_of[count] = r2;
         count += static_cast<std::size_t>((r2 < support2) & (r2 > 0.0));
+      }
+      // grad_i W_ij = w x_ij with w = W'(r, h) / r, for every pair first, in a loop GCC
+      // vectorises (this file is compiled with -fno-math-errno, so the square root needs no
+      // error path): as scalar code the kernel's choice between its two pieces compiled to
+      // branches, mispredicted for a good share of the pairs. The same bits.
+      for (std::size_t c = 0; c < count; ++c) {
+        const double r = std::sqrt(r2_of[c]);
+        w_of[c] = dw_scale * kernels::CubicSpline<Dim>::shape_derivative(r * inv_h) / r;
       }
       for (std::size_t c = 0; c < count; ++c) {
         const std::size_t j = within[c];
-        const double dx = x[i] - x[j], dy = Dim == 2 ? y[i] - y[j] : 0.0;
-        const double r2 = dx * dx + dy * dy;
-        const double r = std::sqrt(r2);
+        const double dx = dx_of[c], dy = dy_of[c];
         const double Vj = volume[j];
-        // grad_i W_ij = w * x_ij with w = W'(r, h) / r
-        const double w = dw_scale * kernels::CubicSpline<Dim>::shape_derivative(r * inv_h) / r;
+        const double w = w_of[c];
         const double wx = w * dx, wy = w * dy;
         m00 -= Vj * wx * dx;
         m01 -= Vj * wx * dy;
