@@ -234,6 +234,7 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
 #pragma omp parallel if (n_fluid_ > kParallelMin)
   {
     static thread_local std::vector<neighbors::Index> local;  // grows to the longest list, then stays
+    static thread_local std::vector<double> pair_terms;        // likewise
 #pragma omp for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n_fluid_; ++i) {
       const double hi = hh[i], ui = uf[i], vi = Dim == 2 ? vf[i] : 0.0;
@@ -252,25 +253,57 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
       const std::size_t nb = offsets_[i + 1] - offsets_[i];
       if (!keep && local.size() < nb) local.resize(nb);
       neighbors::Index* within = keep ? within_.data() + offsets_[i] : local.data();
+      // Per candidate: offset, r^2 and h_j from the filter, then 1/h_j, W' scale, r and both
+      // kernel terms (see below), each in an array of its own.
+      if (pair_terms.size() < 10 * nb) pair_terms.resize(10 * nb);
+      double* __restrict dx_of = pair_terms.data();
+      double* __restrict dy_of = dx_of + nb;
+      double* __restrict r2_of = dy_of + nb;
+      double* __restrict hj_of = r2_of + nb;
+      double* __restrict inv_hj_of = hj_of + nb;
+      double* __restrict dw_scale_j_of = inv_hj_of + nb;
+      double* __restrict r_of = dw_scale_j_of + nb;
+      double* __restrict dwi_of = r_of + nb;
+      double* __restrict dwj_of = dwi_of + nb;
       std::size_t count = 0;
       for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o) {
         const std::size_t j = pairs_[o];
         const double dx = x[i] - x[j], dy = Dim == 2 ? y[i] - y[j] : 0.0;
         const double r2 = dx * dx + dy * dy, hj = hh[j];
         within[count] = static_cast<neighbors::Index>(j);
+        dx_of[count] = dx;
+        dy_of[count] = dy;
+        r2_of[count] = r2;
+        hj_of[count] = hj;
         count += static_cast<std::size_t>((r2 > 0.0) & ((r2 < support_i2) | (r2 < 4.0 * hj * hj)));
       }
       if (keep) within_count_[i] = static_cast<std::uint32_t>(count);
+      for (std::size_t c = 0; c < count; ++c) {
+        inv_hj_of[c] = inv_h[within[c]];
+        dw_scale_j_of[c] = dw_scale[within[c]];
+      }
+      // grad W = dw x_ij, dw = W'(r, h) / r, for either smoothing length, for every pair first
+      // in a loop GCC vectorises (as in gradients_impl). The same bits.
+      const double dw_scale_i = dw_scale[i], inv_h_i = inv_h[i];
+      // The arrays are disjoint segments of one buffer; GCC cannot see that and would need more
+      // run-time alias checks than it allows.
+#pragma GCC ivdep
+      for (std::size_t c = 0; c < count; ++c) {
+        const double r2 = r2_of[c], hj = hj_of[c], support_j2 = 4.0 * hj * hj;
+        const double r = std::sqrt(r2), inv_r = 1.0 / r;
+        r_of[c] = r;
+        // Both formed for every pair and then selected (a conditional computation would need
+        // -fno-trapping-math to be vectorised).
+        const double ti = dw_scale_i * K::shape_derivative(r * inv_h_i) * inv_r;
+        const double tj = dw_scale_j_of[c] * K::shape_derivative(r * inv_hj_of[c]) * inv_r;
+        dwi_of[c] = r2 < support_i2 ? ti : 0.0;
+        dwj_of[c] = r2 < support_j2 ? tj : 0.0;
+      }
       double tx = 0.0, ty = 0.0, psi = 0.0;
       for (std::size_t c = 0; c < count; ++c) {
         const std::size_t j = within[c];
-        const double dx = x[i] - x[j], dy = Dim == 2 ? y[i] - y[j] : 0.0;
-        const double r2 = dx * dx + dy * dy;
-        const double hj = hh[j], support_j2 = 4.0 * hj * hj;
-        const double r = std::sqrt(r2), inv_r = 1.0 / r;
-        // grad W = dw x_ij, dw = W'(r, h) / r, for either smoothing length
-        const double dwi = r2 < support_i2 ? dw_scale[i] * K::shape_derivative(r * inv_h[i]) * inv_r : 0.0;
-        const double dwj = r2 < support_j2 ? dw_scale[j] * K::shape_derivative(r * inv_h[j]) * inv_r : 0.0;
+        const double dx = dx_of[c], dy = dy_of[c], r2 = r2_of[c], hj = hj_of[c];
+        const double r = r_of[c], dwi = dwi_of[c], dwj = dwj_of[c];
         if (keep) within_grad[offsets_[i] + c] = 0.5 * (dwi + dwj);
         const double uj = uf[j], vj = Dim == 2 ? vf[j] : 0.0;
         const double du = ui - uj, dv = vi - vj;
