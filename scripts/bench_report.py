@@ -76,25 +76,42 @@ CHANGES = [
     "Bed sampling, first pass: the box of bed particles scanned branch-free with the offsets "
     "formed once per column and per row; the same bits, about 6 % less time per sample "
     "(sphflood_micro_bench BM_BedSample).",
-    "Pollutant transport, third pass (this session): the force pass hands each candidate's mean "
+    "Pollutant transport, third pass (the previous session): the force pass hands each candidate's mean "
     "kernel-gradient factor 0.5 (W'(r, h_i) + W'(r, h_j)) / r to the diffusion with the "
     "candidate, so the diffusion evaluates no kernel and no square root (its SSE2 kernel loop is "
     "gone; round-off changes only); the first sub-step's pair sums (the flux and the tensor "
     "gradient's sum) are formed in the normalisation pass with the final weights, so that "
     "sub-step skips one pass over the pairs (same bits). Elder transport over the rest of the "
     "step, medians of 5 alternated runs: 0.421 at the session's start, 0.371 after.",
-    "Bed sampling, full supports (this session): a sample whose support is full (every lattice "
+    "Bed sampling, full supports (the previous session): a sample whose support is full (every lattice "
     "position in reach on the raster and valid) takes the Cholesky solution without the "
     "condition bound, where the sampler has checked at construction that a full support's bound "
     "is at least 100 times the refinement threshold at 9 x 9 positions over a cell; the same "
     "bits, BM_BedSample 4.51 -> 4.03 ms.",
-    "Virtual-wall reflection (this session): a particle whose distance to every virtual "
+    "Virtual-wall reflection (the previous session): a particle whose distance to every virtual "
     "particle is known to exceed its reach (the ghost walk's recorded clearance less the "
     "distance moved since) is not searched; the same bits.",
-    "Neighbour lists (this session): the forward pass in chunks of 4096 rows instead of 512, so "
+    "Neighbour lists (the previous session): the forward pass in chunks of 4096 rows instead of 512, so "
     "the ordered hand-over between the threads comes 8 times less often (a waiting thread "
     "sleeps under OMP_WAIT_POLICY=PASSIVE); the same lists. 2-thread speed-up at N = 1e5, "
     "medians of 5 alternated pairs of runs: 1.73 -> 1.82.",
+    "Kernel terms in vectorised loops (this session): GCC compiled the kernel's branch-free "
+    "choice between its two pieces to branches (it sank each piece's computation into one), "
+    "mispredicted for a good share of the pairs. The density solve, the corrected gradients, the "
+    "force pass and the bed sampler now form their kernel terms in loops of their own that GCC "
+    "vectorises (the distances and offsets kept from the support filter; bed.cpp and forces.cpp "
+    "compiled with -fno-math-errno), and the pair loops read them; the same bits. Old and new "
+    "run at the same time on the two cores: BM_DensitySolve 14.1-15.1 -> 12.3-13.3 ms; "
+    "BM_Forces (gradients and accelerations) 49.2-49.7 -> 40.8-41.1 ms for the gradients' "
+    "loop, then 41.0-42.2 -> 36.7-38.0 ms for the force pass's.",
+    "Bed sampling (this session): a full support's quadratic fit solved by its 3 x 3 blocks "
+    "(Schur complement, Eigen's closed-form 3 x 3 inverses) instead of the 6 x 6 Cholesky and "
+    "its general-size triangular solves (round-off only: one ulp in elevation), and the normal "
+    "equations inlined; BM_BedSample 4.07-4.11 -> 2.86-3.34 ms with the vectorised weights.",
+    "Neighbour lists (this session): each forward row sorted by the thread that scanned it while "
+    "it is in the cache, and only the rows with reverse entries sorted again afterwards; the "
+    "thread buffer no longer zeroed for every chunk. The same lists; BM_NeighborList at 1e5: "
+    "1 thread 17.3-17.9 -> 14.7-15.0 ms, 2 threads 10.2-10.5 -> 8.7-8.9 ms.",
     "Build: for the build machine's CPU by default (`SPHFLOOD_NATIVE`, -march=native; AVX-512 "
     "here), with fused multiply-add contraction off so that a pair's term rounds alike in both "
     "rows and the pairwise exchanges still cancel exactly; results change by round-off only "
