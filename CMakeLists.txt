@@ -63,10 +63,12 @@ file(GLOB CORE_SOURCES CONFIGURE_DEPENDS
   src/swe/*.cpp src/transport/*.cpp src/boundaries/*.cpp src/setup/*.cpp src/integrate/*.cpp src/verify/*.cpp src/scene/*.cpp
   src/refine/*.cpp src/verify/cases/*.cpp)
 add_library(sphflood_core STATIC ${CORE_SOURCES})
-# The bed sampler's kernel weights and the gradient pass's kernel terms are computed in loops
-# GCC vectorises only when std::sqrt need not set errno (it never does for the non-negative
-# squared distances there; the results are the same, a square root is correctly rounded).
-set_source_files_properties(src/terrain/bed.cpp src/swe/forces.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# The bed sampler's kernel weights, the gradient and force passes' kernel terms and the density
+# solve's distances are computed in loops GCC vectorises only when std::sqrt need not set errno
+# (it never does for the non-negative squared distances there; the results are the same, a
+# square root is correctly rounded either way).
+set_source_files_properties(src/terrain/bed.cpp src/swe/forces.cpp src/swe/density.cpp
+  PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 target_include_directories(sphflood_core PUBLIC
   ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(sphflood_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX

@@ -52,12 +52,16 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
       double* __restrict ws = mm + nb + nv;  // m_j W(r_ij, h) of the current iteration
       double* __restrict wd = ws + nb + nv;  // m_j r_ij W'(r_ij, h)
       std::size_t count = 0;
+      // r^2 gathered first, the roots in a loop of their own that GCC vectorises (this file is
+      // compiled with -fno-math-errno; the same roots).
       for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o, ++count) {
         const std::size_t j = pairs_[o];
         const double dx = x[i] - x[j];
-        rr[count] = Dim == 1 ? std::abs(dx) : std::sqrt(dx * dx + (y[i] - y[j]) * (y[i] - y[j]));
+        rr[count] = Dim == 1 ? std::abs(dx) : dx * dx + (y[i] - y[j]) * (y[i] - y[j]);
         mm[count] = mass[j];
       }
+      if constexpr (Dim == 2)
+        for (std::size_t c = 0; c < count; ++c) rr[c] = std::sqrt(rr[c]);
       for (std::size_t k = vghost_offsets_[i]; k < vghost_offsets_[i + 1]; ++k, ++count) {
         const double dx = x[i] - vghosts_.x[k], dy = y[i] - vghosts_.y[k];
         rr[count] = std::sqrt(dx * dx + dy * dy);
