@@ -103,7 +103,9 @@ CHANGES = [
     "compiled with -fno-math-errno), and the pair loops read them; the same bits. Old and new "
     "run at the same time on the two cores: BM_DensitySolve 14.1-15.1 -> 12.3-13.3 ms; "
     "BM_Forces (gradients and accelerations) 49.2-49.7 -> 40.8-41.1 ms for the gradients' "
-    "loop, then 41.0-42.2 -> 36.7-38.0 ms for the force pass's.",
+    "loop, then 41.0-42.2 -> 36.7-38.0 ms for the force pass's. The density solve's square "
+    "roots likewise, in a loop of their own after the gather (density.cpp with "
+    "-fno-math-errno): BM_DensitySolve 12.7-13.1 -> 9.3-9.8 ms.",
     "Bed sampling (this session): a full support's quadratic fit solved by its 3 x 3 blocks "
     "(Schur complement, Eigen's closed-form 3 x 3 inverses) instead of the 6 x 6 Cholesky and "
     "its general-size triangular solves (round-off only: one ulp in elevation), and the normal "
