@@ -255,7 +255,7 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
       neighbors::Index* within = keep ? within_.data() + offsets_[i] : local.data();
       // Per candidate: offset, r^2 and h_j from the filter, then 1/h_j, W' scale, r and both
       // kernel terms (see below), each in an array of its own.
-      if (pair_terms.size() < 10 * nb) pair_terms.resize(10 * nb);
+      if (pair_terms.size() < 9 * nb) pair_terms.resize(9 * nb);
       double* __restrict dx_of = pair_terms.data();
       double* __restrict dy_of = dx_of + nb;
       double* __restrict r2_of = dy_of + nb;

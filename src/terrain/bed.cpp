@@ -94,8 +94,9 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 // A = [P Q; Q^T R]: with the Schur complement S = R - Q^T P^-1 Q, the quadratic coefficients
 // solve S c2 = b2 - Q^T P^-1 b1 and the others are c1 = P^-1 (b1 - Q c2). P (the moments up to
 // order 2) and S (cond S <= cond A) are well conditioned there, so Eigen's closed-form 3 x 3
-// inverses lose no more than the Cholesky factorisation would (measured: within 1e-12 of it
-// relative to the sample's magnitudes), at a fraction of the cost: the 6 x 6 factorisation and
+// inverses lose no more than the Cholesky factorisation would (measured on rough terrain: one
+// ulp in elevation, 1.8e-15 in slope; BedSampler.FullSupportShortcutAgreesToRoundOff), at a
+// fraction of the cost: the 6 x 6 factorisation and
 // its triangular solves run Eigen's general-size loops with a division and a square root on the
 // critical path of every column.
 Vec6 solve_by_blocks(const Mat6& a, const Vec6& b) {
@@ -281,7 +282,11 @@ BedSample BedSampler::sample_mls(const Vec2& p) const {
   if (col0 > col1 || row0 > row1) return s;
   const std::size_t box_cols = static_cast<std::size_t>(col1 - col0 + 1);
   const std::size_t box = box_cols * static_cast<std::size_t>(row1 - row0 + 1);
-  if (near.size() < box) near.resize(box), box_r2.resize(box), box_w.resize(box);
+  if (near.size() < box) {
+    near.resize(box);
+    box_r2.resize(box);
+    box_w.resize(box);
+  }
   if (column_rx.size() < box_cols) column_rx.resize(box_cols);
   Neighbour* __restrict kept = near.data();
   double* __restrict rx_of = column_rx.data();
