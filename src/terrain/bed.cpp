@@ -96,9 +96,8 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 // order 2) and S (cond S <= cond A) are well conditioned there, so Eigen's closed-form 3 x 3
 // inverses lose no more than the Cholesky factorisation would (measured on rough terrain: one
 // ulp in elevation, 1.8e-15 in slope; BedSampler.FullSupportShortcutAgreesToRoundOff), at a
-// fraction of the cost: the 6 x 6 factorisation and
-// its triangular solves run Eigen's general-size loops with a division and a square root on the
-// critical path of every column.
+// fraction of the cost: the 6 x 6 factorisation and its triangular solves run Eigen's
+// general-size loops with a division and a square root on the critical path of every column.
 Vec6 solve_by_blocks(const Mat6& a, const Vec6& b) {
   const Eigen::Matrix3d p_inv = a.topLeftCorner<3, 3>().inverse();
   const Eigen::Matrix3d q = a.topRightCorner<3, 3>();
@@ -123,8 +122,9 @@ struct Neighbour {
 // particle) instead of the 27 multiply-adds of the entries themselves. The halves and quarters
 // are powers of two and so exact. Inlined into sample_mls on purpose: GCC kept it out of line
 // there (a call per sample, the 21 sums spilled), and BM_BedSample takes 13 % less inlined.
-[[gnu::always_inline]] inline void normal_equations(const Neighbour* kept, std::size_t count, const Vec2& centroid, double inv_h, double b_ref,
-                      Mat6& A, Vec6& rhs) {
+[[gnu::always_inline]] inline void normal_equations(const Neighbour* kept, std::size_t count,
+                                                    const Vec2& centroid, double inv_h, double b_ref,
+                                                    Mat6& A, Vec6& rhs) {
   double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0, m30 = 0, m21 = 0, m12 = 0, m03 = 0;
   double m40 = 0, m31 = 0, m22 = 0, m13 = 0, m04 = 0;
   double r00 = 0, r10 = 0, r01 = 0, r20 = 0, r11 = 0, r02 = 0;

@@ -229,7 +229,7 @@ class SweSolver {
     if (i >= wall_clearance_.size()) return 0.0;
     const WallClearance& c = wall_clearance_[i];
     const double moved = std::hypot(x - c.x, y - c.y);
-    return moved == moved ? std::max(0.0, std::sqrt(c.r2) - moved) : 0.0;  // NaN: never walked
+    return std::isnan(moved) ? 0.0 : std::max(0.0, std::sqrt(c.r2) - moved);  // NaN: never walked
   }
 
   // Copies the fluid state (rho, h, Omega, depth, velocities, C, bed) into the ghost rows.

@@ -111,8 +111,8 @@ class BedSampler {
 
   // Whether MLS samples with a full support (every lattice position within reach on the
   // raster and valid) skip the fit's condition bound and solve it by 3 x 3 blocks (see the
-  // constructor), and a switch to
-  // turn that off, for tests and benchmarks that compare the two paths.
+  // constructor), and a switch to turn that off, for tests and benchmarks that compare the
+  // two paths.
   bool full_support_shortcut() const { return full_support_good_; }
   void disable_full_support_shortcut() { full_support_good_ = false; }
 
