@@ -14,13 +14,16 @@
 namespace sphflood::transport {
 namespace {
 
-// Per-thread scratch of build_pairs: one row's candidates' offsets x_i - x_j, r^2,
-// r^2 + eta^2, then t = g / (r^2 + eta^2) with g = dw / r.
+// Per-thread scratch of build_pairs, one row's candidates at a time: offsets x_i - x_j, r^2,
+// r^2 + eta^2 and then t = g / (r^2 + eta^2) with g = dw / r; the neighbour's volume, rho D
+// (rho lambda) and rho R, copied out of its row record; 1 for a flux pair, 0 otherwise; and the
+// terms of the row sums N_i and B_i.
 struct PairScratch {
-  std::vector<double> dx, dy, r2, eta_r2, t;
+  std::vector<double> dx, dy, r2, t, vj, rdj, kxx, kxy, kyy, flux, sn, sxx, sxy, syy;
   void fit(std::size_t candidates) {
     if (dx.size() >= candidates) return;
-    for (auto* a : {&dx, &dy, &r2, &eta_r2, &t}) a->resize(candidates);
+    for (auto* a : {&dx, &dy, &r2, &t, &vj, &rdj, &kxx, &kxy, &kyy, &flux, &sn, &sxx, &sxy, &syy})
+      a->resize(candidates);
   }
 };
 
@@ -73,10 +76,12 @@ Diffusion::Diffusion(DiffusionSettings settings) : s_(settings) {
 // evaluated again), forms F_ij and grad_bar W_ij = g_ij x_ij, sums the
 // per-particle lattice factors N_i and B_i over them, and writes every pair term that does not
 // need N_j: the isotropic weight before normalisation, the clipped rank-one weight b_ij and
-// grad_bar W_ij. The flux pairs are packed at the start of each row's CSR segment, branch-free
-// as well (every candidate is written, the write position advances only for a flux pair). The
-// second pass applies the normalisation (0.5 (N_i^-1 + N_j^-1), known only once every N_j is)
-// and sums the positivity bound. The sub-steps then read only the packed arrays.
+// grad_bar W_ij. Candidate c of row i has slot offsets[i] + c in the pair arrays, the slot the
+// shared lists give it; a candidate that carries no flux (a wall ghost, or the particle's own
+// periodic image) keeps its slot with zero weights and i as its partner, so that no loop needs
+// a write position that depends on the previous candidate. The second pass applies the
+// normalisation (0.5 (N_i^-1 + N_j^-1), known only once every N_j is) and sums the positivity
+// bound. The sub-steps then read only the pair arrays.
 template <int Dim, bool Tensor>
 void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
                             const DiffusivityField& d,
@@ -192,70 +197,106 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
       const RowData& ri = row[i];
       const double xi = ri.x, yi = ri.y, hi = ri.h;
       const double vi = ri.volume, rdi = ri.rd;
-      // The candidates within either support, as the force pass found them, with their offsets
-      // and its kernel-gradient factor g = dw / r: t = g / (r^2 + eta^2), so F = -r^2 t. The
-      // division has a long latency; in a loop of its own, with nothing else, GCC vectorises it.
+      // The candidates within either support, as the force pass found them, with its
+      // kernel-gradient factor g = dw / r. Four loops: the neighbours' values are copied out of
+      // their row records (scalar loads; gathers would cost more), the division t = g / (r^2 +
+      // eta^2) has a loop of its own (long latency; vectorised), the pair terms are formed and
+      // written in a vectorised loop, and the row sums are added in candidate order last (an
+      // ordered sum is not vectorised). Every candidate gets its slot k = offsets[i] + c; a
+      // wall ghost or the particle's own periodic image carries no flux, so its weights and
+      // gradient are 0 and i stands in as its partner (every read stays in range and adds 0).
       w.fit(offsets[i + 1] - offsets[i]);
-      const std::size_t count = within_count[i];
-      const std::uint32_t* __restrict near = within.data() + offsets[i];
-      const double* __restrict grad = within_grad.data() + offsets[i];
-      for (std::size_t c = 0; c < count; ++c) {
-        const RowData& rj = row[near[c]];
-        const double dx = xi - rj.x, dy = Dim == 2 ? yi - rj.y : 0.0;
-        const double h_bar = 0.5 * (hi + rj.h);
-        w.dx[c] = dx;
-        w.dy[c] = dy;
-        w.r2[c] = dx * dx + dy * dy;
-        w.eta_r2[c] = w.r2[c] + 0.01 * h_bar * h_bar;
-      }
-      for (std::size_t c = 0; c < count; ++c) w.t[c] = grad[c] / w.eta_r2[c];
-      double sum = 0.0, bxx = 0.0, bxy = 0.0, byy = 0.0;
-      std::size_t k = offsets[i];
+      const std::size_t count = within_count[i], o = offsets[i];
+      const std::uint32_t* __restrict near = within.data() + o;
+      const double* __restrict grad = within_grad.data() + o;
+      double* __restrict sdx = w.dx.data();
+      double* __restrict sdy = w.dy.data();
+      double* __restrict sr2 = w.r2.data();
+      double* __restrict st = w.t.data();
+      double* __restrict svj = w.vj.data();
+      double* __restrict srd = w.rdj.data();
+      double* __restrict sfl = w.flux.data();
+      double* __restrict skxx = w.kxx.data();
+      double* __restrict skxy = w.kxy.data();
+      double* __restrict skyy = w.kyy.data();
       for (std::size_t c = 0; c < count; ++c) {
         const std::size_t j = near[c];
         const RowData& rj = row[j];
         const std::int32_t p = rj.source;
-        const double dx = w.dx[c], dy = w.dy[c], r2 = w.r2[c], t = w.t[c];
-        const double F = -r2 * t;
-        const double vj = rj.volume;
-        sum += vj * r2 * F;
-        double g = 0.0;
-        if constexpr (Tensor) {
-          g = grad[c];
-          const double v = -vj * g;
-          bxx += v * dx * dx;
-          bxy += v * dx * dy;
-          byy += v * dy * dy;
-        }
-        // Wall ghosts and the particle's own periodic image carry no flux; their slot is
-        // overwritten by the next candidate (or lies beyond the row's end), and i stands in as
-        // the partner so that every read stays in range.
+        const double dx = xi - rj.x, dy = Dim == 2 ? yi - rj.y : 0.0;
+        const double h_bar = 0.5 * (hi + rj.h);
+        sdx[c] = dx;
+        sdy[c] = dy;
+        sr2[c] = dx * dx + dy * dy;
+        st[c] = sr2[c] + 0.01 * h_bar * h_bar;
+        svj[c] = rj.volume;
+        srd[c] = rj.rd;
         const bool flux = (p >= 0) & (static_cast<std::size_t>(p) != i);
-        const std::size_t pf = flux ? static_cast<std::size_t>(p) : i;
-        // Isotropic part without the normalisation (pass 2): Cleary-Monaghan with the pair mean
-        // of rho D (rho lambda for a tensor).
-        const double rdj = rj.rd;
-        const double kij = !harmonic ? rdi + rdj : (rdi + rdj > 0.0 ? 4.0 * (rdi * rdj) / (rdi + rdj) : 0.0);
-        const double volumes = vi * vj;
-        partner[k] = static_cast<std::int32_t>(pf);
-        weight[k] = volumes * kij * F;  // times the normalisation in pass 2
+        sfl[c] = flux ? 1.0 : 0.0;
+        partner[o + c] = flux ? p : static_cast<std::int32_t>(i);
         if constexpr (Tensor) {
+          skxx[c] = kr[j].xx;
+          skxy[c] = kr[j].xy;
+          skyy[c] = kr[j].yy;
+        }
+      }
+      for (std::size_t c = 0; c < count; ++c) st[c] = grad[c] / st[c];
+      double* __restrict sn = w.sn.data();
+      double* __restrict sxx = w.sxx.data();
+      double* __restrict sxy = w.sxy.data();
+      double* __restrict syy = w.syy.data();
+      double* __restrict weight_i = weight + o;
+      double* __restrict aniso_i = aniso + o;
+      double* __restrict gdx_i = gdx + o;
+      double* __restrict gdy_i = gdy + o;
+      const double kxx_i = Tensor ? kr[i].xx : 0.0, kxy_i = Tensor ? kr[i].xy : 0.0;
+      const double kyy_i = Tensor ? kr[i].yy : 0.0;
+      // The arrays are disjoint (scratch and this row's segments of the pair arrays), which
+      // GCC would otherwise check at run time with more tests than it allows.
+#pragma GCC ivdep
+      for (std::size_t c = 0; c < count; ++c) {
+        const double dx = sdx[c], dy = sdy[c], r2 = sr2[c], t = st[c];
+        const double F = -r2 * t;
+        const double vj = svj[c];
+        const bool flux = sfl[c] != 0.0;
+        sn[c] = vj * r2 * F;
+        // Isotropic part without the normalisation (pass 2): Cleary-Monaghan with the pair mean
+        // of rho D (rho lambda for a tensor). The harmonic mean's quotient is formed for every
+        // pair and then selected (a conditional division is not vectorised).
+        const double rdj = srd[c], rd_sum = rdi + rdj;
+        const double harm = 4.0 * (rdi * rdj) / rd_sum;
+        const double kij = !harmonic ? rd_sum : (rd_sum > 0.0 ? harm : 0.0);
+        const double volumes = vi * vj;
+        weight_i[c] = flux ? volumes * kij * F : 0.0;  // times the normalisation in pass 2
+        if constexpr (Tensor) {
+          const double g = grad[c];
+          const double v = -vj * g;
+          sxx[c] = v * dx * dx;
+          sxy[c] = v * dx * dy;
+          syy[c] = v * dy * dy;
           // Rank-one part: Espanol-Revenga weight clipped at zero (the monotone low-order flux),
           // with F_ij / r^2 = -t (F >= 0, so the clip commutes with the factor F).
-          const double kxx = 0.5 * (kr[i].xx + kr[j].xx);
-          const double kxy = 0.5 * (kr[i].xy + kr[j].xy);
-          const double kyy = 0.5 * (kr[i].yy + kr[j].yy);
+          const double kxx = 0.5 * (kxx_i + skxx[c]);
+          const double kxy = 0.5 * (kxy_i + skxy[c]);
+          const double kyy = 0.5 * (kyy_i + skyy[c]);
           const double quad = dx * dx * kxx + 2.0 * (dx * dy) * kxy + dy * dy * kyy;
-          // max(w, 0) as (w + |w|) / 2 (exact), branch-free: the sign follows the pair's angle
-          // to the flow, in no order the branch predictor could learn.
+          // max(w, 0) as (w + |w|) / 2 (exact).
           const double er = -((Dim + 2) * quad) * t - (kxx + kyy) * F;
-          aniso[k] = volumes * (0.5 * (er + std::abs(er)));
-          gdx[k] = g * dx;
-          gdy[k] = g * dy;
+          aniso_i[c] = flux ? volumes * (0.5 * (er + std::abs(er))) : 0.0;
+          gdx_i[c] = flux ? g * dx : 0.0;
+          gdy_i[c] = flux ? g * dy : 0.0;
         }
-        k += flux ? 1 : 0;
       }
-      row_end_[i] = k;
+      double sum = 0.0, bxx = 0.0, bxy = 0.0, byy = 0.0;
+      for (std::size_t c = 0; c < count; ++c) {
+        sum += sn[c];
+        if constexpr (Tensor) {
+          bxx += sxx[c];
+          bxy += sxy[c];
+          byy += syy[c];
+        }
+      }
+      row_end_[i] = o + count;
       node_[i].norm = s_.lattice_correction ? std::clamp(Dim / sum, 2.0 / 3.0, 1.5) : 1.0;
       if (!Tensor) continue;
       corr_xx_[i] = 1.0;

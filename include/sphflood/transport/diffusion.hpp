@@ -139,8 +139,9 @@ class Diffusion {
   };
   std::vector<RowData> row_data_;
   std::vector<RowKr> row_kr_;
-  // The flux pairs of fluid row i (fluid partner p = row_source[j] >= 0, p != i, within reach
-  // of i or p) are packed at the start of its CSR segment: entries offsets[i] .. row_end_[i].
+  // The pairs of fluid row i, entries offsets[i] .. row_end_[i] of its CSR segment, one per
+  // candidate within reach of i or j: the flux partner p = row_source[j] when p >= 0 and p != i,
+  // else i itself with zero weights and gradient (a wall ghost, or i's own periodic image).
   std::vector<std::size_t> row_end_;
   std::vector<std::int32_t> partner_;  // p
   std::vector<double> weight_;         // a_ij >= 0, symmetric: m_i dC_i = tau sum_o a_o (C_p - C_i)
