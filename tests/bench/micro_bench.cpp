@@ -135,7 +135,8 @@ void BM_Forces(benchmark::State& st) {
   report(st, p.solver.fluid_count());
 }
 
-// One flow step of pollutant diffusion (Elder tensor, or isotropic D = 0.1 m^2/s for range 2 = 0).
+// One flow step of pollutant diffusion (Elder tensor, or isotropic D = 0.1 m^2/s for range 2 = 0):
+// the diffusivity, the pair coefficients and the sub-steps (one at this state).
 void BM_Diffusion(benchmark::State& st) {
   set_threads(st);
   const State& s = state(static_cast<std::size_t>(st.range(0)));
@@ -148,12 +149,18 @@ void BM_Diffusion(benchmark::State& st) {
   transport::DiffusivityField field;
   const std::size_t n = p.solver.fluid_count();
   const double dt = 0.05;  // s, about the dam break's flow step at dx = 1 m
-  for (auto _ : st) {
+  const auto once = [&] {
     transport::evaluate_diffusivity(params, p.f, n, 2, field);
-    benchmark::DoNotOptimize(diffusion.advance(p.f, n, field, p.solver.neighbour_offsets(), p.solver.row_source(), dt,
-                                               {p.solver.within_candidates(), p.solver.within_counts(),
-                                                p.solver.within_gradients()}));
+    return diffusion.advance(p.f, n, field, p.solver.neighbour_offsets(), p.solver.row_source(), dt,
+                             {p.solver.within_candidates(), p.solver.within_counts(), p.solver.within_gradients()});
+  };
+  once();  // sizes the work arrays (their first touch would otherwise weigh on few iterations)
+  int substeps = 0;
+  for (auto _ : st) {
+    substeps = once().substeps;
+    benchmark::DoNotOptimize(p.f.conc.data());
   }
+  st.counters["substeps"] = substeps;
   report(st, n);
 }
 
