@@ -14,16 +14,17 @@
 namespace sphflood::transport {
 namespace {
 
-// Per-thread scratch of build_pairs, one row's candidates at a time: offsets x_i - x_j, r^2,
-// r^2 + eta^2 and then t = g / (r^2 + eta^2) with g = dw / r; the neighbour's volume, rho D
-// (rho lambda) and rho R, copied out of its row record; 1 for a flux pair, 0 otherwise; and the
-// terms of the row sums N_i and B_i.
+// Per-thread scratch of build_pairs, one row's candidates at a time: the candidates' row
+// records, copied whole (one 64-byte load and store each); t = g / (r^2 + eta^2) with g = dw / r;
+// and the terms of the row sums N_i and B_i.
+template <typename Row>
 struct PairScratch {
-  std::vector<double> dx, dy, r2, t, vj, rdj, kxx, kxy, kyy, flux, sn, sxx, sxy, syy;
+  std::vector<Row> rows;
+  std::vector<double> sn, sxx, sxy, syy;
   void fit(std::size_t candidates) {
-    if (dx.size() >= candidates) return;
-    for (auto* a : {&dx, &dy, &r2, &t, &vj, &rdj, &kxx, &kxy, &kyy, &flux, &sn, &sxx, &sxy, &syy})
-      a->resize(candidates);
+    if (rows.size() >= candidates) return;
+    rows.resize(candidates);
+    for (auto* a : {&sn, &sxx, &sxy, &syy}) a->resize(candidates);
   }
 };
 
@@ -110,6 +111,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   inv_mass_.resize(n);
   rd_.resize(n);
   row_data_.resize(rows);
+  row_flux_source_.resize(rows);
   if (Tensor) {
     fit(gdx_);
     fit(gdy_);
@@ -120,7 +122,6 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     rxx_.resize(n);
     rxy_.resize(n);
     ryy_.resize(n);
-    row_kr_.resize(rows);
   }
   // Per fluid particle: rho D (isotropic) or the tensor split D_i = lambda_i I + R_i, lambda_i
   // the smaller eigenvalue (D_T for a flow-aligned tensor), R_i = D_i - lambda_i I positive
@@ -154,12 +155,10 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     e.h = f.h[q];
     e.volume = f.mass[q] / f.rho[q];
     e.rd = p >= 0 ? rd_[q] : 0.0;
-    e.source = p;
-    if (!Tensor) continue;
-    RowKr& k = row_kr_[r];
-    k.xx = p >= 0 ? f.rho[q] * rxx_[q] : 0.0;
-    k.xy = p >= 0 ? f.rho[q] * rxy_[q] : 0.0;
-    k.yy = p >= 0 ? f.rho[q] * ryy_[q] : 0.0;
+    row_flux_source_[r] = p;
+    e.kxx = Tensor && p >= 0 ? f.rho[q] * rxx_[q] : 0.0;
+    e.kxy = Tensor && p >= 0 ? f.rho[q] * rxy_[q] : 0.0;
+    e.kyy = Tensor && p >= 0 ? f.rho[q] * ryy_[q] : 0.0;
   }
 
   // Pass 1. Lattice normalisation of the isotropic operator: on any particle arrangement the
@@ -183,7 +182,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   // Local restrict pointers: the compiler cannot otherwise tell that the stores into the pair
   // arrays leave the other arrays (and the vectors' own pointers) alone.
   const RowData* __restrict row = row_data_.data();
-  const RowKr* __restrict kr = row_kr_.data();
+  const std::int32_t* __restrict source = row_flux_source_.data();
   std::int32_t* __restrict partner = partner_.data();
   double* __restrict weight = weight_.data();
   double* __restrict aniso = aniso_.data();
@@ -191,56 +190,33 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   double* __restrict gdy = gdy_.data();
 #pragma omp parallel if (parallel)
   {
-    static thread_local PairScratch w;  // grows to the longest list, then stays
+    static thread_local PairScratch<RowData> w;  // grows to the longest list, then stays
 #pragma omp for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n; ++i) {
       const RowData& ri = row[i];
       const double xi = ri.x, yi = ri.y, hi = ri.h;
       const double vi = ri.volume, rdi = ri.rd;
       // The candidates within either support, as the force pass found them, with its
-      // kernel-gradient factor g = dw / r. Four loops: the neighbours' values are copied out of
-      // their row records (scalar loads; gathers would cost more), the division t = g / (r^2 +
-      // eta^2) has a loop of its own (long latency; vectorised), the pair terms are formed and
-      // written in a vectorised loop, and the row sums are added in candidate order last (an
-      // ordered sum is not vectorised). Every candidate gets its slot k = offsets[i] + c; a
+      // kernel-gradient factor g = dw / r. Three loops: the neighbours' row records are copied
+      // whole into the scratch (one 64-byte load and store each, which measured faster than
+      // copying their fields one by one or gathering them), the pair terms are formed from it
+      // and written in a vectorised loop (GCC transposes the records), and the row sums are
+      // added in candidate order last. Every candidate gets its slot k = offsets[i] + c; a
       // wall ghost or the particle's own periodic image carries no flux, so its weights and
       // gradient are 0 and i stands in as its partner (every read stays in range and adds 0).
       w.fit(offsets[i + 1] - offsets[i]);
       const std::size_t count = within_count[i], o = offsets[i];
       const std::uint32_t* __restrict near = within.data() + o;
       const double* __restrict grad = within_grad.data() + o;
-      double* __restrict sdx = w.dx.data();
-      double* __restrict sdy = w.dy.data();
-      double* __restrict sr2 = w.r2.data();
-      double* __restrict st = w.t.data();
-      double* __restrict svj = w.vj.data();
-      double* __restrict srd = w.rdj.data();
-      double* __restrict sfl = w.flux.data();
-      double* __restrict skxx = w.kxx.data();
-      double* __restrict skxy = w.kxy.data();
-      double* __restrict skyy = w.kyy.data();
+      RowData* __restrict rc = w.rows.data();
+      std::int32_t* __restrict partner_i = partner + o;
       for (std::size_t c = 0; c < count; ++c) {
         const std::size_t j = near[c];
-        const RowData& rj = row[j];
-        const std::int32_t p = rj.source;
-        const double dx = xi - rj.x, dy = Dim == 2 ? yi - rj.y : 0.0;
-        const double h_bar = 0.5 * (hi + rj.h);
-        sdx[c] = dx;
-        sdy[c] = dy;
-        sr2[c] = dx * dx + dy * dy;
-        st[c] = sr2[c] + 0.01 * h_bar * h_bar;
-        svj[c] = rj.volume;
-        srd[c] = rj.rd;
+        rc[c] = row[j];
+        const std::int32_t p = source[j];
         const bool flux = (p >= 0) & (static_cast<std::size_t>(p) != i);
-        sfl[c] = flux ? 1.0 : 0.0;
-        partner[o + c] = flux ? p : static_cast<std::int32_t>(i);
-        if constexpr (Tensor) {
-          skxx[c] = kr[j].xx;
-          skxy[c] = kr[j].xy;
-          skyy[c] = kr[j].yy;
-        }
+        partner_i[c] = flux ? p : static_cast<std::int32_t>(i);
       }
-      for (std::size_t c = 0; c < count; ++c) st[c] = grad[c] / st[c];
       double* __restrict sn = w.sn.data();
       double* __restrict sxx = w.sxx.data();
       double* __restrict sxy = w.sxy.data();
@@ -249,21 +225,24 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
       double* __restrict aniso_i = aniso + o;
       double* __restrict gdx_i = gdx + o;
       double* __restrict gdy_i = gdy + o;
-      const double kxx_i = Tensor ? kr[i].xx : 0.0, kxy_i = Tensor ? kr[i].xy : 0.0;
-      const double kyy_i = Tensor ? kr[i].yy : 0.0;
+      const double kxx_i = ri.kxx, kxy_i = ri.kxy, kyy_i = ri.kyy;
       // The arrays are disjoint (scratch and this row's segments of the pair arrays), which
       // GCC would otherwise check at run time with more tests than it allows.
 #pragma GCC ivdep
       for (std::size_t c = 0; c < count; ++c) {
-        const double dx = sdx[c], dy = sdy[c], r2 = sr2[c], t = st[c];
+        const RowData& rj = rc[c];
+        const double dx = xi - rj.x, dy = Dim == 2 ? yi - rj.y : 0.0;
+        const double h_bar = 0.5 * (hi + rj.h);
+        const double r2 = dx * dx + dy * dy;
+        const double t = grad[c] / (r2 + 0.01 * h_bar * h_bar);
         const double F = -r2 * t;
-        const double vj = svj[c];
-        const bool flux = sfl[c] != 0.0;
+        const double vj = rj.volume;
+        const bool flux = partner_i[c] != static_cast<std::int32_t>(i);
         sn[c] = vj * r2 * F;
         // Isotropic part without the normalisation (pass 2): Cleary-Monaghan with the pair mean
         // of rho D (rho lambda for a tensor). The harmonic mean's quotient is formed for every
         // pair and then selected (a conditional division is not vectorised).
-        const double rdj = srd[c], rd_sum = rdi + rdj;
+        const double rdj = rj.rd, rd_sum = rdi + rdj;
         const double harm = 4.0 * (rdi * rdj) / rd_sum;
         const double kij = !harmonic ? rd_sum : (rd_sum > 0.0 ? harm : 0.0);
         const double volumes = vi * vj;
@@ -276,9 +255,9 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
           syy[c] = v * dy * dy;
           // Rank-one part: Espanol-Revenga weight clipped at zero (the monotone low-order flux),
           // with F_ij / r^2 = -t (F >= 0, so the clip commutes with the factor F).
-          const double kxx = 0.5 * (kxx_i + skxx[c]);
-          const double kxy = 0.5 * (kxy_i + skxy[c]);
-          const double kyy = 0.5 * (kyy_i + skyy[c]);
+          const double kxx = 0.5 * (kxx_i + rj.kxx);
+          const double kxy = 0.5 * (kxy_i + rj.kxy);
+          const double kyy = 0.5 * (kyy_i + rj.kyy);
           const double quad = dx * dx * kxx + 2.0 * (dx * dy) * kxy + dy * dy * kyy;
           // max(w, 0) as (w + |w|) / 2 (exact).
           const double er = -((Dim + 2) * quad) * t - (kxx + kyy) * F;
