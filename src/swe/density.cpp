@@ -42,7 +42,7 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
 #pragma omp parallel if (n_fluid_ > kParallelMin)
   {
     static thread_local std::vector<double> buffer;  // grows to the longest list, then stays
-#pragma omp for schedule(dynamic, 256) reduction(max : worst) reduction(+ : fallbacks, unconverged) \
+#pragma omp for schedule(dynamic, kRowsPerTask) reduction(max : worst) reduction(+ : fallbacks, unconverged) \
     reduction(|| : outgrown)
     for (std::size_t i = 0; i < n_fluid_; ++i) {
       const std::size_t nb = offsets_[i + 1] - offsets_[i], nv = vghost_offsets_[i + 1] - vghost_offsets_[i];
@@ -151,7 +151,7 @@ void SweSolver::alpha_impl(particles::FluidParticles& f, bool only_stale) {
   const double* __restrict x = f.x.data();
   const double* __restrict y = f.y.data();
   const double* __restrict mass = f.mass.data();
-#pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(dynamic, 256)
+#pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(dynamic, kRowsPerTask)
   for (std::size_t i = 0; i < n_fluid_; ++i) {
     if (only_stale && alpha_current_[i] && vghost_offsets_[i + 1] == vghost_offsets_[i]) continue;
     const double h = f.h[i], support = 2.0 * h;

@@ -56,7 +56,7 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
   {
     static thread_local std::vector<neighbors::Index> within;  // grows to the longest list, then stays
     static thread_local std::vector<double> pair_terms;        // likewise
-#pragma omp for schedule(dynamic, 256)
+#pragma omp for schedule(dynamic, kRowsPerTask)
     for (std::size_t i = 0; i < n_fluid_; ++i) {
       const double h = f.h[i], support = 2.0 * h, support2 = support * support;
       const double inv_h = inv_h_[i], dw_scale = dw_scale_[i];
@@ -235,7 +235,7 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
   {
     static thread_local std::vector<neighbors::Index> local;  // grows to the longest list, then stays
     static thread_local std::vector<double> pair_terms;        // likewise
-#pragma omp for schedule(dynamic, 256)
+#pragma omp for schedule(dynamic, kRowsPerTask)
     for (std::size_t i = 0; i < n_fluid_; ++i) {
       const double hi = hh[i], ui = uf[i], vi = Dim == 2 ? vf[i] : 0.0;
       const double ci = std::sqrt(kGravity * depth[i]);

@@ -191,7 +191,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
 #pragma omp parallel if (parallel)
   {
     static thread_local PairScratch<RowData> w;  // grows to the longest list, then stays
-#pragma omp for schedule(dynamic, 256)
+#pragma omp for schedule(dynamic, swe::kRowsPerTask)
     for (std::size_t i = 0; i < n; ++i) {
       const RowData& ri = row[i];
       const double xi = ri.x, yi = ri.y, hi = ri.h;
