@@ -145,9 +145,11 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   // its mirror (p, image of i) see the same numbers; rho lambda and rho R are those of the flux
   // partner p (zero for a wall ghost, which carries no flux).
   const std::size_t n_source = row_source.size();
-#pragma omp parallel for if (parallel) schedule(static)
+  bool own_source = n_source >= n;  // a fluid row is its own source (the pair loop relies on it)
+#pragma omp parallel for if (parallel) schedule(static) reduction(&& : own_source)
   for (std::size_t r = 0; r < rows; ++r) {
     const std::int32_t p = r < n_source ? row_source[r] : -1;
+    if (r < n) own_source = own_source && p == static_cast<std::int32_t>(r);
     const std::size_t q = p >= 0 ? static_cast<std::size_t>(p) : r;
     RowData& e = row_data_[r];
     e.x = f.x[r];
@@ -160,6 +162,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     e.kxy = Tensor && p >= 0 ? f.rho[q] * rxy_[q] : 0.0;
     e.kyy = Tensor && p >= 0 ? f.rho[q] * ryy_[q] : 0.0;
   }
+  if (!own_source) throw NumericalError("diffusion: row_source must name each fluid row itself");
 
   // Pass 1. Lattice normalisation of the isotropic operator: on any particle arrangement the
   // pair sum N_i = (1/d) sum_j V_j r_ij^2 F_ij approximates 1 (it is 1 for the continuous kernel
@@ -213,7 +216,8 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
       for (std::size_t c = 0; c < count; ++c) {
         const std::size_t j = near[c];
         rc[c] = row[j];
-        const std::int32_t p = source[j];
+        // A fluid row is its own flux source (only ghost rows need the look-up).
+        const std::int32_t p = j < n ? static_cast<std::int32_t>(j) : source[j];
         const bool flux = (p >= 0) & (static_cast<std::size_t>(p) != i);
         partner_i[c] = flux ? p : static_cast<std::int32_t>(i);
       }
