@@ -380,11 +380,13 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
   const double* __restrict gdy = gdy_.data();
   const double* __restrict aniso = aniso_.data();
   double* __restrict anti = anti_.data();
-  // Every loop below reads the partners' values from node_ (one cache line per partner) and
-  // writes only its own particle's fields.
+  // Every loop below reads the partners' values from node_ (one cache line per partner) or, the
+  // last, their limits from limit_ (four partners per line), and writes only its own particle's.
   // `first`: c is the C that build_pairs saw, which also set node_'s C and m and formed the
   // first loop's pair sums.
   Node* node = node_.data();
+  limit_.resize(n);
+  Limit* limit = limit_.data();
   if (!first) {
 #pragma omp parallel for if (parallel) schedule(static)
     for (std::size_t i = 0; i < n; ++i) node[i].c = c[i];
@@ -407,7 +409,10 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
         gy += s * gdy[k];
       }
     }
-    node[i].low = ci + tau * flux / mi;
+    const double low = ci + tau * flux / mi;
+    node[i].low = low;
+    node[i].hi = std::max(ci, low);
+    node[i].lo = std::min(ci, low);
     // Corrected gradient M_i G_i (see build_pairs).
     const double gxr = gx / f.rho[i], gyr = gy / f.rho[i];
     gx = corr_xx_[i] * gxr + corr_xy_[i] * gyr;
@@ -420,7 +425,7 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
   for (std::size_t i = 0; i < n; ++i) {
     const double ci = node[i].c, m = node[i].m, qxi = node[i].qx, qyi = node[i].qy, low_i = node[i].low;
     double pp = 0.0, pm = 0.0;
-    double c_max = std::max(ci, low_i), c_min = std::min(ci, low_i);
+    double c_max = node[i].hi, c_min = node[i].lo;
     for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
       const Node& np = node[partner[k]];
       const double high = (m * np.m) * ((qxi + np.qx) * gdx[k] + (qyi + np.qy) * gdy[k]);
@@ -431,25 +436,25 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
       const double a_plus = 0.5 * (a + std::abs(a));
       pp += a_plus;
       pm += a - a_plus;
-      c_max = std::max(c_max, std::max(np.c, np.low));
-      c_min = std::min(c_min, std::min(np.c, np.low));
+      c_max = std::max(c_max, np.hi);
+      c_min = std::min(c_min, np.lo);
     }
-    node[i].r_plus = pp > 0.0 ? std::min(1.0, m * (c_max - low_i) / pp) : 1.0;
-    node[i].r_minus = pm < 0.0 ? std::min(1.0, m * (c_min - low_i) / pm) : 1.0;
+    limit[i].plus = pp > 0.0 ? std::min(1.0, m * (c_max - low_i) / pp) : 1.0;
+    limit[i].minus = pm < 0.0 ? std::min(1.0, m * (c_min - low_i) / pm) : 1.0;
     bound_lo_[i] = c_min;
     bound_hi_[i] = c_max;
   }
 #pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    const double rp = node[i].r_plus, rm = node[i].r_minus;
+    const double rp = limit[i].plus, rm = limit[i].minus;
     double corr = 0.0;
     for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
-      const Node& np = node[partner[k]];
+      const Limit& np = limit[partner[k]];
       const double a = anti[k];
       // Both limits, each applied to its part of a (one of them is 0): the sign of a follows
       // no pattern, and GCC made a branch of a select.
       const double a_plus = 0.5 * (a + std::abs(a));
-      corr += std::min(rp, np.r_minus) * a_plus + std::min(rm, np.r_plus) * (a - a_plus);
+      corr += std::min(rp, np.minus) * a_plus + std::min(rm, np.plus) * (a - a_plus);
     }
     // The limiter keeps C_i within its bounds up to the rounding of the products above (~1e-16
     // of |C^L_i|, which could still leave -1e-105 where C ~ 0); the clamp removes that.

@@ -154,12 +154,18 @@ class Diffusion {
   std::vector<double> rxx_, rxy_, ryy_;  // tensor split D_i = lambda_i I + R_i: R_i
   // Per fluid particle, together: what the pair loops read of a partner in one cache line. C
   // and m (set in build_pairs for the first sub-step), the lattice normalisation 1 / N_i of the
-  // isotropic operator (build_pairs), and in a flux-corrected sub-step C^L, q / rho and
-  // Zalesak's R+ and R-.
+  // isotropic operator (build_pairs), and in a flux-corrected sub-step C^L, q / rho and the
+  // larger and smaller of C and C^L (the limiter's local extrema).
   struct alignas(64) Node {
-    double c, m, norm, low, qx, qy, r_plus, r_minus;
+    double c, m, norm, low, qx, qy, hi, lo;
   };
   std::vector<Node> node_;
+  // Zalesak's R+ and R- per fluid particle, written by the loop that reads node_ and read by
+  // the last loop of a flux-corrected sub-step.
+  struct alignas(16) Limit {
+    double plus, minus;
+  };
+  std::vector<Limit> limit_;
   // Work arrays.
   std::vector<double> conc_, next_, anti_, bound_lo_, bound_hi_;
 };
