@@ -267,7 +267,15 @@ def main():
         two = find(g, "hydro", 2, 100000)
         if two:
             s = med(two, "particle_steps_per_s") / r
-            row("2 threads: speed-up >= 1.8 at N = 1e5", f"{s:.2f} (wall)", s >= 1.8)
+            cores = [find(g, f"hydro_cpu{c}", 1, 100000) for c in (0, 1)]
+            note = ""
+            if all(cores):
+                r0, r1 = (med(c, "particle_steps_per_s") for c in cores)
+                eff = med(two, "particle_steps_per_s") / (r0 + r1)
+                note = (f"; one thread pinned to each core alone: {sci(r0)} and {sci(r1)} (the slower "
+                        f"{100 * (1 - min(r0, r1) / max(r0, r1)):.0f} % slower), so two threads reach "
+                        f"{100 * eff:.0f} % of the two cores' sum, {2 * eff:.2f} on two equal cores")
+            row("2 threads: speed-up >= 1.8 at N = 1e5", f"{s:.2f} (wall){note}", s >= 1.8)
     small, large = find(g, "hydro", 1, 10000), find(g, "hydro", 1, 1000000)
     if small and large and large[0]["particles"] > 500000:
         ratio = med(small, "particle_steps_per_cpu_s") / med(large, "particle_steps_per_cpu_s")

@@ -62,13 +62,21 @@ else
   queue isotropic_d0 --particles 100000 --steps 30 --threads 1 --transport isotropic --diffusivity 0
   queue elder --particles 100000 --steps 30 --threads 1 --transport elder
   for t in 1 2; do queue reservoir --scene data_samples/reservoir/scene.toml --steps 200 --threads "$t"; done
+  # The two-thread speed-up depends on the cores as much as on the code: on this shared machine
+  # one core is often a quarter or more slower than the other. One thread on each core alone
+  # (label hydro_cpuK: taskset -c K) gives what two threads could reach at best.
+  if command -v taskset >/dev/null && [ "$(nproc)" -ge 2 ]; then
+    for cpu in 0 1; do queue "hydro_cpu$cpu" --particles 100000 --steps 30 --threads 1 --transport none; done
+  fi
 fi
 for rep in $(seq 1 "$REPS"); do
   for config in "${CONFIGS[@]}"; do
     set -- $config
     label="$1"; shift
-    echo "run_bench: $label (round $rep of $REPS): sphflood bench $*" >&2
-    "$EXE" --quiet bench "$@" --json | python3 -c 'import json,sys; r=json.loads(sys.stdin.read()); r["label"]=sys.argv[1]; print(json.dumps(r))' "$label" >> "$RESULTS.partial"
+    pin=()
+    case "$label" in *_cpu[0-9]*) pin=(taskset -c "${label##*_cpu}") ;; esac
+    echo "run_bench: $label (round $rep of $REPS): ${pin[*]} sphflood bench $*" >&2
+    "${pin[@]}" "$EXE" --quiet bench "$@" --json | python3 -c 'import json,sys; r=json.loads(sys.stdin.read()); r["label"]=sys.argv[1]; print(json.dumps(r))' "$label" >> "$RESULTS.partial"
   done
 done
 mv "$RESULTS.partial" "$RESULTS"
