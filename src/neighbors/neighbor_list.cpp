@@ -243,7 +243,9 @@ void NeighborList::build_impl(const CellGrid& grid) {
   // into a per-thread buffer and then appended to the CSR in chunk order (an ordered region:
   // the offsets and the copy are serial, the scans are not). One pass instead of a counting
   // pass and a filling pass halves the distance tests; the result does not depend on the
-  // thread count because every chunk lands at the same place whoever scanned it.
+  // thread count because every chunk lands at the same place whoever scanned it. The chunks
+  // go to whichever thread is free (the cores of a shared machine can differ in speed by a
+  // third; handed out in turn, every chunk waited for the slower core).
   position_.resize(n);
 #pragma omp parallel for schedule(static) if (n >= kMinParallel)
   for (std::size_t k = 0; k < n; ++k) position_[order[k]] = static_cast<Index>(k);
@@ -253,7 +255,7 @@ void NeighborList::build_impl(const CellGrid& grid) {
 #pragma omp parallel if (n >= kMinParallel)
   {
     static thread_local std::vector<Index> local;  // grows to the largest chunk, then stays
-#pragma omp for ordered schedule(static, 1)
+#pragma omp for ordered schedule(dynamic, 1)
     for (std::size_t c = 0; c < chunks; ++c) {
       const std::size_t i0 = c * kChunkRows, i1 = std::min(n, i0 + kChunkRows);
       std::size_t used = 0;
