@@ -95,7 +95,7 @@ CHANGES = [
     "the ordered hand-over between the threads comes 8 times less often (a waiting thread "
     "sleeps under OMP_WAIT_POLICY=PASSIVE); the same lists. 2-thread speed-up at N = 1e5, "
     "medians of 5 alternated pairs of runs: 1.73 -> 1.82.",
-    "Kernel terms in vectorised loops (this session): GCC compiled the kernel's branch-free "
+    "Kernel terms in vectorised loops (2026-12-18, first session): GCC compiled the kernel's branch-free "
     "choice between its two pieces to branches (it sank each piece's computation into one), "
     "mispredicted for a good share of the pairs. The density solve, the corrected gradients, the "
     "force pass and the bed sampler now form their kernel terms in loops of their own that GCC "
@@ -106,14 +106,39 @@ CHANGES = [
     "loop, then 41.0-42.2 -> 36.7-38.0 ms for the force pass's. The density solve's square "
     "roots likewise, in a loop of their own after the gather (density.cpp with "
     "-fno-math-errno): BM_DensitySolve 12.7-13.1 -> 9.3-9.8 ms.",
-    "Bed sampling (this session): a full support's quadratic fit solved by its 3 x 3 blocks "
+    "Bed sampling (2026-12-18, first session): a full support's quadratic fit solved by its 3 x 3 blocks "
     "(Schur complement, Eigen's closed-form 3 x 3 inverses) instead of the 6 x 6 Cholesky and "
     "its general-size triangular solves (round-off only: one ulp in elevation), and the normal "
     "equations inlined; BM_BedSample 4.07-4.11 -> 2.86-3.34 ms with the vectorised weights.",
-    "Neighbour lists (this session): each forward row sorted by the thread that scanned it while "
+    "Neighbour lists (2026-12-18, first session): each forward row sorted by the thread that scanned it while "
     "it is in the cache, and only the rows with reverse entries sorted again afterwards; the "
     "thread buffer no longer zeroed for every chunk. The same lists; BM_NeighborList at 1e5: "
     "1 thread 17.3-17.9 -> 14.7-15.0 ms, 2 threads 10.2-10.5 -> 8.7-8.9 ms.",
+    "Pollutant transport, first pass over the pairs (2026-12-18, second session): every "
+    "candidate keeps its own slot (offsets[i] + c, the slot of the shared candidate lists) "
+    "instead of the flux pairs being packed, so no write position is carried from candidate to "
+    "candidate; a candidate without flux (wall ghost, own periodic image) gets zero weights and "
+    "i as its partner. The pass then splits into a loop that copies each candidate's 64-byte row "
+    "record whole (x, y, h, volume, rho lambda and rho R together), a pair-term loop that GCC "
+    "vectorises, and the row sums added in candidate order; a fluid row is its own flux source, "
+    "so only ghost rows look theirs up. The same bits. Elder bench at 1e5, old and new at the "
+    "same time on the two cores: transport over the rest of the step 0.475-0.507 -> 0.419-0.442 "
+    "(slots) -> 0.389-0.425 (whole records).",
+    "Flux-corrected sub-step (2026-12-18, second session): each particle stores the larger and "
+    "smaller of C and C^L (one max and one min per pair in the limiter instead of two each), and "
+    "Zalesak's R+ and R- live in an array of their own (four partners per cache line in the last "
+    "loop). The same bits; BM_Diffusion 1e5, six rounds: 31.6 -> 31.1 ms (core 0), 41.2 -> 40.1 "
+    "ms (core 1).",
+    "Two threads on unequal cores (2026-12-18, second session): one core of this machine is often "
+    "25-50 % slower than the other (BM_Forces pinned: 45-52 ms against 35-36 ms). The pair loops "
+    "(gradients, forces, density, transport) share their rows out in tasks of 2048 instead of 256 "
+    "(forces 24.0-24.6 -> 22.4-23.1 ms, density 6.2-6.3 -> 5.4-5.5 ms per step at 2 threads: the "
+    "longer tasks keep their neighbours in the core's cache; 1024 and 4096 measured close, 256 "
+    "worst), and the neighbour scan's chunks go to whichever thread is free instead of in turn "
+    "(the ordered hand-over had held the faster core to the slower one's pace).",
+    "Benchmark (2026-12-18, second session): BM_Diffusion makes one call before its timed loop; "
+    "the first touch of its pair arrays (about 120 MB at 1e5) had weighed on the few iterations "
+    "of a short run (413 ms reported for 29 ms of work).",
     "Build: for the build machine's CPU by default (`SPHFLOOD_NATIVE`, -march=native; AVX-512 "
     "here), with fused multiply-add contraction off so that a pair's term rounds alike in both "
     "rows and the pairwise exchanges still cancel exactly; results change by round-off only "
@@ -137,6 +162,25 @@ def groups(records):
     return out
 
 
+def split_cores(g):
+    """One-thread groups run as pairs, one copy pinned to each core at the same time (records with
+    "cpu"): the faster core's records (by median wall rate) stand for the group, the other's are
+    returned apart. Groups without pinned records pass through unchanged."""
+    fast, slow = {}, {}
+    for key, rs in g.items():
+        cores = {}
+        for r in rs:
+            if r.get("cpu") is not None:
+                cores.setdefault(r["cpu"], []).append(r)
+        if len(cores) < 2:
+            fast[key] = rs
+            continue
+        ranked = sorted(cores.items(), key=lambda kv: med(kv[1], "particle_steps_per_s"), reverse=True)
+        fast[key] = ranked[0][1]
+        slow[key] = ranked[-1][1]
+    return fast, slow
+
+
 def med(rs, key):
     values = [r[key] for r in rs if key in r]
     return statistics.median(values) if values else float("nan")
@@ -144,6 +188,16 @@ def med(rs, key):
 
 def sci(x):
     return "n/a" if x != x else f"{x:.3g}"
+
+
+def find_key(g, label, threads, particles=None):
+    """The key (label, particles, threads) that find() picks, or None."""
+    best = None
+    for (lab, n, t) in g:
+        if lab == label and t == threads and (particles is None or best is None or
+                                              abs(n - particles) < abs(best[1] - particles)):
+            best = (lab, n, t)
+    return best
 
 
 def find(g, label, threads, particles=None):
@@ -177,7 +231,7 @@ def main():
     ap.add_argument("--profile-after")
     a = ap.parse_args()
     rec = load(a.results)
-    g = groups(rec)
+    g, g_slow = split_cores(groups(rec))
     reps = max(len(v) for v in g.values())
     loads = [r["load_average"] for r in rec if "load_average" in r]
     L = []
@@ -194,6 +248,12 @@ def main():
          "the rate per CPU second (user + system time of the process, all threads) is less "
          "affected and is the better number to compare between runs." if loads else ""))
     w("")
+    if g_slow:
+        w("One-thread runs are made in pairs, one copy pinned to each core at the same time: the two "
+          "cores of this shared machine often differ in speed by a quarter or more, and which one is "
+          "slower changes from spell to spell. One-thread figures are the faster core's; the "
+          "`other core` column gives the slower one's.")
+        w("")
     w("`particle_steps/s` is fluid particles times steps over wall seconds; shares are fractions of "
       "the wall time of the timed steps (neighbours: ghosts, reordering, cell grid, lists; density: "
       "predictor, Newton-Raphson, Omega; forces: gradients and accelerations; transport: diffusion "
@@ -202,12 +262,14 @@ def main():
     w("")
     w("## Dam break, hydrodynamics only")
     w("")
-    w("| N | threads | steps | particle-steps/s | per CPU s | neighbours | density | forces | transport | bookkeeping | bytes/particle |")
-    w("|---|---|---|---|---|---|---|---|---|---|---|")
+    w("| N | threads | steps | particle-steps/s | other core | per CPU s | neighbours | density | forces | transport | bookkeeping | bytes/particle |")
+    w("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for (lab, n, t), rs in g.items():
         if lab != "hydro":
             continue
+        other = g_slow.get((lab, n, t))
         w(f"| {n} | {t} | {rs[0]['steps']} | {sci(med(rs, 'particle_steps_per_s'))} | "
+          f"{sci(med(other, 'particle_steps_per_s')) if other else '-'} | "
           f"{sci(med(rs, 'particle_steps_per_cpu_s'))} | {med(rs, 'share_neighbours'):.3f} | "
           f"{med(rs, 'share_density'):.3f} | {med(rs, 'share_forces'):.3f} | {med(rs, 'share_transport'):.3f} | "
           f"{med(rs, 'share_bookkeeping'):.3f} | {med(rs, 'bytes_per_particle'):.0f} |")
@@ -267,13 +329,13 @@ def main():
         two = find(g, "hydro", 2, 100000)
         if two:
             s = med(two, "particle_steps_per_s") / r
-            cores = [find(g, f"hydro_cpu{c}", 1, 100000) for c in (0, 1)]
             note = ""
-            if all(cores):
-                r0, r1 = (med(c, "particle_steps_per_s") for c in cores)
-                eff = med(two, "particle_steps_per_s") / (r0 + r1)
-                note = (f"; one thread pinned to each core alone: {sci(r0)} and {sci(r1)} (the slower "
-                        f"{100 * (1 - min(r0, r1) / max(r0, r1)):.0f} % slower), so two threads reach "
+            other = g_slow.get(find_key(g, "hydro", 1, 100000))
+            if other:
+                r_slow = med(other, "particle_steps_per_s")
+                eff = med(two, "particle_steps_per_s") / (r + r_slow)
+                note = (f" over the faster core; the slower core alone {sci(r_slow)} "
+                        f"({100 * (1 - r_slow / r):.0f} % slower), so two threads reach "
                         f"{100 * eff:.0f} % of the two cores' sum, {2 * eff:.2f} on two equal cores")
             row("2 threads: speed-up >= 1.8 at N = 1e5", f"{s:.2f} (wall){note}", s >= 1.8)
     small, large = find(g, "hydro", 1, 10000), find(g, "hydro", 1, 1000000)

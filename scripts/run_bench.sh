@@ -62,21 +62,28 @@ else
   queue isotropic_d0 --particles 100000 --steps 30 --threads 1 --transport isotropic --diffusivity 0
   queue elder --particles 100000 --steps 30 --threads 1 --transport elder
   for t in 1 2; do queue reservoir --scene data_samples/reservoir/scene.toml --steps 200 --threads "$t"; done
-  # The two-thread speed-up depends on the cores as much as on the code: on this shared machine
-  # one core is often a quarter or more slower than the other. One thread on each core alone
-  # (label hydro_cpuK: taskset -c K) gives what two threads could reach at best.
-  if command -v taskset >/dev/null && [ "$(nproc)" -ge 2 ]; then
-    for cpu in 0 1; do queue "hydro_cpu$cpu" --particles 100000 --steps 30 --threads 1 --transport none; done
-  fi
 fi
+# One-thread runs go to both cores at once, one copy pinned to each (taskset): the two cores of
+# this shared machine often differ in speed by a quarter or more, and which one is slower
+# changes, so an unpinned run lands on either and the spread hides every comparison. Each record
+# carries its "cpu"; the report takes the faster core's runs and names the other's.
+PAIR=0
+if command -v taskset >/dev/null && [ "$(nproc)" -ge 2 ]; then PAIR=1; fi
 for rep in $(seq 1 "$REPS"); do
   for config in "${CONFIGS[@]}"; do
     set -- $config
     label="$1"; shift
-    pin=()
-    case "$label" in *_cpu[0-9]*) pin=(taskset -c "${label##*_cpu}") ;; esac
-    echo "run_bench: $label (round $rep of $REPS): ${pin[*]} sphflood bench $*" >&2
-    "${pin[@]}" "$EXE" --quiet bench "$@" --json | python3 -c 'import json,sys; r=json.loads(sys.stdin.read()); r["label"]=sys.argv[1]; print(json.dumps(r))' "$label" >> "$RESULTS.partial"
+    tag() { python3 -c 'import json,sys; r=json.loads(sys.stdin.read()); r["label"]=sys.argv[1]; r["cpu"]=None if sys.argv[2]=="-" else int(sys.argv[2]); print(json.dumps(r))' "$label" "$1"; }
+    if [ "$PAIR" = 1 ] && [[ " $* " == *" --threads 1 "* ]]; then
+      echo "run_bench: $label (round $rep of $REPS, one copy on each core): sphflood bench $*" >&2
+      taskset -c 0 "$EXE" --quiet bench "$@" --json > "$OUT/cpu0.json" &
+      taskset -c 1 "$EXE" --quiet bench "$@" --json > "$OUT/cpu1.json" &
+      wait
+      for cpu in 0 1; do tag "$cpu" < "$OUT/cpu$cpu.json" >> "$RESULTS.partial"; done
+    else
+      echo "run_bench: $label (round $rep of $REPS): sphflood bench $*" >&2
+      "$EXE" --quiet bench "$@" --json | tag - >> "$RESULTS.partial"
+    fi
   done
 done
 mv "$RESULTS.partial" "$RESULTS"
