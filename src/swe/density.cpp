@@ -1,8 +1,11 @@
 // Area density and smoothing length by Newton-Raphson, and the grad-h term Omega [formulation §1.4-1.5].
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
+#include "sphflood/core/row_split.hpp"
 #include "sphflood/core/types.hpp"
 #include "sphflood/kernels/cubic_spline.hpp"
 #include "sphflood/swe/swe_solver.hpp"
@@ -39,12 +42,14 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
   const double* __restrict y = f.y.data();
   const double* __restrict mass = f.mass.data();
   alpha_current_.resize(n_fluid_);
-#pragma omp parallel if (n_fluid_ > kParallelMin)
+  const bool parallel = n_fluid_ > kParallelMin;
+  RowSplit split(n_fluid_, parallel ? omp_get_max_threads() : 1, kRowsPerTask);
+#pragma omp parallel if (parallel) reduction(max : worst) reduction(+ : fallbacks, unconverged) reduction(|| : outgrown)
   {
     static thread_local std::vector<double> buffer;  // grows to the longest list, then stays
-#pragma omp for schedule(dynamic, kRowsPerTask) reduction(max : worst) reduction(+ : fallbacks, unconverged) \
-    reduction(|| : outgrown)
-    for (std::size_t i = 0; i < n_fluid_; ++i) {
+    const int thread = omp_get_thread_num();
+    for (std::size_t i0 = 0, i1 = 0; split.next(thread, i0, i1);)
+    for (std::size_t i = i0; i < i1; ++i) {
       const std::size_t nb = offsets_[i + 1] - offsets_[i], nv = vghost_offsets_[i + 1] - vghost_offsets_[i];
       if (buffer.size() < 4 * (nb + nv)) buffer.resize(4 * (nb + nv));
       double* __restrict rr = buffer.data();
@@ -151,8 +156,11 @@ void SweSolver::alpha_impl(particles::FluidParticles& f, bool only_stale) {
   const double* __restrict x = f.x.data();
   const double* __restrict y = f.y.data();
   const double* __restrict mass = f.mass.data();
-#pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(dynamic, kRowsPerTask)
-  for (std::size_t i = 0; i < n_fluid_; ++i) {
+  const bool parallel = n_fluid_ > kParallelMin;
+  RowSplit split(n_fluid_, parallel ? omp_get_max_threads() : 1, kRowsPerTask);
+#pragma omp parallel if (parallel)
+  for (std::size_t i0 = 0, i1 = 0; split.next(omp_get_thread_num(), i0, i1);)
+  for (std::size_t i = i0; i < i1; ++i) {
     if (only_stale && alpha_current_[i] && vghost_offsets_[i + 1] == vghost_offsets_[i]) continue;
     const double h = f.h[i], support = 2.0 * h;
     const typename K::AtH kernel(h);

@@ -1,9 +1,12 @@
 // SPH-SWE accelerations: internal force with Pi_ij (Lax-Friedrichs + MUSCL or Monaghan), bed
 // gradient and curvature terms, and the continuity rate [formulation §2.2-2.5].
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
+#include "sphflood/core/row_split.hpp"
 #include "sphflood/core/types.hpp"
 #include "sphflood/kernels/cubic_spline.hpp"
 #include "sphflood/swe/swe_solver.hpp"
@@ -52,12 +55,15 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
   const double* __restrict depth = f.depth.data();
   const double* __restrict bed = f.bed.data();
   const double* __restrict volume = volume_.data();
-#pragma omp parallel if (n_fluid_ > kParallelMin)
+  const bool parallel = n_fluid_ > kParallelMin;
+  RowSplit split(n_fluid_, parallel ? omp_get_max_threads() : 1, kRowsPerTask);
+#pragma omp parallel if (parallel)
   {
     static thread_local std::vector<neighbors::Index> within;  // grows to the longest list, then stays
     static thread_local std::vector<double> pair_terms;        // likewise
-#pragma omp for schedule(dynamic, kRowsPerTask)
-    for (std::size_t i = 0; i < n_fluid_; ++i) {
+    const int thread = omp_get_thread_num();
+    for (std::size_t i0 = 0, i1 = 0; split.next(thread, i0, i1);)
+    for (std::size_t i = i0; i < i1; ++i) {
       const double h = f.h[i], support = 2.0 * h, support2 = support * support;
       const double inv_h = inv_h_[i], dw_scale = dw_scale_[i];
       double m00 = 0, m01 = 0, m10 = 0, m11 = 0;
@@ -231,12 +237,15 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
     within_count_.clear();
   }
   double* __restrict within_grad = keep ? within_grad_.data() : nullptr;
-#pragma omp parallel if (n_fluid_ > kParallelMin)
+  const bool parallel = n_fluid_ > kParallelMin;
+  RowSplit split(n_fluid_, parallel ? omp_get_max_threads() : 1, kRowsPerTask);
+#pragma omp parallel if (parallel)
   {
     static thread_local std::vector<neighbors::Index> local;  // grows to the longest list, then stays
     static thread_local std::vector<double> pair_terms;        // likewise
-#pragma omp for schedule(dynamic, kRowsPerTask)
-    for (std::size_t i = 0; i < n_fluid_; ++i) {
+    const int thread = omp_get_thread_num();
+    for (std::size_t i0 = 0, i1 = 0; split.next(thread, i0, i1);)
+    for (std::size_t i = i0; i < i1; ++i) {
       const double hi = hh[i], ui = uf[i], vi = Dim == 2 ? vf[i] : 0.0;
       const double ci = std::sqrt(kGravity * depth[i]);
       const double si = speed[i];

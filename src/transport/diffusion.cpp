@@ -2,12 +2,15 @@
 // backward Euler by conjugate gradients [formulation §7].
 #include "sphflood/transport/diffusion.hpp"
 
+#include <omp.h>
+
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 
 #include "sphflood/core/error.hpp"
+#include "sphflood/core/row_split.hpp"
 #include "sphflood/core/types.hpp"
 #include "sphflood/swe/swe_solver.hpp"
 
@@ -191,11 +194,13 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   double* __restrict aniso = aniso_.data();
   double* __restrict gdx = gdx_.data();
   double* __restrict gdy = gdy_.data();
+  RowSplit split(n, parallel ? omp_get_max_threads() : 1, swe::kRowsPerTask);
 #pragma omp parallel if (parallel)
   {
     static thread_local PairScratch<RowData> w;  // grows to the longest list, then stays
-#pragma omp for schedule(dynamic, swe::kRowsPerTask)
-    for (std::size_t i = 0; i < n; ++i) {
+    const int thread = omp_get_thread_num();
+    for (std::size_t i0 = 0, i1 = 0; split.next(thread, i0, i1);)
+    for (std::size_t i = i0; i < i1; ++i) {
       const RowData& ri = row[i];
       const double xi = ri.x, yi = ri.y, hi = ri.h;
       const double vi = ri.volume, rdi = ri.rd;

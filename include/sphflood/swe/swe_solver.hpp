@@ -26,11 +26,11 @@ namespace sphflood::swe {
 // it saves, and on a loaded machine waiting threads can cost far more.
 inline constexpr std::size_t kParallelMin = 4096;
 
-// Rows per task of the pair loops, which share the rows out dynamically: the two cores of a
-// shared machine can differ in speed by a quarter or more, and a static split waits for the
-// slower. Large enough that a task's neighbours stay in its core's cache (2048 rows gave the
-// force pass 7 % and the density solve 13 % less time at 2 threads than 256 did).
-inline constexpr int kRowsPerTask = 2048;
+// Rows per claim of the pair loops, which share their rows out by RowSplit (core/row_split.hpp):
+// each thread works through a contiguous block of its own and steals from the others' backs
+// when it is done, so that the faster of two unequal cores takes more rows. 2048 and 256
+// measured alike (the claims of one thread are consecutive either way).
+inline constexpr std::size_t kRowsPerTask = 2048;
 
 // The stabilisation term Pi_ij of formulation §2.3, chosen by name.
 enum class Stabilisation {
