@@ -130,12 +130,16 @@ CHANGES = [
     "loop). The same bits; BM_Diffusion 1e5, six rounds: 31.6 -> 31.1 ms (core 0), 41.2 -> 40.1 "
     "ms (core 1).",
     "Two threads on unequal cores (2026-12-18, second session): one core of this machine is often "
-    "25-50 % slower than the other (BM_Forces pinned: 45-52 ms against 35-36 ms). The pair loops "
-    "(gradients, forces, density, transport) share their rows out in tasks of 2048 instead of 256 "
-    "(forces 24.0-24.6 -> 22.4-23.1 ms, density 6.2-6.3 -> 5.4-5.5 ms per step at 2 threads: the "
-    "longer tasks keep their neighbours in the core's cache; 1024 and 4096 measured close, 256 "
-    "worst), and the neighbour scan's chunks go to whichever thread is free instead of in turn "
-    "(the ordered hand-over had held the faster core to the slower one's pace).",
+    "25-60 % slower than the other (BM_Forces pinned: 45-57 ms against 35-36 ms), and which one "
+    "changes. The pair loops (gradients, forces, density, Omega, transport) first took dynamic "
+    "tasks of 2048 rows instead of 256 (forces 24.0-24.6 -> 22.4-23.1 ms, density 6.2-6.3 -> "
+    "5.4-5.5 ms per step at 2 threads: tasks dealt in turn make each thread meet neighbourhoods the "
+    "other has just cached, and longer ones less often). They now share their rows by RowSplit "
+    "(include/sphflood/core/row_split.hpp): each thread works through a contiguous block of its "
+    "own and then steals chunks from the back of the fullest other block. BM_Forces at 2 threads "
+    "with the cores 59 % apart (at best 22.0 ms): 24.7-25.0 -> 22.3-22.9 ms. The neighbour scan's "
+    "chunks go to whichever thread is free instead of in turn (the ordered hand-over had held the "
+    "faster core to the slower one's pace).",
     "Benchmark (2026-12-18, second session): BM_Diffusion makes one call before its timed loop; "
     "the first touch of its pair arrays (about 120 MB at 1e5) had weighed on the few iterations "
     "of a short run (413 ms reported for 29 ms of work).",
