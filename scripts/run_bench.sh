@@ -69,16 +69,22 @@ fi
 # carries its "cpu"; the report takes the faster core's runs and names the other's.
 PAIR=0
 if command -v taskset >/dev/null && [ "$(nproc)" -ge 2 ]; then PAIR=1; fi
+# A bench record (JSON on stdin) with its label and the core it was pinned to ("-": none).
+tag() {
+  python3 -c 'import json,sys; r=json.loads(sys.stdin.read()); r["label"]=sys.argv[1]; r["cpu"]=None if sys.argv[2]=="-" else int(sys.argv[2]); print(json.dumps(r))' "$label" "$1"
+}
 for rep in $(seq 1 "$REPS"); do
   for config in "${CONFIGS[@]}"; do
     set -- $config
     label="$1"; shift
-    tag() { python3 -c 'import json,sys; r=json.loads(sys.stdin.read()); r["label"]=sys.argv[1]; r["cpu"]=None if sys.argv[2]=="-" else int(sys.argv[2]); print(json.dumps(r))' "$label" "$1"; }
     if [ "$PAIR" = 1 ] && [[ " $* " == *" --threads 1 "* ]]; then
       echo "run_bench: $label (round $rep of $REPS, one copy on each core): sphflood bench $*" >&2
-      taskset -c 0 "$EXE" --quiet bench "$@" --json > "$OUT/cpu0.json" &
-      taskset -c 1 "$EXE" --quiet bench "$@" --json > "$OUT/cpu1.json" &
-      wait
+      taskset -c 0 "$EXE" --quiet bench "$@" --json > "$OUT/cpu0.json" & pid0=$!
+      taskset -c 1 "$EXE" --quiet bench "$@" --json > "$OUT/cpu1.json" & pid1=$!
+      status=0
+      wait "$pid0" || status=$?
+      wait "$pid1" || status=$?
+      [ "$status" = 0 ] || { echo "run_bench: $label failed (exit $status)" >&2; exit 1; }
       for cpu in 0 1; do tag "$cpu" < "$OUT/cpu$cpu.json" >> "$RESULTS.partial"; done
     else
       echo "run_bench: $label (round $rep of $REPS): sphflood bench $*" >&2

@@ -18,8 +18,8 @@ namespace sphflood::transport {
 namespace {
 
 // Per-thread scratch of build_pairs, one row's candidates at a time: the candidates' row
-// records, copied whole (one 64-byte load and store each); t = g / (r^2 + eta^2) with g = dw / r;
-// and the terms of the row sums N_i and B_i.
+// records, copied whole (one 64-byte load and store each), and the terms of the row sums N_i
+// and B_i.
 template <typename Row>
 struct PairScratch {
   std::vector<Row> rows;
