@@ -5,7 +5,6 @@
 #include <cmath>
 #include <vector>
 
-#include "sphflood/core/row_split.hpp"
 #include "sphflood/core/types.hpp"
 #include "sphflood/kernels/cubic_spline.hpp"
 #include "sphflood/swe/swe_solver.hpp"
@@ -42,9 +41,9 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
   const double* __restrict y = f.y.data();
   const double* __restrict mass = f.mass.data();
   alpha_current_.resize(n_fluid_);
-  const bool parallel = n_fluid_ > kParallelMin;
-  RowSplit split(n_fluid_, parallel ? omp_get_max_threads() : 1, kRowsPerTask);
-#pragma omp parallel if (parallel) reduction(max : worst) reduction(+ : fallbacks, unconverged) reduction(|| : outgrown)
+  RowSplit split = pair_loop_split(n_fluid_);
+#pragma omp parallel if (n_fluid_ > kParallelMin) reduction(max : worst) reduction(+ : fallbacks, unconverged) \
+    reduction(|| : outgrown)
   {
     static thread_local std::vector<double> buffer;  // grows to the longest list, then stays
     const int thread = omp_get_thread_num();
@@ -156,9 +155,8 @@ void SweSolver::alpha_impl(particles::FluidParticles& f, bool only_stale) {
   const double* __restrict x = f.x.data();
   const double* __restrict y = f.y.data();
   const double* __restrict mass = f.mass.data();
-  const bool parallel = n_fluid_ > kParallelMin;
-  RowSplit split(n_fluid_, parallel ? omp_get_max_threads() : 1, kRowsPerTask);
-#pragma omp parallel if (parallel)
+  RowSplit split = pair_loop_split(n_fluid_);
+#pragma omp parallel if (n_fluid_ > kParallelMin)
   for (std::size_t i0 = 0, i1 = 0; split.next(omp_get_thread_num(), i0, i1);)
   for (std::size_t i = i0; i < i1; ++i) {
     if (only_stale && alpha_current_[i] && vghost_offsets_[i + 1] == vghost_offsets_[i]) continue;

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <vector>
 
-#include "sphflood/core/row_split.hpp"
 #include "sphflood/core/types.hpp"
 #include "sphflood/kernels/cubic_spline.hpp"
 #include "sphflood/swe/swe_solver.hpp"
@@ -55,9 +54,8 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
   const double* __restrict depth = f.depth.data();
   const double* __restrict bed = f.bed.data();
   const double* __restrict volume = volume_.data();
-  const bool parallel = n_fluid_ > kParallelMin;
-  RowSplit split(n_fluid_, parallel ? omp_get_max_threads() : 1, kRowsPerTask);
-#pragma omp parallel if (parallel)
+  RowSplit split = pair_loop_split(n_fluid_);
+#pragma omp parallel if (n_fluid_ > kParallelMin)
   {
     static thread_local std::vector<neighbors::Index> within;  // grows to the longest list, then stays
     static thread_local std::vector<double> pair_terms;        // likewise
@@ -237,9 +235,8 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
     within_count_.clear();
   }
   double* __restrict within_grad = keep ? within_grad_.data() : nullptr;
-  const bool parallel = n_fluid_ > kParallelMin;
-  RowSplit split(n_fluid_, parallel ? omp_get_max_threads() : 1, kRowsPerTask);
-#pragma omp parallel if (parallel)
+  RowSplit split = pair_loop_split(n_fluid_);
+#pragma omp parallel if (n_fluid_ > kParallelMin)
   {
     static thread_local std::vector<neighbors::Index> local;  // grows to the longest list, then stays
     static thread_local std::vector<double> pair_terms;        // likewise

@@ -13,6 +13,10 @@
 
 namespace sphflood::swe {
 
+RowSplit pair_loop_split(std::size_t rows) {
+  return RowSplit(rows, rows > kParallelMin ? omp_get_max_threads() : 1, kRowsPerTask);
+}
+
 Stabilisation stabilisation_from_name(const std::string& name) {
   if (name == "lax_friedrichs") return Stabilisation::kLaxFriedrichs;
   if (name == "monaghan") return Stabilisation::kMonaghan;

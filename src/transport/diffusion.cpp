@@ -10,7 +10,6 @@
 #include <cmath>
 
 #include "sphflood/core/error.hpp"
-#include "sphflood/core/row_split.hpp"
 #include "sphflood/core/types.hpp"
 #include "sphflood/swe/swe_solver.hpp"
 
@@ -114,7 +113,6 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   inv_mass_.resize(n);
   rd_.resize(n);
   row_data_.resize(rows);
-  row_flux_source_.resize(rows);
   if (Tensor) {
     fit(gdx_);
     fit(gdy_);
@@ -160,7 +158,6 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     e.h = f.h[q];
     e.volume = f.mass[q] / f.rho[q];
     e.rd = p >= 0 ? rd_[q] : 0.0;
-    row_flux_source_[r] = p;
     e.kxx = Tensor && p >= 0 ? f.rho[q] * rxx_[q] : 0.0;
     e.kxy = Tensor && p >= 0 ? f.rho[q] * rxy_[q] : 0.0;
     e.kyy = Tensor && p >= 0 ? f.rho[q] * ryy_[q] : 0.0;
@@ -188,13 +185,13 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   // Local restrict pointers: the compiler cannot otherwise tell that the stores into the pair
   // arrays leave the other arrays (and the vectors' own pointers) alone.
   const RowData* __restrict row = row_data_.data();
-  const std::int32_t* __restrict source = row_flux_source_.data();
+  const std::int32_t* __restrict source = row_source.data();
   std::int32_t* __restrict partner = partner_.data();
   double* __restrict weight = weight_.data();
   double* __restrict aniso = aniso_.data();
   double* __restrict gdx = gdx_.data();
   double* __restrict gdy = gdy_.data();
-  RowSplit split(n, parallel ? omp_get_max_threads() : 1, swe::kRowsPerTask);
+  RowSplit split = swe::pair_loop_split(n);
 #pragma omp parallel if (parallel)
   {
     static thread_local PairScratch<RowData> w;  // grows to the longest list, then stays
@@ -221,8 +218,9 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
       for (std::size_t c = 0; c < count; ++c) {
         const std::size_t j = near[c];
         rc[c] = row[j];
-        // A fluid row is its own flux source (only ghost rows need the look-up).
-        const std::int32_t p = j < n ? static_cast<std::int32_t>(j) : source[j];
+        // A fluid row is its own flux source (only ghost rows need the look-up); rows beyond
+        // row_source carry no flux.
+        const std::int32_t p = j < n ? static_cast<std::int32_t>(j) : j < n_source ? source[j] : -1;
         const bool flux = (p >= 0) & (static_cast<std::size_t>(p) != i);
         partner_i[c] = flux ? p : static_cast<std::int32_t>(i);
       }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "sphflood/core/row_split.hpp"
 #include "sphflood/boundaries/buffer_zone.hpp"
 #include "sphflood/boundaries/mirror_walls.hpp"
 #include "sphflood/boundaries/periodic.hpp"
@@ -31,6 +32,10 @@ inline constexpr std::size_t kParallelMin = 4096;
 // when it is done, so that the faster of two unequal cores takes more rows. 2048 and 256
 // measured alike (the claims of one thread are consecutive either way).
 inline constexpr std::size_t kRowsPerTask = 2048;
+
+// The share-out of a pair loop over `rows` rows for the team of `#pragma omp parallel if
+// (rows > kParallelMin)`: one block per thread of that team, claims of kRowsPerTask rows.
+RowSplit pair_loop_split(std::size_t rows);
 
 // The stabilisation term Pi_ij of formulation §2.3, chosen by name.
 enum class Stabilisation {

@@ -135,7 +135,6 @@ class Diffusion {
     double kxx, kxy, kyy;   // rho_q R_q (tensor only)
   };
   std::vector<RowData> row_data_;
-  std::vector<std::int32_t> row_flux_source_;  // row_source[r]: the flux partner, -1 for a wall ghost
   // The pairs of fluid row i, entries offsets[i] .. row_end_[i] of its CSR segment, one per
   // candidate within reach of i or j: the flux partner p = row_source[j] when p >= 0 and p != i,
   // else i itself with zero weights and gradient (a wall ghost, or i's own periodic image).
