@@ -83,8 +83,10 @@ Diffusion::Diffusion(DiffusionSettings settings) : s_(settings) {
 // shared lists give it; a candidate that carries no flux (a wall ghost, or the particle's own
 // periodic image) keeps its slot with zero weights and i as its partner, so that no loop needs
 // a write position that depends on the previous candidate. The second pass applies the
-// normalisation (0.5 (N_i^-1 + N_j^-1), known only once every N_j is) and sums the positivity
-// bound. The sub-steps then read only the pair arrays.
+// normalisation (0.5 (N_i^-1 + N_j^-1), known only once every N_j is), sums the positivity
+// bound and the first sub-step's pair sums; the normalised weights are stored (store_weights)
+// only when a later sub-step or the implicit step reads them. The sub-steps then read only the
+// pair arrays.
 template <int Dim, bool Tensor>
 void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
                             const DiffusivityField& d,
@@ -106,10 +108,6 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   row_sum_.resize(n);
   node_.resize(n);
   first_flux_.resize(n);
-  if (Tensor) {
-    first_gx_.resize(n);
-    first_gy_.resize(n);
-  }
   inv_mass_.resize(n);
   rd_.resize(n);
   row_data_.resize(rows);
@@ -126,41 +124,50 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   }
   // Per fluid particle: rho D (isotropic) or the tensor split D_i = lambda_i I + R_i, lambda_i
   // the smaller eigenvalue (D_T for a flow-aligned tensor), R_i = D_i - lambda_i I positive
-  // semi-definite of rank <= 1 ((D_L - D_T) e e); rd_ = rho lambda and kr = rho R.
-#pragma omp parallel for if (parallel) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    inv_mass_[i] = 1.0 / f.mass[i];
-    if (!Tensor) {
-      rd_[i] = f.rho[i] * d.xx[i];
-      continue;
-    }
-    const double half_tr = 0.5 * (d.xx[i] + d.yy[i]), half_diff = 0.5 * (d.xx[i] - d.yy[i]);
-    const double lambda = std::max(0.0, half_tr - std::sqrt(half_diff * half_diff + d.xy[i] * d.xy[i]));
-    rd_[i] = f.rho[i] * lambda;
-    rxx_[i] = d.xx[i] - lambda;
-    rxy_[i] = d.xy[i];
-    ryy_[i] = d.yy[i] - lambda;
-  }
-  // Per row: what the pair loop reads of a neighbour, in one cache line. A periodic image takes
+  // semi-definite of rank <= 1 ((D_L - D_T) e e); rd_ = rho lambda and kr = rho R. With them,
+  // per row, what the pair loop reads of a neighbour, in one cache line. A periodic image takes
   // h, m and rho of its original p (the ghost rows carry copies), so that the pair (i, j) and
   // its mirror (p, image of i) see the same numbers; rho lambda and rho R are those of the flux
-  // partner p (zero for a wall ghost, which carries no flux).
+  // partner p (zero for a wall ghost, which carries no flux). A fluid row is its own partner
+  // (checked: the pair loop relies on it), so its record is formed in the same loop; the ghost
+  // rows' records follow once every fluid row's values are in. C and m also go into node_ here
+  // for the second pass.
   const std::size_t n_source = row_source.size();
-  bool own_source = n_source >= n;  // a fluid row is its own source (the pair loop relies on it)
-#pragma omp parallel for if (parallel) schedule(static) reduction(&& : own_source)
-  for (std::size_t r = 0; r < rows; ++r) {
-    const std::int32_t p = r < n_source ? row_source[r] : -1;
-    if (r < n) own_source = own_source && p == static_cast<std::int32_t>(r);
-    const std::size_t q = p >= 0 ? static_cast<std::size_t>(p) : r;
+  bool own_source = n_source >= n;
+  const auto record = [&](std::size_t r, std::size_t q, bool flux) {
     RowData& e = row_data_[r];
     e.x = f.x[r];
     e.y = Dim == 2 ? f.y[r] : 0.0;
     e.h = f.h[q];
     e.volume = f.mass[q] / f.rho[q];
-    e.rd = p >= 0 ? rd_[q] : 0.0;
-    e.kxx = Tensor && p >= 0 ? f.rho[q] * rxx_[q] : 0.0;
-    e.kxy = Tensor && p >= 0 ? f.rho[q] * rxy_[q] : 0.0;
-    e.kyy = Tensor && p >= 0 ? f.rho[q] * ryy_[q] : 0.0;
+    e.rd = flux ? rd_[q] : 0.0;
+    e.kxx = Tensor && flux ? f.rho[q] * rxx_[q] : 0.0;
+    e.kxy = Tensor && flux ? f.rho[q] * rxy_[q] : 0.0;
+    e.kyy = Tensor && flux ? f.rho[q] * ryy_[q] : 0.0;
+  };
+  Node* __restrict node = node_.data();
+#pragma omp parallel for if (parallel) schedule(static) reduction(&& : own_source)
+  for (std::size_t i = 0; i < n; ++i) {
+    inv_mass_[i] = 1.0 / f.mass[i];
+    if (!Tensor) {
+      rd_[i] = f.rho[i] * d.xx[i];
+    } else {
+      const double half_tr = 0.5 * (d.xx[i] + d.yy[i]), half_diff = 0.5 * (d.xx[i] - d.yy[i]);
+      const double lambda = std::max(0.0, half_tr - std::sqrt(half_diff * half_diff + d.xy[i] * d.xy[i]));
+      rd_[i] = f.rho[i] * lambda;
+      rxx_[i] = d.xx[i] - lambda;
+      rxy_[i] = d.xy[i];
+      ryy_[i] = d.yy[i] - lambda;
+    }
+    own_source = own_source && i < n_source && row_source[i] == static_cast<std::int32_t>(i);
+    record(i, i, true);
+    node[i].c = f.conc[i];
+    node[i].m = f.mass[i];
+  }
+#pragma omp parallel for if (parallel) schedule(static)
+  for (std::size_t r = n; r < rows; ++r) {
+    const std::int32_t p = r < n_source ? row_source[r] : -1;
+    record(r, p >= 0 ? static_cast<std::size_t>(p) : r, p >= 0);
   }
   if (!own_source) throw NumericalError("diffusion: row_source must name each fluid row itself");
 
@@ -301,12 +308,6 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   // sums of the first sub-step need no tau and are formed here with the final weights, in the
   // order and with the operations of the sub-step's own loop (so the bits are the same): the
   // sub-step then skips that pass over the pairs.
-  Node* __restrict node = node_.data();
-#pragma omp parallel for if (parallel) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    node[i].c = f.conc[i];
-    node[i].m = f.mass[i];
-  }
 #pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const double norm_i = node[i].norm, ci = node[i].c;
@@ -315,7 +316,6 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
       const Node& np = node[partner[k]];
       double a = weight[k] * (0.5 * (norm_i + np.norm));
       if constexpr (Tensor) a += aniso[k];
-      weight[k] = a;
       sum += a;
       const double dc = np.c - ci;
       flux += a * dc;
@@ -327,9 +327,26 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     }
     row_sum_[i] = sum / f.mass[i];
     first_flux_[i] = flux;
-    if constexpr (Tensor) {
-      first_gx_[i] = gx;
-      first_gy_[i] = gy;
+    if constexpr (Tensor) node[i].set_q(f.rho[i], gx, gy, corr_xx_[i], corr_xy_[i], corr_yy_[i],
+                                        rxx_[i], rxy_[i], ryy_[i], Dim);
+  }
+}
+
+// The final weights a_ij (pass 2 forms them for its sums without storing them): only the sub-steps
+// after the first and the implicit step read them. The same operations as pass 2, so the same bits.
+template <bool Tensor>
+void Diffusion::store_weights(std::size_t n, std::span<const std::size_t> offsets) {
+  const std::int32_t* __restrict partner = partner_.data();
+  double* __restrict weight = weight_.data();
+  const double* __restrict aniso = aniso_.data();
+  const Node* __restrict node = node_.data();
+#pragma omp parallel for if (n > swe::kParallelMin) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double norm_i = node[i].norm;
+    for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
+      double a = weight[k] * (0.5 * (norm_i + node[partner[k]].norm));
+      if constexpr (Tensor) a += aniso[k];
+      weight[k] = a;
     }
   }
 }
@@ -385,7 +402,7 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
   double* __restrict anti = anti_.data();
   // Every loop below reads the partners' values from node_ (one cache line per partner) or, the
   // last, their limits from limit_ (four partners per line), and writes only its own particle's.
-  // `first`: c is the C that build_pairs saw, which also set node_'s C and m and formed the
+  // `first`: c is the C that build_pairs saw, which also set node_'s C, m and q and formed the
   // first loop's pair sums.
   Node* node = node_.data();
   limit_.resize(n);
@@ -397,12 +414,9 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
 #pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const double ci = node[i].c, mi = node[i].m;
-    double flux = 0.0, gx = 0.0, gy = 0.0;
-    if (first) {
-      flux = first_flux_[i];
-      gx = first_gx_[i];
-      gy = first_gy_[i];
-    } else {
+    // The first sub-step's sums and q come from the second pass of build_pairs.
+    double flux = first ? first_flux_[i] : 0.0, gx = 0.0, gy = 0.0;
+    if (!first) {
       for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
         const Node& np = node[partner[k]];
         const double dc = np.c - ci;
@@ -416,13 +430,7 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
     node[i].low = low;
     node[i].hi = std::max(ci, low);
     node[i].lo = std::min(ci, low);
-    // Corrected gradient M_i G_i (see build_pairs).
-    const double gxr = gx / f.rho[i], gyr = gy / f.rho[i];
-    gx = corr_xx_[i] * gxr + corr_xy_[i] * gyr;
-    gy = corr_xy_[i] * gxr + corr_yy_[i] * gyr;
-    // q_i / rho_i, stored directly.
-    node[i].qx = (rxx_[i] * gx + rxy_[i] * gy) / f.rho[i];
-    node[i].qy = Dim == 2 ? (rxy_[i] * gx + ryy_[i] * gy) / f.rho[i] : 0.0;
+    if (!first) node[i].set_q(f.rho[i], gx, gy, corr_xx_[i], corr_xy_[i], corr_yy_[i], rxx_[i], rxy_[i], ryy_[i], Dim);
   }
 #pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
@@ -555,6 +563,14 @@ DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
                    (s_.stepping == DiffusionStepping::kAuto && steps > s_.implicit_above);
   auto& c = conc_;
   c.assign(f.conc.begin(), f.conc.begin() + static_cast<std::ptrdiff_t>(n));
+  // The first sub-step needs only the sums of build_pairs; the weights themselves only the
+  // next ones and the implicit step.
+  if (stats.implicit || steps > 1.0) {
+    if (tensor)
+      store_weights<true>(n, offsets);
+    else
+      store_weights<false>(n, offsets);
+  }
   if (stats.implicit) {
     stats.substeps = 1;
     implicit_step(f, c, n, offsets, dt, stats);

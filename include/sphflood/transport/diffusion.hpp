@@ -110,6 +110,8 @@ class Diffusion {
   void build_pairs(const particles::FluidParticles& f, std::size_t n_fluid,
                    const DiffusivityField& d, std::span<const std::size_t> offsets,
                    std::span<const std::int32_t> row_source, const CandidatePairs& pairs);
+  template <bool Tensor>
+  void store_weights(std::size_t n, std::span<const std::size_t> offsets);
   void explicit_isotropic_step(std::vector<double>& c, std::size_t n, std::span<const std::size_t> offsets,
                                double tau, bool first);
   template <int Dim>
@@ -140,14 +142,15 @@ class Diffusion {
   // else i itself with zero weights and gradient (a wall ghost, or i's own periodic image).
   std::vector<std::size_t> row_end_;
   std::vector<std::int32_t> partner_;  // p
-  std::vector<double> weight_;         // a_ij >= 0, symmetric: m_i dC_i = tau sum_o a_o (C_p - C_i)
+  std::vector<double> weight_;         // a_ij >= 0, symmetric: m_i dC_i = tau sum_o a_o (C_p - C_i);
+                                       // before normalisation unless store_weights ran
   std::vector<double> gdx_, gdy_;      // grad_bar W_ij = g_ij (x_i - x_j): its components (tensor only)
   std::vector<double> aniso_;          // the clipped rank-one part of weight_ (tensor only)
   std::vector<double> row_sum_;        // sum_o a_o / m_i (the positivity bound is its inverse)
   std::vector<double> inv_mass_;       // 1 / m_i
-  // The first sub-step's pair sums, formed in build_pairs' second pass while it finalises the
-  // weights (they need no tau): sum_j a_ij (C_j - C_i) and the gradient sum of G_i.
-  std::vector<double> first_flux_, first_gx_, first_gy_;
+  // The first sub-step's flux sum sum_j a_ij (C_j - C_i), formed in build_pairs' second pass
+  // with the final weights (it needs no tau; for a tensor that pass also sets node_'s q).
+  std::vector<double> first_flux_;
   std::vector<double> corr_xx_, corr_xy_, corr_yy_;  // tensor: gradient correction M_i
   std::vector<double> rd_;             // rho_i D_i (isotropic) or rho_i lambda_i (tensor)
   std::vector<double> rxx_, rxy_, ryy_;  // tensor split D_i = lambda_i I + R_i: R_i
@@ -157,6 +160,14 @@ class Diffusion {
   // larger and smaller of C and C^L (the limiter's local extrema).
   struct alignas(64) Node {
     double c, m, norm, low, qx, qy, hi, lo;
+    // q / rho = R M G / rho from the gradient sum (gx, gy) = rho G, M = corr and R = r.
+    void set_q(double rho, double gx, double gy, double cxx, double cxy, double cyy, double rxx,
+               double rxy, double ryy, int dim) {
+      const double gxr = gx / rho, gyr = gy / rho;
+      const double mx = cxx * gxr + cxy * gyr, my = cxy * gxr + cyy * gyr;
+      qx = (rxx * mx + rxy * my) / rho;
+      qy = dim == 2 ? (rxy * mx + ryy * my) / rho : 0.0;
+    }
   };
   std::vector<Node> node_;
   // Zalesak's R+ and R- per fluid particle, written by the loop that reads node_ and read by
