@@ -194,6 +194,24 @@ def sci(x):
     return "n/a" if x != x else f"{x:.3g}"
 
 
+def paired_cost(records, label, particles=100000):
+    """The cost of `label` over the hydrodynamics-only runs between runs: for every round and core,
+    the hydrodynamics-only rate per CPU second (1 thread, same N) over the rate of `label` in the
+    same round on the same core, less 1. run_bench.sh runs the two a minute apart at most, pinned
+    to the same core. Returns (median, lowest, highest, pairs), or None for records without
+    rounds (older results)."""
+    def pick(lab):
+        return {(r["round"], r["cpu"], r["particles"]): r for r in records
+                if r["label"] == lab and r["threads"] == 1 and abs(r["particles"] - particles) < 0.1 * particles
+                and r.get("round") is not None and r.get("cpu") is not None}
+    hydro, other = pick("hydro"), pick(label)
+    costs = [hydro[k]["particle_steps_per_cpu_s"] / other[k]["particle_steps_per_cpu_s"] - 1.0
+             for k in other if k in hydro]
+    if not costs:
+        return None
+    return statistics.median(costs), min(costs), max(costs), len(costs)
+
+
 def find_key(g, label, threads, particles=None):
     """The key (label, particles, threads) that find() picks, or None."""
     best = None
@@ -281,10 +299,14 @@ def main():
     w("## Transport at N = 1e5, 1 thread")
     w("")
     base = find(g, "hydro", 1, 100000)
-    w("Cost over hydrodynamics, two ways: *in the run* is the transport time over the rest of the "
-      "step in the same runs (share / (1 - share)), which a slow spell of the shared machine does not "
-      "bias; *between runs* compares the rate per CPU second with the hydrodynamics-only runs of the "
-      "same rounds.")
+    w("Cost over hydrodynamics, two ways. *Between runs* is what a run with transport costs more "
+      "than the same run without: for every round and core, the hydrodynamics-only rate per CPU "
+      "second over the transport run's, each transport run set against the hydrodynamics-only run "
+      "a minute before it on the same core (median, with the range over the pairs). It counts "
+      "everything transport adds, also outside its own phase (the force pass keeps its candidate "
+      "lists and kernel gradients for the diffusion; the transport's arrays displace the flow "
+      "solver's from the caches), and is the figure the target is judged by. *In the run* is the "
+      "transport phase alone over the rest of the step in the same runs (share / (1 - share)).")
     w("")
     w("| transport | particle-steps/s | per CPU s | share transport | cost in the run | cost between runs (per CPU s) |")
     w("|---|---|---|---|---|---|")
@@ -293,10 +315,17 @@ def main():
         rs = find(g, lab, 1, 100000)
         if not rs:
             continue
-        extra = (med(base, "particle_steps_per_cpu_s") / med(rs, "particle_steps_per_cpu_s") - 1.0) if base else float("nan")
         share = med(rs, "share_transport")
+        paired = paired_cost(rec, lab) if lab != "hydro" else None
+        if paired:
+            between = f"{100 * paired[0]:+.1f} % ({100 * paired[1]:+.1f} to {100 * paired[2]:+.1f}, {paired[3]} pairs)"
+        elif lab == "hydro":
+            between = "-"
+        else:
+            extra = (med(base, "particle_steps_per_cpu_s") / med(rs, "particle_steps_per_cpu_s") - 1.0) if base else float("nan")
+            between = f"{100 * extra:+.1f} % (medians of all runs)"
         w(f"| {name} | {sci(med(rs, 'particle_steps_per_s'))} | {sci(med(rs, 'particle_steps_per_cpu_s'))} | "
-          f"{share:.3f} | {100 * share / (1.0 - share):+.1f} % | {100 * extra:+.1f} % |")
+          f"{share:.3f} | {100 * share / (1.0 - share):+.1f} % | {between} |")
     w("")
     if base and len(base) > 1:
         rates = sorted(r["particle_steps_per_cpu_s"] for r in base)
@@ -350,14 +379,18 @@ def main():
         row("memory <= 600 bytes per fluid particle at 1e6", f"{b:.0f}", b <= 600)
     el = find(g, "elder", 1, 100000)
     if el and base:
-        extra = med(base, "particle_steps_per_cpu_s") / med(el, "particle_steps_per_cpu_s") - 1.0
         share = med(el, "share_transport")
         inrun = share / (1.0 - share)
-        row("Elder transport adds <= 40 % to hydrodynamics",
-            f"{100 * inrun:+.1f} % in the run, {100 * extra:+.1f} % between runs (per CPU s)", inrun <= 0.40)
+        paired = paired_cost(rec, "elder")
+        extra = paired[0] if paired else (med(base, "particle_steps_per_cpu_s") /
+                                          med(el, "particle_steps_per_cpu_s") - 1.0)
+        row("Elder transport adds <= 40 % to the hydrodynamics-only cost",
+            f"{100 * extra:+.1f} % between runs (per CPU s, paired by round and core); the transport "
+            f"phase alone {100 * inrun:+.1f} % in the run", extra <= 0.40)
     d0 = find(g, "isotropic_d0", 1, 100000)
     if d0 and base:
-        extra = med(base, "particle_steps_per_cpu_s") / med(d0, "particle_steps_per_cpu_s") - 1.0
+        paired = paired_cost(rec, "isotropic_d0")
+        extra = paired[0] if paired else med(base, "particle_steps_per_cpu_s") / med(d0, "particle_steps_per_cpu_s") - 1.0
         row("D = 0 adds nothing measurable", f"{100 * extra:+.1f} % (per CPU s), share {med(d0, 'share_transport'):.4f}",
             med(d0, "share_transport") < 0.005)
     res = find(g, "reservoir", 1)
@@ -367,7 +400,7 @@ def main():
             r >= 5e5)
     w("")
     if a.compare:
-        bg = groups(load(a.compare))
+        bg, _ = split_cores(groups(load(a.compare)))  # the faster core, as for the runs above
         w("## Before and after the optimisation")
         w("")
         w("Baseline: the same runs with the executable before the optimisation (`run_bench.sh --baseline --exe ...`), "

@@ -47,20 +47,26 @@ RESULTS="$OUT/results.jsonl"
 CONFIGS=()
 queue() { CONFIGS+=("$*"); }
 
+# The one-thread runs at N = 1e5 with and without transport come one after the other, so that
+# the report can set each transport run against the hydrodynamics-only run of the same round on
+# the same core, a minute apart at most (the cores' speeds drift from minute to minute).
 if [ "$BASELINE" = 1 ]; then
-  for t in 1 2; do queue hydro --particles 100000 --steps 30 --threads "$t" --transport none; done
+  queue hydro --particles 100000 --steps 30 --threads 1 --transport none
   queue elder --particles 100000 --steps 30 --threads 1 --transport elder
+  queue hydro --particles 100000 --steps 30 --threads 2 --transport none
   queue reservoir --scene data_samples/reservoir/scene.toml --steps 200 --threads 1
 else
-  SIZES="10000:200 100000:30"
+  queue hydro --particles 100000 --steps 30 --threads 1 --transport none
+  queue elder --particles 100000 --steps 30 --threads 1 --transport elder
+  queue isotropic --particles 100000 --steps 30 --threads 1 --transport isotropic --diffusivity 0.1
+  queue isotropic_d0 --particles 100000 --steps 30 --threads 1 --transport isotropic --diffusivity 0
+  queue hydro --particles 100000 --steps 30 --threads 2 --transport none
+  SIZES="10000:200"
   [ "$QUICK" = 1 ] || SIZES="$SIZES 1000000:8"
   for entry in $SIZES; do
     n="${entry%%:*}"; k="${entry##*:}"
     for t in 1 2; do queue hydro --particles "$n" --steps "$k" --threads "$t" --transport none; done
   done
-  queue isotropic --particles 100000 --steps 30 --threads 1 --transport isotropic --diffusivity 0.1
-  queue isotropic_d0 --particles 100000 --steps 30 --threads 1 --transport isotropic --diffusivity 0
-  queue elder --particles 100000 --steps 30 --threads 1 --transport elder
   for t in 1 2; do queue reservoir --scene data_samples/reservoir/scene.toml --steps 200 --threads "$t"; done
 fi
 # One-thread runs go to both cores at once, one copy pinned to each (taskset): the two cores of
@@ -69,9 +75,10 @@ fi
 # carries its "cpu"; the report takes the faster core's runs and names the other's.
 PAIR=0
 if command -v taskset >/dev/null && [ "$(nproc)" -ge 2 ]; then PAIR=1; fi
-# A bench record (JSON on stdin) with its label and the core it was pinned to ("-": none).
+# A bench record (JSON on stdin) with its label, the round and the core it was pinned to ("-":
+# none).
 tag() {
-  python3 -c 'import json,sys; r=json.loads(sys.stdin.read()); r["label"]=sys.argv[1]; r["cpu"]=None if sys.argv[2]=="-" else int(sys.argv[2]); print(json.dumps(r))' "$label" "$1"
+  python3 -c 'import json,sys; r=json.loads(sys.stdin.read()); r["label"]=sys.argv[1]; r["round"]=int(sys.argv[2]); r["cpu"]=None if sys.argv[3]=="-" else int(sys.argv[3]); print(json.dumps(r))' "$label" "$rep" "$1"
 }
 for rep in $(seq 1 "$REPS"); do
   for config in "${CONFIGS[@]}"; do
