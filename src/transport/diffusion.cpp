@@ -108,6 +108,10 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   row_sum_.resize(n);
   node_.resize(n);
   first_flux_.resize(n);
+  if (Tensor) {
+    first_gx_.resize(n);
+    first_gy_.resize(n);
+  }
   inv_mass_.resize(n);
   rd_.resize(n);
   row_data_.resize(rows);
@@ -327,8 +331,10 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     }
     row_sum_[i] = sum / f.mass[i];
     first_flux_[i] = flux;
-    if constexpr (Tensor) node[i].set_q(f.rho[i], gx, gy, corr_xx_[i], corr_xy_[i], corr_yy_[i],
-                                        rxx_[i], rxy_[i], ryy_[i], Dim);
+    if constexpr (Tensor) {
+      first_gx_[i] = gx;
+      first_gy_[i] = gy;
+    }
   }
 }
 
@@ -402,7 +408,7 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
   double* __restrict anti = anti_.data();
   // Every loop below reads the partners' values from node_ (one cache line per partner) or, the
   // last, their limits from limit_ (four partners per line), and writes only its own particle's.
-  // `first`: c is the C that build_pairs saw, which also set node_'s C, m and q and formed the
+  // `first`: c is the C that build_pairs saw, which also set node_'s C and m and formed the
   // first loop's pair sums.
   Node* node = node_.data();
   limit_.resize(n);
@@ -414,9 +420,12 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
 #pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const double ci = node[i].c, mi = node[i].m;
-    // The first sub-step's sums and q come from the second pass of build_pairs.
-    double flux = first ? first_flux_[i] : 0.0, gx = 0.0, gy = 0.0;
-    if (!first) {
+    double flux = 0.0, gx = 0.0, gy = 0.0;
+    if (first) {
+      flux = first_flux_[i];
+      gx = first_gx_[i];
+      gy = first_gy_[i];
+    } else {
       for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
         const Node& np = node[partner[k]];
         const double dc = np.c - ci;
@@ -430,7 +439,13 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
     node[i].low = low;
     node[i].hi = std::max(ci, low);
     node[i].lo = std::min(ci, low);
-    if (!first) node[i].set_q(f.rho[i], gx, gy, corr_xx_[i], corr_xy_[i], corr_yy_[i], rxx_[i], rxy_[i], ryy_[i], Dim);
+    // Corrected gradient M_i G_i (see build_pairs).
+    const double gxr = gx / f.rho[i], gyr = gy / f.rho[i];
+    gx = corr_xx_[i] * gxr + corr_xy_[i] * gyr;
+    gy = corr_xy_[i] * gxr + corr_yy_[i] * gyr;
+    // q_i / rho_i, stored directly.
+    node[i].qx = (rxx_[i] * gx + rxy_[i] * gy) / f.rho[i];
+    node[i].qy = Dim == 2 ? (rxy_[i] * gx + ryy_[i] * gy) / f.rho[i] : 0.0;
   }
 #pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {

@@ -148,9 +148,9 @@ class Diffusion {
   std::vector<double> aniso_;          // the clipped rank-one part of weight_ (tensor only)
   std::vector<double> row_sum_;        // sum_o a_o / m_i (the positivity bound is its inverse)
   std::vector<double> inv_mass_;       // 1 / m_i
-  // The first sub-step's flux sum sum_j a_ij (C_j - C_i), formed in build_pairs' second pass
-  // with the final weights (it needs no tau; for a tensor that pass also sets node_'s q).
-  std::vector<double> first_flux_;
+  // The first sub-step's pair sums, formed in build_pairs' second pass with the final weights
+  // (they need no tau): sum_j a_ij (C_j - C_i) and the gradient sum of G_i.
+  std::vector<double> first_flux_, first_gx_, first_gy_;
   std::vector<double> corr_xx_, corr_xy_, corr_yy_;  // tensor: gradient correction M_i
   std::vector<double> rd_;             // rho_i D_i (isotropic) or rho_i lambda_i (tensor)
   std::vector<double> rxx_, rxy_, ryy_;  // tensor split D_i = lambda_i I + R_i: R_i
@@ -160,14 +160,6 @@ class Diffusion {
   // larger and smaller of C and C^L (the limiter's local extrema).
   struct alignas(64) Node {
     double c, m, norm, low, qx, qy, hi, lo;
-    // q / rho = R M G / rho from the gradient sum (gx, gy) = rho G, M = corr and R = r.
-    void set_q(double rho, double gx, double gy, double cxx, double cxy, double cyy, double rxx,
-               double rxy, double ryy, int dim) {
-      const double gxr = gx / rho, gyr = gy / rho;
-      const double mx = cxx * gxr + cxy * gyr, my = cxy * gxr + cyy * gyr;
-      qx = (rxx * mx + rxy * my) / rho;
-      qy = dim == 2 ? (rxy * mx + ryy * my) / rho : 0.0;
-    }
   };
   std::vector<Node> node_;
   // Zalesak's R+ and R- per fluid particle, written by the loop that reads node_ and read by
