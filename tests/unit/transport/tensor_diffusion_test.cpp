@@ -200,6 +200,58 @@ TEST(ImplicitDiffusion, AgreesWithExplicitAtSmallSteps) {
   EXPECT_GT(worst, 0.0);
 }
 
+// A flow step cut into sub-steps is those sub-steps taken one call at a time, to the last bit:
+// the first sub-step works from the second pass's sums, the later ones from the stored
+// normalised weights (which must be those same weights), for both operators.
+TEST(Diffusion, SubStepsAreSingleStepsOfTheSameLength) {
+  for (const bool tensor : {false, true}) {
+    Lattice a(24, 0.2, square), b(24, 0.2, square);
+    const auto k = tensor ? uniform_tensor(a.f.size(), 10.0, 1.0, 0.5) : uniform_tensor(a.f.size(), 5.0, 5.0, 0.0);
+    transport::DiffusionSettings s;
+    s.op = tensor ? transport::DiffusionOperator::kTensor : transport::DiffusionOperator::kIsotropic;
+    s.stepping = transport::DiffusionStepping::kExplicit;
+    transport::Diffusion da(s), db(s);
+    // The positivity bound depends on the pairs and D only; 2.5 bounds make 3 sub-steps, each
+    // of which is one sub-step on its own.
+    Lattice probe(24, 0.2, square);
+    const double bound = s.safety * probe.advance(da, k, 1e-6).stable_dt;
+    const double dt = 2.5 * bound;
+    const auto whole = a.advance(da, k, dt);
+    ASSERT_EQ(whole.substeps, 3) << tensor;
+    for (int part = 0; part < 3; ++part) ASSERT_EQ(b.advance(db, k, dt / 3).substeps, 1) << tensor;
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < a.f.size(); ++i) differ += a.f.conc[i] != b.f.conc[i];
+    EXPECT_EQ(differ, 0u) << (tensor ? "tensor" : "isotropic");
+  }
+}
+
+// Backward Euler over a step far below the positivity bound is one explicit step to first
+// order: (M + tau L)^-1 M C = C - tau M^-1 L C + O(tau^2), so the two changes of C differ by
+// O(tau) of their size. Measured at tau = 1e-3 bounds: 7.3e-4 of the largest change (7.3e-5 at
+// 1e-4 bounds, so it is that term); the bound is 2e-3. The implicit system built from the
+// weights before their normalisation gave 0.19.
+TEST(ImplicitDiffusion, TinyStepIsTheExplicitStep) {
+  Lattice a(24, 0.2, square), b(24, 0.2, square);
+  const std::vector<double> c0 = a.f.conc;
+  const auto k = uniform_tensor(a.f.size(), 5.0, 5.0, 0.0);
+  transport::DiffusionSettings se, si;
+  se.stepping = transport::DiffusionStepping::kExplicit;
+  si.stepping = transport::DiffusionStepping::kImplicit;
+  transport::Diffusion de(se), di(si);
+  Lattice probe(24, 0.2, square);
+  const double dt = 1e-3 * se.safety * probe.advance(de, k, 1e-6).stable_dt;
+  ASSERT_EQ(a.advance(de, k, dt).substeps, 1);
+  ASSERT_TRUE(b.advance(di, k, dt).implicit);
+  double largest = 0.0, worst = 0.0;
+  for (std::size_t i = 0; i < a.f.size(); ++i) {
+    largest = std::max(largest, std::abs(a.f.conc[i] - c0[i]));
+    worst = std::max(worst, std::abs(a.f.conc[i] - b.f.conc[i]));
+  }
+  std::printf("implicit vs explicit change at 1e-3 bounds: %.2e of the largest change\n", worst / largest);
+  ASSERT_GT(largest, 0.0);
+  EXPECT_LT(worst, 2e-3 * largest);
+}
+
 TEST(TensorDiffusion, IsotropicOperatorRefusesAnisotropicD) {
   Lattice l(10, 0.0, square);
   const auto k = uniform_tensor(l.f.size(), 10.0, 1.0, 0.3);
