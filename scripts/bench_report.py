@@ -143,6 +143,22 @@ CHANGES = [
     "Benchmark (2026-12-18, second session): BM_Diffusion makes one call before its timed loop; "
     "the first touch of its pair arrays (about 120 MB at 1e5) had weighed on the few iterations "
     "of a short run (413 ms reported for 29 ms of work).",
+    "Transport set-up (2026-12-18, third session): the diffusion's per-particle set-up is one pass "
+    "over the fluid rows (the split of D, the row records, C and m for the second pass) and one "
+    "over the ghost rows instead of three passes, and the second pass no longer writes the "
+    "normalised weights back: only a later sub-step or the implicit step reads them, and they are "
+    "then stored by a pass of their own with the same operations. The same bits. perf on the "
+    "Elder bench at 1e5, one core: the transport's functions 19.9 -> 19.3 % of the samples, within "
+    "this machine's noise.",
+    "Measured and not kept (2026-12-18, third session): the force pass handing each row's pairs "
+    "to the diffusion while they are in its scratch, instead of storing candidate indices and "
+    "kernel gradients (12 bytes a candidate) for it: the same bits and 340 bytes a particle less "
+    "in transport runs, but the first pair pass cost as much inside the force pass as on its own "
+    "(Elder bench 1e5, alternated on each core: 0.99 and 1.02 of the old time; 2 threads 1.01); "
+    "the pair arrays in single precision (slower: a conversion at every load of the scalar pair "
+    "loops); the limiter loop over copied partner records with blocked sums (1.7x slower); two "
+    "rows' sums interleaved in the first pass (BM_Diffusion tensor 1.13-1.19x slower); 256-bit "
+    "vectors for the diffusion (no change).",
     "Build: for the build machine's CPU by default (`SPHFLOOD_NATIVE`, -march=native; AVX-512 "
     "here), with fused multiply-add contraction off so that a pair's term rounds alike in both "
     "rows and the pairwise exchanges still cancel exactly; results change by round-off only "
