@@ -213,8 +213,8 @@ def sci(x):
 def paired_cost(records, label, particles=100000):
     """The cost of `label` over the hydrodynamics-only runs between runs: for every round and core,
     the hydrodynamics-only rate per CPU second (1 thread, same N) over the rate of `label` in the
-    same round on the same core, less 1. run_bench.sh runs the two a minute apart at most, pinned
-    to the same core. Returns (median, lowest, highest, pairs), or None for records without
+    same round on the same core, less 1. run_bench.sh runs the two less than a minute apart,
+    pinned to the same core. Returns (median, lowest, highest, pairs), or None for records without
     rounds (older results)."""
     def pick(lab):
         return {(r["round"], r["cpu"], r["particles"]): r for r in records
@@ -318,7 +318,7 @@ def main():
     w("Cost over hydrodynamics, two ways. *Between runs* is what a run with transport costs more "
       "than the same run without: for every round and core, the hydrodynamics-only rate per CPU "
       "second over the transport run's, each transport run set against the hydrodynamics-only run "
-      "a minute before it on the same core (median, with the range over the pairs). It counts "
+      "less than a minute before it on the same core (median, with the range over the pairs). It counts "
       "everything transport adds, also outside its own phase (the force pass keeps its candidate "
       "lists and kernel gradients for the diffusion; the transport's arrays displace the flow "
       "solver's from the caches), and is the figure the target is judged by. *In the run* is the "

@@ -49,7 +49,7 @@ queue() { CONFIGS+=("$*"); }
 
 # The one-thread runs at N = 1e5 with and without transport come one after the other, so that
 # the report can set each transport run against the hydrodynamics-only run of the same round on
-# the same core, a minute apart at most (the cores' speeds drift from minute to minute).
+# the same core, less than a minute apart (the cores' speeds drift from minute to minute).
 if [ "$BASELINE" = 1 ]; then
   queue hydro --particles 100000 --steps 30 --threads 1 --transport none
   queue elder --particles 100000 --steps 30 --threads 1 --transport elder
