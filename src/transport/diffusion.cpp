@@ -30,6 +30,16 @@ struct PairScratch {
   }
 };
 
+// The normalised pair weight a_ij from the weight before normalisation, the two particles'
+// lattice factors and (tensor) the clipped rank-one weight: one expression for the second pass's
+// sums and for store_weights, so that the stored weights are those the sums used.
+template <bool Tensor>
+inline double final_weight(double weight, double norm_i, double norm_j, double aniso) {
+  double a = weight * (0.5 * (norm_i + norm_j));
+  if constexpr (Tensor) a += aniso;
+  return a;
+}
+
 }  // namespace
 
 PairMean pair_mean_from_name(const std::string& name) {
@@ -112,7 +122,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     first_gx_.resize(n);
     first_gy_.resize(n);
   }
-  inv_mass_.resize(n);
+  if (!Tensor) inv_mass_.resize(n);
   rd_.resize(n);
   row_data_.resize(rows);
   if (Tensor) {
@@ -152,8 +162,8 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   Node* __restrict node = node_.data();
 #pragma omp parallel for if (parallel) schedule(static) reduction(&& : own_source)
   for (std::size_t i = 0; i < n; ++i) {
-    inv_mass_[i] = 1.0 / f.mass[i];
     if (!Tensor) {
+      inv_mass_[i] = 1.0 / f.mass[i];  // read only by the isotropic sub-step
       rd_[i] = f.rho[i] * d.xx[i];
     } else {
       const double half_tr = 0.5 * (d.xx[i] + d.yy[i]), half_diff = 0.5 * (d.xx[i] - d.yy[i]);
@@ -318,8 +328,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     double sum = 0.0, flux = 0.0, gx = 0.0, gy = 0.0;
     for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
       const Node& np = node[partner[k]];
-      double a = weight[k] * (0.5 * (norm_i + np.norm));
-      if constexpr (Tensor) a += aniso[k];
+      const double a = final_weight<Tensor>(weight[k], norm_i, np.norm, Tensor ? aniso[k] : 0.0);
       sum += a;
       const double dc = np.c - ci;
       flux += a * dc;
@@ -349,11 +358,8 @@ void Diffusion::store_weights(std::size_t n, std::span<const std::size_t> offset
 #pragma omp parallel for if (n > swe::kParallelMin) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const double norm_i = node[i].norm;
-    for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
-      double a = weight[k] * (0.5 * (norm_i + node[partner[k]].norm));
-      if constexpr (Tensor) a += aniso[k];
-      weight[k] = a;
-    }
+    for (std::size_t k = offsets[i]; k < row_end_[i]; ++k)
+      weight[k] = final_weight<Tensor>(weight[k], norm_i, node[partner[k]].norm, Tensor ? aniso[k] : 0.0);
   }
 }
 
@@ -578,6 +584,10 @@ DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
                    (s_.stepping == DiffusionStepping::kAuto && steps > s_.implicit_above);
   auto& c = conc_;
   c.assign(f.conc.begin(), f.conc.begin() + static_cast<std::ptrdiff_t>(n));
+  // Explicit steps need at most a few million sub-steps; beyond that the run is hopeless.
+  if (!stats.implicit && steps > 1e7)
+    throw NumericalError("explicit pollutant diffusion would need " + std::to_string(steps) +
+                         " sub-steps in one flow step; set transport.stepping = \"auto\" or \"implicit\"");
   // The first sub-step needs only the sums of build_pairs; the weights themselves only the
   // next ones and the implicit step.
   if (stats.implicit || steps > 1.0) {
@@ -590,10 +600,6 @@ DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
     stats.substeps = 1;
     implicit_step(f, c, n, offsets, dt, stats);
   } else {
-    // Explicit steps need at most a few million sub-steps; beyond that the run is hopeless.
-    if (steps > 1e7)
-      throw NumericalError("explicit pollutant diffusion would need " + std::to_string(steps) +
-                           " sub-steps in one flow step; set transport.stepping = \"auto\" or \"implicit\"");
     stats.substeps = static_cast<int>(steps);
     const double tau = dt / stats.substeps;
     for (int k = 0; k < stats.substeps; ++k) {

@@ -147,7 +147,7 @@ class Diffusion {
   std::vector<double> gdx_, gdy_;      // grad_bar W_ij = g_ij (x_i - x_j): its components (tensor only)
   std::vector<double> aniso_;          // the clipped rank-one part of weight_ (tensor only)
   std::vector<double> row_sum_;        // sum_o a_o / m_i (the positivity bound is its inverse)
-  std::vector<double> inv_mass_;       // 1 / m_i
+  std::vector<double> inv_mass_;       // 1 / m_i (isotropic operator only)
   // The first sub-step's pair sums, formed in build_pairs' second pass with the final weights
   // (they need no tau): sum_j a_ij (C_j - C_i) and the gradient sum of G_i.
   std::vector<double> first_flux_, first_gx_, first_gy_;
