@@ -50,7 +50,8 @@ DamBreak make_dam_break(const DamBreakOptions& o) {
   for (int a = 0; a < n; ++a)
     for (int b = 0; b < n; ++b) {
       const double x = (a + 0.5) * dx, y = (b + 0.5) * dx;
-      const double c = x > 0.5 * n * dx ? 1.0 : 0.0;  // the half next to the dam at x = n dx
+      // The half next to the dam at x = n dx, or a ramp up to it.
+      const double c = o.ramp ? x / (n * dx) : x > 0.5 * n * dx ? 1.0 : 0.0;
       f.add(x, y, mass, kWaterDensity * o.depth, kappa * dx, c);
     }
 
@@ -97,6 +98,7 @@ StepTiming time_steps(integrate::Simulation& sim, long warmup, long steps) {
   const auto step = [&sim] { sim.advance_step(sim.time() + 10.0 * sim.last_dt()); };
   for (long k = 0; k < warmup; ++k) step();
   sim.reset_phase_times();
+  const integrate::TransportTotals before = sim.transport_totals();
   StepTiming t;
   double particle_steps = 0.0;
   const double cpu_start = process_cpu_seconds();
@@ -113,6 +115,10 @@ StepTiming time_steps(integrate::Simulation& sim, long warmup, long steps) {
   t.steps = steps;
   t.particles = sim.fluid_count();
   t.particle_steps_per_s = t.wall_s > 0.0 ? particle_steps / t.wall_s : 0.0;
+  const integrate::TransportTotals& after = sim.transport_totals();
+  if (after.limiter_rows > before.limiter_rows)
+    t.quiet_share = static_cast<double>(after.quiet_rows - before.quiet_rows) /
+                    static_cast<double>(after.limiter_rows - before.limiter_rows);
   if (t.wall_s > 0.0) {
     const integrate::PhaseTimes p = sim.phase_times();
     t.shares = {p.neighbours / t.wall_s, p.density / t.wall_s, p.forces / t.wall_s, p.transport / t.wall_s,

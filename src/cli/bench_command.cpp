@@ -20,6 +20,8 @@ int run_bench(const BenchOptions& o) {
   if (o.threads < 1) throw InputError("--threads " + std::to_string(o.threads) + ": at least one thread");
   if (o.particles < 4) throw InputError("--particles " + std::to_string(o.particles) + ": at least 4");
   const bench::Transport transport = bench::transport_from_name(o.transport);
+  if (o.concentration != "step" && o.concentration != "ramp")
+    throw InputError("--concentration must be step or ramp (got \"" + o.concentration + "\")");
   if (o.scene.empty() && !o.assignments.empty()) throw InputError("--set needs --scene (it overrides scene keys)");
   omp_set_num_threads(o.threads);
 
@@ -41,6 +43,7 @@ int run_bench(const BenchOptions& o) {
     d.particles = static_cast<std::size_t>(o.particles);
     d.transport = transport;
     d.diffusivity = o.diffusivity;
+    d.ramp = o.concentration == "ramp";
     bench::DamBreak scene = bench::make_dam_break(d);
     dam_sim = std::make_unique<integrate::Simulation>(std::move(scene.particles), scene.config);
     sim = dam_sim.get();
@@ -55,6 +58,7 @@ int run_bench(const BenchOptions& o) {
     nlohmann::json j = {
         {"scene", what},
         {"transport", o.scene.empty() ? bench::to_string(transport) : "scene"},
+        {"concentration", o.scene.empty() ? o.concentration : "scene"},
         {"particles", t.particles},
         {"steps", t.steps},
         {"warmup_steps", o.warmup},
@@ -69,6 +73,7 @@ int run_bench(const BenchOptions& o) {
         {"share_forces", t.shares.forces},
         {"share_transport", t.shares.transport},
         {"share_bookkeeping", t.shares.bookkeeping},
+        {"limiter_quiet_share", t.quiet_share},
         {"peak_rss_bytes", peak},
         {"bytes_per_particle", bytes_per_particle},
         {"memory_method", "(peak RSS - RSS before the particles were built) / particles"},
@@ -77,7 +82,10 @@ int run_bench(const BenchOptions& o) {
     return 0;
   }
   std::printf("scene                  %s\n", what.c_str());
-  if (o.scene.empty()) std::printf("transport              %s\n", bench::to_string(transport).c_str());
+  if (o.scene.empty()) {
+    std::printf("transport              %s\n", bench::to_string(transport).c_str());
+    std::printf("pollutant              %s\n", o.concentration.c_str());
+  }
   std::printf("particles              %zu\n", t.particles);
   std::printf("steps                  %ld (after %ld warm-up steps)\n", t.steps, o.warmup);
   std::printf("threads                %d\n", o.threads);
@@ -90,6 +98,8 @@ int run_bench(const BenchOptions& o) {
   std::printf("share forces           %.3f\n", t.shares.forces);
   std::printf("share transport        %.3f\n", t.shares.transport);
   std::printf("share bookkeeping      %.3f\n", t.shares.bookkeeping);
+  if (t.quiet_share > 0.0)
+    std::printf("limiter skipped        %.3f of the particle sub-steps (C uniform around them)\n", t.quiet_share);
   std::printf("peak resident memory   %.1f MiB\n", static_cast<double>(peak) / (1024.0 * 1024.0));
   std::printf("bytes per particle     %.0f  (peak RSS - RSS before the particles, / particles)\n",
               bytes_per_particle);

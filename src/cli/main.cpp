@@ -93,9 +93,14 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--threads", bench.threads, "OpenMP threads (default 1)");
   auto* bench_transport = bench_cmd->add_option("--transport", bench.transport, "none | isotropic | elder (default none)");
   bench_cmd->add_option("--diffusivity", bench.diffusivity, "D (m^2/s) of --transport isotropic (default 0.1)");
+  auto* bench_concentration = bench_cmd->add_option(
+      "--concentration", bench.concentration,
+      "The pollutant: step (C = 1 in the half next to the dam) or ramp (C rising across the reservoir, "
+      "uniform nowhere) (default step)");
   bench_cmd->add_option("--scene", bench.scene, "Time this scene (as `sphflood run` builds it) instead")
       ->excludes(bench_particles)
-      ->excludes(bench_transport);
+      ->excludes(bench_transport)
+      ->excludes(bench_concentration);
   bench_cmd->add_option("--set", bench.assignments, "Override a key of --scene: --set key=value");
   bench_cmd->add_flag("--json", bench.json, "Print one JSON object");
   bench_cmd->add_flag("--quiet,-q", quiet, "Only print errors");

@@ -451,6 +451,8 @@ void Simulation::diffuse(double dt) {
     t.max_substeps = std::max(t.max_substeps, diffusion_stats_.substeps);
   }
   if (diffusion_stats_.tensor) ++t.tensor_steps;
+  t.limiter_rows += diffusion_stats_.limiter_rows;
+  t.quiet_rows += diffusion_stats_.quiet_rows;
   t.clamp_mass += diffusion_stats_.clamp_mass;
 }
 

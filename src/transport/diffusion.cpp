@@ -121,6 +121,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   if (Tensor) {
     first_gx_.resize(n);
     first_gy_.resize(n);
+    varies_.resize(n);
   }
   if (!Tensor) inv_mass_.resize(n);
   rd_.resize(n);
@@ -326,6 +327,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   for (std::size_t i = 0; i < n; ++i) {
     const double norm_i = node[i].norm, ci = node[i].c;
     double sum = 0.0, flux = 0.0, gx = 0.0, gy = 0.0;
+    bool varies = false;
     for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
       const Node& np = node[partner[k]];
       const double a = final_weight<Tensor>(weight[k], norm_i, np.norm, Tensor ? aniso[k] : 0.0);
@@ -336,6 +338,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
         const double s = np.m * dc;
         gx += s * gdx[k];
         gy += s * gdy[k];
+        varies |= dc != 0.0;
       }
     }
     row_sum_[i] = sum / f.mass[i];
@@ -343,6 +346,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
     if constexpr (Tensor) {
       first_gx_[i] = gx;
       first_gy_[i] = gy;
+      varies_[i] = varies;
     }
   }
 }
@@ -397,9 +401,9 @@ void Diffusion::explicit_isotropic_step(std::vector<double>& c, std::size_t n,
 // cannot see (on the 2-D disc with D = 10 m^2/s: E1 0.006 against 0.025 for the full tensor
 // through Biriukov-Price).
 template <int Dim>
-void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::vector<double>& c,
-                                     std::size_t n,
-                                     std::span<const std::size_t> offsets, double tau, bool first) {
+std::size_t Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::vector<double>& c,
+                                            std::size_t n,
+                                            std::span<const std::size_t> offsets, double tau, bool first) {
   next_.resize(n);
   bound_lo_.resize(n);
   bound_hi_.resize(n);
@@ -419,6 +423,8 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
   Node* node = node_.data();
   limit_.resize(n);
   Limit* limit = limit_.data();
+  std::uint8_t* varies = varies_.data();
+  calm_.resize(n);
   if (!first) {
 #pragma omp parallel for if (parallel) schedule(static)
     for (std::size_t i = 0; i < n; ++i) node[i].c = c[i];
@@ -432,6 +438,7 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
       gx = first_gx_[i];
       gy = first_gy_[i];
     } else {
+      bool any = false;
       for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
         const Node& np = node[partner[k]];
         const double dc = np.c - ci;
@@ -439,7 +446,9 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
         const double s = np.m * dc;
         gx += s * gdx[k];
         gy += s * gdy[k];
+        any |= dc != 0.0;
       }
+      varies[i] = any;
     }
     const double low = ci + tau * flux / mi;
     node[i].low = low;
@@ -453,11 +462,28 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
     node[i].qx = (rxx_[i] * gx + rxy_[i] * gy) / f.rho[i];
     node[i].qy = Dim == 2 ? (rxy_[i] * gx + ryy_[i] * gy) / f.rho[i] : 0.0;
   }
-#pragma omp parallel for if (parallel) schedule(static)
+  // A quiet particle: C_j = C_i for all its partners j, and likewise for each partner's own
+  // partners. Then every pair sum of i and of its partners is exactly zero (G = 0, so q = 0),
+  // every antidiffusive flux of i is tau (0 - b_ij 0) = 0, P+ = P- = 0 and R+ = R- = 1, and the
+  // update is C^L_i = C_i: the two pair loops below would produce exactly that, so they are
+  // skipped (the same bits; in a forecast most of the water is clean or uniformly mixed). The
+  // partners' flags are read only for a particle that is itself uniform.
+  std::size_t quiet = 0;
+#pragma omp parallel for if (parallel) schedule(static) reduction(+ : quiet)
   for (std::size_t i = 0; i < n; ++i) {
     const double ci = node[i].c, m = node[i].m, qxi = node[i].qx, qyi = node[i].qy, low_i = node[i].low;
     double pp = 0.0, pm = 0.0;
     double c_max = node[i].hi, c_min = node[i].lo;
+    bool calm = varies[i] == 0;
+    for (std::size_t k = offsets[i]; calm && k < row_end_[i]; ++k) calm = varies[partner[k]] == 0;
+    calm_[i] = calm;
+    if (calm) {
+      ++quiet;
+      limit[i] = Limit{1.0, 1.0};
+      bound_lo_[i] = c_min;
+      bound_hi_[i] = c_max;
+      continue;
+    }
     for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
       const Node& np = node[partner[k]];
       const double high = (m * np.m) * ((qxi + np.qx) * gdx[k] + (qyi + np.qy) * gdy[k]);
@@ -480,7 +506,8 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
   for (std::size_t i = 0; i < n; ++i) {
     const double rp = limit[i].plus, rm = limit[i].minus;
     double corr = 0.0;
-    for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
+    const bool calm = calm_[i] != 0;
+    for (std::size_t k = offsets[i]; !calm && k < row_end_[i]; ++k) {
       const Limit& np = limit[partner[k]];
       const double a = anti[k];
       // Both limits, each applied to its part of a (one of them is 0): the sign of a follows
@@ -493,6 +520,7 @@ void Diffusion::explicit_tensor_step(const particles::FluidParticles& f, std::ve
     next_[i] = std::clamp(node[i].low + corr / node[i].m, bound_lo_[i], bound_hi_[i]);
   }
   c.swap(next_);
+  return quiet;
 }
 
 // Backward Euler (M + tau L) C^{n+1} = M C^n with M = diag(m_i), L the pair Laplacian of a_ij:
@@ -603,9 +631,10 @@ DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
     stats.substeps = static_cast<int>(steps);
     const double tau = dt / stats.substeps;
     for (int k = 0; k < stats.substeps; ++k) {
-      if (tensor)
-        explicit_tensor_step<2>(f, c, n, offsets, tau, k == 0);
-      else
+      if (tensor) {
+        stats.quiet_rows += static_cast<long>(explicit_tensor_step<2>(f, c, n, offsets, tau, k == 0));
+        stats.limiter_rows += static_cast<long>(n);
+      } else
         explicit_isotropic_step(c, n, offsets, tau, k == 0);
     }
   }

@@ -25,12 +25,17 @@ struct DamBreakOptions {
   double manning = 0.01;           // s m^-1/3 (the Elder model needs a bed shear)
   Transport transport = Transport::kNone;
   double diffusivity = 0.1;        // m^2/s, the isotropic D
+  // The pollutant: a step (C = 1 in the half of the reservoir next to the dam, 0 elsewhere: most
+  // of the water stays uniform, as in a forecast) or a ramp (C = x / (n dx): no two particles
+  // alike, so every particle takes the whole flux-corrected sub-step).
+  bool ramp = false;
 };
 
 // A square reservoir of n x n particles at rest in the lower-left half of a dry, flat, walled
 // basin twice its size (2 n dx by n dx), released at t = 0; the solver settings are the scene
 // defaults of `sphflood run` (scene::simulation_config). The pollutant (C = 1 kg/m^3) fills the
-// half of the reservoir next to the dam, so that diffusion has a front to work on.
+// half of the reservoir next to the dam, so that diffusion has a front to work on (or, with
+// `ramp`, rises across the whole reservoir).
 struct DamBreak {
   particles::FluidParticles particles;
   integrate::SimulationConfig config;
@@ -60,6 +65,9 @@ struct StepTiming {
   double particle_steps_per_cpu_s = 0.0;
   double load_average = 0.0;  // 1-minute load average at the end (getloadavg)
   PhaseShares shares;
+  // Flux-corrected diffusion over the timed steps: the share of particle sub-steps the limiter
+  // skipped as quiet (0 without such sub-steps).
+  double quiet_share = 0.0;
 };
 
 // Runs `warmup` steps untimed, then `steps` timed steps of `sim` (each as one

@@ -33,6 +33,7 @@ struct BenchOptions {
   int threads = 1;
   std::string transport = "none";  // none | isotropic | elder (synthetic dam break only)
   double diffusivity = 0.1;        // m^2/s, --transport isotropic
+  std::string concentration = "step";  // step | ramp: the dam break's pollutant
   std::string scene;               // non-empty: time this scene instead of the dam break
   std::vector<std::string> assignments;  // --set key=value on the scene
   bool json = false;

@@ -85,6 +85,9 @@ struct TransportTotals {
   long cg_iterations = 0;      // conjugate-gradient iterations, summed
   long tensor_steps = 0;       // flow steps that used the flux-corrected tensor operator
   double clamp_mass = 0.0;     // kg, round-off guard of the implicit update (mass balance term)
+  // Flux-corrected sub-steps: particle sub-steps, and those the limiter skipped as quiet (C
+  // uniform around the particle: the update is exactly C_i).
+  long limiter_rows = 0, quiet_rows = 0;
 };
 
 // Water that left the domain: particle count and mass, by reason.

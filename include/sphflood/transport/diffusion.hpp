@@ -71,6 +71,10 @@ struct DiffusionStats {
   // kg of pollutant added by the round-off guard of the implicit update (values beyond the old
   // extrema by the solver tolerance are clamped back); part of the run's mass balance.
   double clamp_mass = 0.0;
+  // Flux-corrected sub-steps: particle sub-steps (fluid particles times sub-steps) and those of
+  // them whose limiter pair loops were skipped (C uniform over the particle and its partners'
+  // partners: the update is then exactly C_i, see explicit_tensor_step).
+  long limiter_rows = 0, quiet_rows = 0;
 };
 
 // DC_i/Dt = (1/rho_i) div(rho D grad C) on the particles, with positions, rho and h frozen over
@@ -115,7 +119,7 @@ class Diffusion {
   void explicit_isotropic_step(std::vector<double>& c, std::size_t n, std::span<const std::size_t> offsets,
                                double tau, bool first);
   template <int Dim>
-  void explicit_tensor_step(const particles::FluidParticles& f, std::vector<double>& c, std::size_t n,
+  std::size_t explicit_tensor_step(const particles::FluidParticles& f, std::vector<double>& c, std::size_t n,
                             std::span<const std::size_t> offsets, double tau, bool first);
   void implicit_step(const particles::FluidParticles& f, std::vector<double>& c, std::size_t n,
                      std::span<const std::size_t> offsets, double tau, DiffusionStats& stats);
@@ -168,6 +172,11 @@ class Diffusion {
     double plus, minus;
   };
   std::vector<Limit> limit_;
+  // Per fluid particle, 1 where some partner's C differs from its own (set by the loop that forms
+  // the sub-step's pair sums): the limiter skips a particle with no such partner whose partners
+  // have none either.
+  std::vector<std::uint8_t> varies_;
+  std::vector<std::uint8_t> calm_;  // 1 where the limiter skipped the particle (quiet)
   // Work arrays.
   std::vector<double> conc_, next_, anti_, bound_lo_, bound_hi_;
 };

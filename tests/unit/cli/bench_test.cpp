@@ -83,6 +83,17 @@ TEST(BenchCommand, ElderTransportIsTimedAsTransport) {
   EXPECT_EQ(j["transport"].get<std::string>(), "elder");
   // The tensor diffusion does real work: measured share 0.3-0.5 at 2000 particles.
   EXPECT_GT(j["share_transport"].get<double>(), 0.02);
+  // The step of C leaves uniform water on both sides, where the limiter skips particles
+  // (measured 0.51 of the particle sub-steps here); a ramp leaves none uniform.
+  EXPECT_EQ(j["concentration"].get<std::string>(), "step");
+  EXPECT_GT(j["limiter_quiet_share"].get<double>(), 0.2);
+  EXPECT_LT(j["limiter_quiet_share"].get<double>(), 0.9);
+  const BenchRun ramp = bench("--particles 2000 --steps 5 --transport elder --concentration ramp --json");
+  ASSERT_EQ(ramp.code, 0) << ramp.err;
+  const auto jr = nlohmann::json::parse(ramp.out);
+  EXPECT_EQ(jr["concentration"].get<std::string>(), "ramp");
+  EXPECT_EQ(jr["limiter_quiet_share"].get<double>(), 0.0);
+  EXPECT_GT(jr["share_transport"].get<double>(), 0.02);
 }
 
 TEST(BenchCommand, SceneIsBuiltAsTheRunBuildsIt) {
@@ -99,6 +110,9 @@ TEST(BenchCommand, BadInputExitsTwoAndSaysWhich) {
   BenchRun r = bench("--particles 2000 --transport sideways");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--transport"), std::string::npos) << r.err;
+  r = bench("--particles 2000 --concentration wavy");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--concentration"), std::string::npos) << r.err;
   r = bench("--particles 2000 --steps 0");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--steps"), std::string::npos) << r.err;

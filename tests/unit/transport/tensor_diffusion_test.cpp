@@ -225,6 +225,48 @@ TEST(Diffusion, SubStepsAreSingleStepsOfTheSameLength) {
   }
 }
 
+// The limiter skips a particle whose partners and partners' partners all carry its own C (its
+// update is then exactly C_i), and no other: the skipped count is the test's own count of such
+// particles from the candidate lists, and the particles next to the front that are uniform
+// themselves (one ring out) are not skipped and do change. Skipping on the particle's own ring
+// alone would freeze those (checked: it counts 780 instead of 660 here, and none of them moves).
+TEST(TensorDiffusion, LimiterSkipsExactlyTheQuietParticles) {
+  const auto step = [](double x, double) { return x < 12.0 ? 1.0 : 0.0; };
+  Lattice l(30, 0.2, step), probe(30, 0.2, step);
+  const std::size_t n = l.f.size();
+  const auto k = uniform_tensor(n, 10.0, 1.0, 0.5);
+  transport::DiffusionSettings s;
+  s.op = transport::DiffusionOperator::kTensor;
+  s.stepping = transport::DiffusionStepping::kExplicit;
+  transport::Diffusion d(s);
+  const double dt = 0.5 * s.safety * probe.advance(d, k, 1e-6).stable_dt;  // one sub-step
+  std::vector<bool> varies(n, false), quiet(n, false);
+  const auto offsets = l.list.offsets();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t c = 0; c < l.within_count[i]; ++c)
+      if (l.f.conc[l.within[offsets[i] + c]] != l.f.conc[i]) varies[i] = true;
+  std::size_t expected = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    bool q = !varies[i];
+    for (std::size_t c = 0; q && c < l.within_count[i]; ++c) q = !varies[l.within[offsets[i] + c]];
+    quiet[i] = q;
+    expected += q;
+  }
+  ASSERT_GT(expected, 0u);
+  ASSERT_LT(expected, n);
+  const std::vector<double> c0 = l.f.conc;
+  const auto stats = l.advance(d, k, dt);
+  ASSERT_EQ(stats.substeps, 1);
+  EXPECT_EQ(stats.limiter_rows, static_cast<long>(n));
+  EXPECT_EQ(stats.quiet_rows, static_cast<long>(expected));
+  std::size_t moved_ring = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (quiet[i]) EXPECT_EQ(l.f.conc[i], c0[i]) << i;
+    if (!varies[i] && !quiet[i] && l.f.conc[i] != c0[i]) ++moved_ring;
+  }
+  EXPECT_GT(moved_ring, 0u);
+}
+
 // Backward Euler over a step far below the positivity bound is one explicit step to first
 // order: (M + tau L)^-1 M C = C - tau M^-1 L C + O(tau^2), so the two changes of C differ by
 // O(tau) of their size. Measured at tau = 1e-3 bounds: 7.3e-4 of the largest change (7.3e-5 at
