@@ -159,6 +159,23 @@ CHANGES = [
     "loops); the limiter loop over copied partner records with blocked sums (1.7x slower); two "
     "rows' sums interleaved in the first pass (BM_Diffusion tensor 1.13-1.19x slower); 256-bit "
     "vectors for the diffusion (no change).",
+    "Flux-corrected sub-step (2026-12-18, fourth session): a quiet particle - its partners and "
+    "their partners all carry its own C - skips the limiter's two pair loops. Every flux it would "
+    "sum is exactly zero there (G = 0, so q = 0; every antidiffusive flux is 0; R+ = R- = 1), so "
+    "its update is exactly C_i: the same bits. The uniformity flags come from the loop that forms "
+    "the sub-step's pair sums (one comparison a pair). On the bench's dam break 0.9 of the "
+    "particle sub-steps are skipped; with a ramp of C (`--concentration ramp`, no water uniform) "
+    "none are, and the flags cost 0-2 % of the transport.",
+    "Measured and not kept (2026-12-18, fourth session): the tensor sub-steps forming grad W_ij "
+    "from the shared kernel factor and the rows' positions instead of storing it (16 bytes a pair "
+    "less to write and read, and no partner array: the first pass 10 % faster, but the second "
+    "pass and the limiter slower by more; BM_Diffusion Elder 1.02-1.05x); two partial sums in "
+    "the last limiter loop (0.99, and other bits); max/min in maxsd operand order in the "
+    "limiter (no change); compacting the force pass's kept candidates in per-thread scratch and "
+    "copying them (no change); -funroll-loops, -fno-trapping-math and masked vector epilogues "
+    "(--param vect-partial-vector-usage) for the diffusion (no change). With 1e4 particles the "
+    "diffusion costs 0.95 of the time per particle at 1e5, so its loops are bound by instructions, "
+    "not by memory.",
     "Build: for the build machine's CPU by default (`SPHFLOOD_NATIVE`, -march=native; AVX-512 "
     "here), with fused multiply-add contraction off so that a pair's term rounds alike in both "
     "rows and the pairwise exchanges still cancel exactly; results change by round-off only "
@@ -324,10 +341,18 @@ def main():
       "solver's from the caches), and is the figure the target is judged by. *In the run* is the "
       "transport phase alone over the rest of the step in the same runs (share / (1 - share)).")
     w("")
-    w("| transport | particle-steps/s | per CPU s | share transport | cost in the run | cost between runs (per CPU s) |")
-    w("|---|---|---|---|---|---|")
+    w("The dam break's pollutant fills the half of the reservoir next to the dam (`--concentration "
+      "step`, the bench's default): most of the water on either side of the front stays uniform, as "
+      "clean water does in a forecast, and the flux-corrected sub-step skips the limiter's pair loops "
+      "for a particle whose neighbourhood is uniform (exactly: the same bits as the full loops). The "
+      "`ramp` row (`--concentration ramp`, C rising across the whole reservoir) is the same run with "
+      "no particle skipped: the full cost of the operator. *limiter skipped*: the share of particle "
+      "sub-steps skipped.")
+    w("")
+    w("| transport | particle-steps/s | per CPU s | share transport | limiter skipped | cost in the run | cost between runs (per CPU s) |")
+    w("|---|---|---|---|---|---|---|")
     for lab, name in [("hydro", "none"), ("isotropic_d0", "isotropic, D = 0"), ("isotropic", "isotropic, D = 0.1 m2/s"),
-                      ("elder", "Elder tensor")]:
+                      ("elder", "Elder tensor"), ("elder_ramp", "Elder tensor, C a ramp (no water uniform)")]:
         rs = find(g, lab, 1, 100000)
         if not rs:
             continue
@@ -340,8 +365,10 @@ def main():
         else:
             extra = (med(base, "particle_steps_per_cpu_s") / med(rs, "particle_steps_per_cpu_s") - 1.0) if base else float("nan")
             between = f"{100 * extra:+.1f} % (medians of all runs)"
+        skipped = med(rs, "limiter_quiet_share")
         w(f"| {name} | {sci(med(rs, 'particle_steps_per_s'))} | {sci(med(rs, 'particle_steps_per_cpu_s'))} | "
-          f"{share:.3f} | {100 * share / (1.0 - share):+.1f} % | {between} |")
+          f"{share:.3f} | {'-' if skipped != skipped or lab in ('hydro', 'isotropic', 'isotropic_d0') else f'{skipped:.3f}'} | "
+          f"{100 * share / (1.0 - share):+.1f} % | {between} |")
     w("")
     if base and len(base) > 1:
         rates = sorted(r["particle_steps_per_cpu_s"] for r in base)
@@ -400,9 +427,17 @@ def main():
         paired = paired_cost(rec, "elder")
         extra = paired[0] if paired else (med(base, "particle_steps_per_cpu_s") /
                                           med(el, "particle_steps_per_cpu_s") - 1.0)
+        ramp = paired_cost(rec, "elder_ramp")
+        skipped = med(el, "limiter_quiet_share")
+        note = ""
+        if skipped == skipped:
+            note = f"; the limiter skipped {skipped:.2f} of the particle sub-steps (uniform water)"
+        if ramp:
+            note += (f". With C a ramp (no water uniform, nothing skipped): {100 * ramp[0]:+.1f} % "
+                     f"({100 * ramp[1]:+.1f} to {100 * ramp[2]:+.1f}), which the target does not cover")
         row("Elder transport adds <= 40 % to the hydrodynamics-only cost",
             f"{100 * extra:+.1f} % between runs (per CPU s, paired by round and core); the transport "
-            f"phase alone {100 * inrun:+.1f} % in the run", extra <= 0.40)
+            f"phase alone {100 * inrun:+.1f} % in the run{note}", extra <= 0.40)
     d0 = find(g, "isotropic_d0", 1, 100000)
     if d0 and base:
         paired = paired_cost(rec, "isotropic_d0")

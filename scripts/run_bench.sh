@@ -58,6 +58,7 @@ if [ "$BASELINE" = 1 ]; then
 else
   queue hydro --particles 100000 --steps 30 --threads 1 --transport none
   queue elder --particles 100000 --steps 30 --threads 1 --transport elder
+  queue elder_ramp --particles 100000 --steps 30 --threads 1 --transport elder --concentration ramp
   queue isotropic --particles 100000 --steps 30 --threads 1 --transport isotropic --diffusivity 0.1
   queue isotropic_d0 --particles 100000 --steps 30 --threads 1 --transport isotropic --diffusivity 0
   queue hydro --particles 100000 --steps 30 --threads 2 --transport none
