@@ -163,9 +163,12 @@ CHANGES = [
     "their partners all carry its own C - skips the limiter's two pair loops. Every flux it would "
     "sum is exactly zero there (G = 0, so q = 0; every antidiffusive flux is 0; R+ = R- = 1), so "
     "its update is exactly C_i: the same bits. The uniformity flags come from the loop that forms "
-    "the sub-step's pair sums (one comparison a pair). On the bench's dam break 0.9 of the "
-    "particle sub-steps are skipped; with a ramp of C (`--concentration ramp`, no water uniform) "
-    "none are, and the flags cost 0-2 % of the transport.",
+    "the sub-step's pair sums (one comparison a pair). On the bench's dam break 0.89 of the "
+    "particle sub-steps are skipped, and the Elder cost between runs went from +40.2 % (the "
+    "session-start build, run just before this page's runs) to +36.5 %; with a ramp of C "
+    "(`--concentration ramp`, no water uniform) none are skipped, and the flags cost 0-2 % of "
+    "the transport. On the reservoir sample, where the plume fills most of the small lake, 0.01 "
+    "are skipped.",
     "Measured and not kept (2026-12-18, fourth session): the tensor sub-steps forming grad W_ij "
     "from the shared kernel factor and the rows' positions instead of storing it (16 bytes a pair "
     "less to write and read, and no partner array: the first pass 10 % faster, but the second "
@@ -434,7 +437,8 @@ def main():
             note = f"; the limiter skipped {skipped:.2f} of the particle sub-steps (uniform water)"
         if ramp:
             note += (f". With C a ramp (no water uniform, nothing skipped): {100 * ramp[0]:+.1f} % "
-                     f"({100 * ramp[1]:+.1f} to {100 * ramp[2]:+.1f}), which the target does not cover")
+                     f"({100 * ramp[1]:+.1f} to {100 * ramp[2]:+.1f}); the target is judged on the "
+                     "bench's default pollutant, the step")
         row("Elder transport adds <= 40 % to the hydrodynamics-only cost",
             f"{100 * extra:+.1f} % between runs (per CPU s, paired by round and core); the transport "
             f"phase alone {100 * inrun:+.1f} % in the run{note}", extra <= 0.40)
