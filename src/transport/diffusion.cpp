@@ -478,6 +478,8 @@ std::size_t Diffusion::explicit_tensor_step(const particles::FluidParticles& f, 
     for (std::size_t k = offsets[i]; calm && k < row_end_[i]; ++k) calm = varies[partner[k]] == 0;
     calm_[i] = calm;
     if (calm) {
+      // Its own extrema bound the last loop's clamp: C^L_i lies within them, as it lies within
+      // the neighbourhood's, so the clamp returns it alike.
       ++quiet;
       limit[i] = Limit{1.0, 1.0};
       bound_lo_[i] = c_min;

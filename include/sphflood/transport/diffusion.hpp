@@ -118,9 +118,10 @@ class Diffusion {
   void store_weights(std::size_t n, std::span<const std::size_t> offsets);
   void explicit_isotropic_step(std::vector<double>& c, std::size_t n, std::span<const std::size_t> offsets,
                                double tau, bool first);
+  // One flux-corrected sub-step; returns the particles whose limiter loops it skipped (quiet).
   template <int Dim>
   std::size_t explicit_tensor_step(const particles::FluidParticles& f, std::vector<double>& c, std::size_t n,
-                            std::span<const std::size_t> offsets, double tau, bool first);
+                                   std::span<const std::size_t> offsets, double tau, bool first);
   void implicit_step(const particles::FluidParticles& f, std::vector<double>& c, std::size_t n,
                      std::span<const std::size_t> offsets, double tau, DiffusionStats& stats);
 

@@ -261,7 +261,9 @@ TEST(TensorDiffusion, LimiterSkipsExactlyTheQuietParticles) {
   EXPECT_EQ(stats.quiet_rows, static_cast<long>(expected));
   std::size_t moved_ring = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (quiet[i]) EXPECT_EQ(l.f.conc[i], c0[i]) << i;
+    if (quiet[i]) {
+      EXPECT_EQ(l.f.conc[i], c0[i]) << i;
+    }
     if (!varies[i] && !quiet[i] && l.f.conc[i] != c0[i]) ++moved_ring;
   }
   EXPECT_GT(moved_ring, 0u);
