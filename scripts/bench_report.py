@@ -166,8 +166,8 @@ CHANGES = [
     "the sub-step's pair sums (one comparison a pair). On the bench's dam break 0.89 of the "
     "particle sub-steps are skipped, and the Elder cost between runs went from +40.2 % (the "
     "session-start build, run just before this page's runs) to +36.5 %; with a ramp of C "
-    "(`--concentration ramp`, no water uniform) none are skipped, and the flags cost 0-2 % of "
-    "the transport. On the reservoir sample, where the plume fills most of the small lake, 0.01 "
+    "(`--concentration ramp`, no water uniform) none are skipped, and the flags and checks cost "
+    "0-2 % of the whole step (ramp, alternated on each core with the flags removed: 1.00 and 1.02). On the reservoir sample, where the plume fills most of the small lake, 0.01 "
     "are skipped.",
     "Measured and not kept (2026-12-18, fourth session): the tensor sub-steps forming grad W_ij "
     "from the shared kernel factor and the rows' positions instead of storing it (16 bytes a pair "
