@@ -40,6 +40,27 @@ inline double final_weight(double weight, double norm_i, double norm_j, double a
   return a;
 }
 
+// A sub-step's pair sums over row i: sum_j a_ij (C_j - C_i) and (tensor) the gradient sum
+// sum_j m_j (C_j - C_i) grad_bar W_ij of G_i, and whether any C_j differs from C_i (the limiter's
+// quiet test). One pair at a time, in the one order and with the one set of operations that
+// both loops forming them use (build_pairs' second pass for the first sub-step, the sub-step
+// itself for the later ones), so that their bits are the same.
+struct PairSums {
+  double flux = 0.0, gx = 0.0, gy = 0.0;
+  bool varies = false;
+};
+template <bool Tensor, typename PartnerNode>
+inline void add_pair(PairSums& s, const PartnerNode& np, double ci, double a, double gdx, double gdy) {
+  const double dc = np.c - ci;
+  s.flux += a * dc;
+  if constexpr (Tensor) {
+    const double mdc = np.m * dc;
+    s.gx += mdc * gdx;
+    s.gy += mdc * gdy;
+    s.varies |= dc != 0.0;
+  }
+}
+
 }  // namespace
 
 PairMean pair_mean_from_name(const std::string& name) {
@@ -320,33 +341,26 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   }
 
   // Pass 2: the normalisation of the isotropic part, which needs N_j of the neighbours. The
-  // sums of the first sub-step need no tau and are formed here with the final weights, in the
-  // order and with the operations of the sub-step's own loop (so the bits are the same): the
-  // sub-step then skips that pass over the pairs.
+  // sums of the first sub-step need no tau and are formed here with the final weights, by the
+  // sub-step's own add_pair (so the bits are the same): the sub-step then skips that pass over
+  // the pairs.
 #pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const double norm_i = node[i].norm, ci = node[i].c;
-    double sum = 0.0, flux = 0.0, gx = 0.0, gy = 0.0;
-    bool varies = false;
+    double sum = 0.0;
+    PairSums ps;
     for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
       const Node& np = node[partner[k]];
       const double a = final_weight<Tensor>(weight[k], norm_i, np.norm, Tensor ? aniso[k] : 0.0);
       sum += a;
-      const double dc = np.c - ci;
-      flux += a * dc;
-      if constexpr (Tensor) {
-        const double s = np.m * dc;
-        gx += s * gdx[k];
-        gy += s * gdy[k];
-        varies |= dc != 0.0;
-      }
+      add_pair<Tensor>(ps, np, ci, a, Tensor ? gdx[k] : 0.0, Tensor ? gdy[k] : 0.0);
     }
     row_sum_[i] = sum / f.mass[i];
-    first_flux_[i] = flux;
+    first_flux_[i] = ps.flux;
     if constexpr (Tensor) {
-      first_gx_[i] = gx;
-      first_gy_[i] = gy;
-      varies_[i] = varies;
+      first_gx_[i] = ps.gx;
+      first_gy_[i] = ps.gy;
+      varies_[i] = ps.varies;
     }
   }
 }
@@ -438,17 +452,12 @@ std::size_t Diffusion::explicit_tensor_step(const particles::FluidParticles& f, 
       gx = first_gx_[i];
       gy = first_gy_[i];
     } else {
-      bool any = false;
-      for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) {
-        const Node& np = node[partner[k]];
-        const double dc = np.c - ci;
-        flux += w[k] * dc;
-        const double s = np.m * dc;
-        gx += s * gdx[k];
-        gy += s * gdy[k];
-        any |= dc != 0.0;
-      }
-      varies[i] = any;
+      PairSums ps;
+      for (std::size_t k = offsets[i]; k < row_end_[i]; ++k) add_pair<true>(ps, node[partner[k]], ci, w[k], gdx[k], gdy[k]);
+      flux = ps.flux;
+      gx = ps.gx;
+      gy = ps.gy;
+      varies[i] = ps.varies;
     }
     const double low = ci + tau * flux / mi;
     node[i].low = low;
