@@ -280,6 +280,87 @@ def cpu_model():
     return platform.processor() or "unknown"
 
 
+def stepping_rate(whole):
+    """A whole run's particle-steps per second of its stepping: its wall time less the set-up
+    (reading the DEM, building the bed and the particles), which a longer run amortises."""
+    wall = whole["wall_s"] * (1.0 - whole["share_setup"])
+    return whole["particle_steps_per_s"] * whole["wall_s"] / wall if wall > 0 else float("nan")
+
+
+def forecast_section(w, g, g_slow, rec):
+    """The section of issue 22: the real-valley bench scene solver-only and as a whole run, and
+    the real-valley forecast itself when its record is there."""
+    one, two = find(g, "valley", 1), find(g, "valley", 2)
+    forecasts = [r for r in rec if r["label"] == "valley_forecast"]
+    if not one and not forecasts:
+        return
+    w("## Forecast end to end (real valley, `data_samples/lefthand_valley`)")
+    w("")
+    w("The bundled real-valley scene (Left Hand Creek, SRTM resampled to 20 m, 455 x 675 cells "
+      "with nodata edges; a 100 m dam releasing 62 Mm^3; Elder transport, 29 gauges, a free "
+      "outflow, default outputs at DEM resolution). The bench runs it at 5.5 m spacing "
+      "(`--set fluid.spacing_m=5.5`, about 55 000 particles) for 8 s with one output time at the "
+      "end: `sphflood bench --scene ... --whole-run` times 30 solver-only steps and then the "
+      "whole run as `sphflood run` executes it. *Stepping* is the whole run's rate without its "
+      "set-up (DEM, bed and particles), which a 4000 s forecast amortises.")
+    w("")
+    if one:
+        w("| threads | particles | solver-only particle-steps/s | per CPU s | whole run particle-steps/s | stepping | stepping / solver-only | set-up | solver | observers | outputs |")
+        w("|---|---|---|---|---|---|---|---|---|---|---|")
+        for t, rs in ((1, one), (2, two)):
+            if not rs:
+                continue
+            wr = [r["whole_run"] for r in rs if "whole_run" in r]
+            solver = med(rs, "particle_steps_per_s")
+            step = statistics.median(stepping_rate(x) for x in wr)
+            w(f"| {t} | {rs[0]['particles']} | {sci(solver)} | {sci(med(rs, 'particle_steps_per_cpu_s'))} | "
+              f"{sci(med(wr, 'particle_steps_per_s'))} | {sci(step)} | {step / solver:.2f} | "
+              f"{med(wr, 'share_setup'):.3f} | {med(wr, 'share_solver'):.3f} | {med(wr, 'share_observers'):.3f} | "
+              f"{med(wr, 'share_outputs'):.3f} |")
+        w("")
+    for r in forecasts:
+        s = r["summary"]
+        ph = s["wall_time_by_phase_s"]
+        wall = s["wall_time_s"]
+        w(f"The forecast itself (`sphflood run --scene data_samples/lefthand_valley/scene.toml`, "
+          f"{s['simulated_time_s']:.0f} s simulated, {s['numerics']['threads']} thread(s), "
+          f"{s['particles']['initial']} particles at 17 m): {wall:.0f} s wall, {s['steps']} steps, "
+          f"{sci(s['particle_steps_per_s'])} particle-steps/s.")
+        w("")
+        w("| phase | seconds | share |")
+        w("|---|---|---|")
+        for k in ("setup", "solver", "observers", "outputs", "checkpoint", "other"):
+            w(f"| {k} | {ph[k]:.1f} | {ph[k] / wall:.3f} |")
+        for k, v in ph.get("solver_phases", {}).items():
+            w(f"| solver: {k} | {v:.1f} | {v / wall:.3f} |")
+        w("")
+    w("### Targets of issue 22")
+    w("")
+    w("| target | measured | met |")
+    w("|---|---|---|")
+    if one:
+        wr1 = [r["whole_run"] for r in one if "whole_run" in r]
+        solver1 = med(one, "particle_steps_per_s")
+        step1 = statistics.median(stepping_rate(x) for x in wr1)
+        w(f"| whole run >= 0.9 of the solver-only rate (1 thread) | {step1 / solver1:.2f} (stepping), "
+          f"{med(wr1, 'particle_steps_per_s') / solver1:.2f} (with set-up) | {'yes' if step1 >= 0.9 * solver1 else 'no'} |")
+        per_cpu = med(one, "particle_steps_per_cpu_s")
+        w(f"| >= 6e5 particle-steps/s per core (solver-only, 1 thread) | {sci(solver1)} wall, {sci(per_cpu)} per CPU s | "
+          f"{'yes' if solver1 >= 6e5 else 'no'} |")
+        if two:
+            wr2 = [r["whole_run"] for r in two if "whole_run" in r]
+            step2 = statistics.median(stepping_rate(x) for x in wr2)
+            w(f"| 2 threads >= 1.7x of 1 thread, whole run | {step2 / step1:.2f} (stepping) | {'yes' if step2 >= 1.7 * step1 else 'no'} |")
+        outs = med(wr1, "share_outputs")
+        w(f"| default outputs at DEM resolution <= 10 % of the run | {100 * outs:.1f} % of the bench run (one output time in 8 s) | "
+          f"{'yes' if outs <= 0.10 else 'no'} |")
+    for r in forecasts:
+        s = r["summary"]
+        w(f"| real-valley forecast (4000 s) under 3 minutes on 2 cores | {s['wall_time_s']:.0f} s for {s['simulated_time_s']:.0f} s on {s['numerics']['threads']} thread(s) | "
+          f"{'yes' if s['wall_time_s'] <= 180 and s['numerics']['threads'] <= 2 and s['simulated_time_s'] >= 4000 else 'no'} |")
+    w("")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("results")
@@ -392,6 +473,7 @@ def main():
           f"{med(rs, 'share_neighbours'):.3f} | {med(rs, 'share_density'):.3f} | {med(rs, 'share_forces'):.3f} | "
           f"{med(rs, 'share_transport'):.3f} | {med(rs, 'share_bookkeeping'):.3f} |")
     w("")
+    forecast_section(w, g, g_slow, rec)
     w("## Targets of issue 9")
     w("")
     w("| target | measured | met |")

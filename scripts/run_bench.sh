@@ -1,12 +1,19 @@
 #!/usr/bin/env bash
-# The benchmark matrix of issue 9: `sphflood bench --json` for N = 1e4, 1e5, 1e6 on 1 and 2
-# threads, the transport variants at N = 1e5 and the bundled reservoir scene, each run REPS
-# times (default 3); the JSON records go to bench/results.jsonl under the output folder and
-# docs/performance.md is generated from them (scripts/bench_report.py; nothing typed by hand).
+# The benchmark matrix: `sphflood bench --json` for N = 1e4, 1e5, 1e6 on 1 and 2 threads, the
+# transport variants at N = 1e5, the bundled reservoir scene and the real-valley bench scene
+# (data_samples/lefthand_valley at 5.5 m, 55 000 particles, timed solver-only and as a whole
+# `sphflood run`), each run REPS times (default 3); the JSON records go to bench/results.jsonl
+# under the output folder and docs/performance.md is generated from them
+# (scripts/bench_report.py; nothing typed by hand).
 #
 #   scripts/run_bench.sh [--exe PATH] [--reps N] [--out DIR] [--quick | --baseline]
 #                        [--profile FILE] [--compare BASELINE.jsonl]
+#                        [--forecast | --forecast-from RUN_DIR]
 #
+# --forecast: also run the real-valley forecast itself (data_samples/lefthand_valley/scene.toml,
+# 4000 s, all cores; about an hour on 2 cores) and report its summary.json; --forecast-from
+# RUN_DIR reports the summary.json of such a run made before (`sphflood run --scene ... --out
+# RUN_DIR`) instead of running it again.
 # --quick: N = 1e4 and 1e5 only (a few minutes). --baseline: only the runs that docs compare
 # before and after (N = 1e5, both thread counts, Elder, the reservoir), no report; run it with
 # --exe of an older build and pass its results.jsonl to a later run as --compare. --profile FILE: also record a perf profile of
@@ -23,6 +30,7 @@ QUICK=0
 PROFILE=""
 BASELINE=0
 COMPARE=""
+FORECAST=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --exe) EXE="$2"; shift 2 ;;
@@ -32,6 +40,8 @@ while [ $# -gt 0 ]; do
     --profile) PROFILE="$2"; shift 2 ;;
     --baseline) BASELINE=1; shift ;;
     --compare) COMPARE="$2"; shift 2 ;;
+    --forecast) FORECAST=run; shift ;;
+    --forecast-from) FORECAST="$2"; shift 2 ;;
     *) echo "run_bench.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -69,6 +79,10 @@ else
     for t in 1 2; do queue hydro --particles "$n" --steps "$k" --threads "$t" --transport none; done
   done
   for t in 1 2; do queue reservoir --scene data_samples/reservoir/scene.toml --steps 200 --threads "$t"; done
+  # The real-valley bench scene: the forecast scene at 5.5 m, 8 s with one output time at the
+  # end, solver-only steps and the whole run (set-up, observers, outputs) side by side.
+  VALLEY="--scene data_samples/lefthand_valley/scene.toml --set fluid.spacing_m=5.5 --set run.duration_s=8 --set run.output_every_s=8"
+  for t in 1 2; do queue valley $VALLEY --steps 30 --threads "$t" --whole-run; done
 fi
 # One-thread runs go to both cores at once, one copy pinned to each (taskset): the two cores of
 # this shared machine often differ in speed by a quarter or more, and which one is slower
@@ -101,6 +115,20 @@ for rep in $(seq 1 "$REPS"); do
   done
 done
 mv "$RESULTS.partial" "$RESULTS"
+
+# The real-valley forecast as a user runs it, one record from its summary.json.
+if [ -n "$FORECAST" ]; then
+  RUN_DIR="$FORECAST"
+  if [ "$FORECAST" = run ]; then
+    RUN_DIR="$OUT/valley_forecast"
+    echo "run_bench: the real-valley forecast (4000 s; about an hour on 2 cores)" >&2
+    "$EXE" --quiet run --scene data_samples/lefthand_valley/scene.toml --out "$RUN_DIR" --overwrite
+  fi
+  python3 -c 'import json,sys,os
+s = json.load(open(os.path.join(sys.argv[1], "summary.json")))
+print(json.dumps({"label": "valley_forecast", "particles": s["particles"]["initial"],
+                  "threads": s["numerics"]["threads"], "summary": s}))' "$RUN_DIR" >> "$RESULTS"
+fi
 
 if [ -n "$PROFILE" ]; then
   perf record -q -o "$OUT/perf.data" -F 999 "$EXE" --quiet bench --particles 100000 --steps 30 --threads 1 >/dev/null 2>&1

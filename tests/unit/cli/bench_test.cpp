@@ -106,6 +106,19 @@ TEST(BenchCommand, SceneIsBuiltAsTheRunBuildsIt) {
   EXPECT_NEAR(j["particles"].get<double>(), 1279.0, 20.0);
 }
 
+// The real-valley sample is both the forecast scene (about 6 000 particles at 17 m, issue 22's
+// valley size) and, at 5.5 m, the end-to-end bench scene of scripts/run_bench.sh (at least
+// 50 000 particles): the level fill seeds 5700 and 54 841 (as `sphflood run` reports).
+TEST(BenchCommand, ValleySampleHasTheForecastAndBenchSizes) {
+  const fs::path scene = fs::path(SPHFLOOD_SOURCE_DIR) / "data_samples" / "lefthand_valley" / "scene.toml";
+  const BenchRun forecast = bench("--scene " + scene.string() + " --steps 1 --warmup 0 --json --quiet");
+  ASSERT_EQ(forecast.code, 0) << forecast.err;
+  EXPECT_NEAR(nlohmann::json::parse(forecast.out)["particles"].get<double>(), 6000.0, 500.0);
+  const BenchRun fine = bench("--scene " + scene.string() + " --set fluid.spacing_m=5.5 --steps 1 --warmup 0 --json --quiet");
+  ASSERT_EQ(fine.code, 0) << fine.err;
+  EXPECT_GE(nlohmann::json::parse(fine.out)["particles"].get<double>(), 50000.0);
+}
+
 TEST(BenchCommand, WholeRunIsReportedBesideTheSolverAlone) {
   const fs::path scene = fs::path(SPHFLOOD_SOURCE_DIR) / "data_samples" / "reservoir" / "scene.toml";
   const BenchRun r = bench("--scene " + scene.string() +
