@@ -3,12 +3,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
 namespace sphflood::verify {
 
 namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 void check_stoker(double h_left, double h_right, double g) {
   if (!(h_right > 0.0 && h_right <= h_left && g > 0.0)) {
@@ -98,6 +101,21 @@ double StokerDamBreak::tracer(double x, double t) const {
   return 0.5 * (parameters_.c_left + parameters_.c_right);
 }
 
+double StokerDamBreak::max_depth(double x, double t_end) const {
+  if (x <= parameters_.x0) return parameters_.h_left;
+  return state(x, t_end).h;
+}
+
+double StokerDamBreak::arrival(double x, double depth) const {
+  const auto& p = parameters_;
+  if (x <= p.x0) return depth <= p.h_left ? 0.0 : kInfinity;
+  if (depth <= p.h_right) return 0.0;
+  if (depth <= h_m_) return (x - p.x0) / shock_speed_;
+  // Deeper than h_m: only the fan, where it reaches downstream of the dam (0 < xi < u_m - c_m).
+  const double xi = 2.0 * c_l_ - 3.0 * std::sqrt(p.g * depth);
+  return xi > 0.0 && xi < u_m_ - c_m_ ? (x - p.x0) / xi : kInfinity;
+}
+
 ShallowState1D RitterDamBreak::state(double x, double t) const {
   if (t <= 0.0) return {x <= x0 ? h_left : 0.0, 0.0};
   const double c_l = std::sqrt(g * h_left);
@@ -114,6 +132,16 @@ double RitterDamBreak::front_position(double t) const {
 
 double RitterDamBreak::tracer(double x, double t) const {
   return state(x, t).h > 0.0 ? c_left : 0.0;
+}
+
+double RitterDamBreak::max_depth(double x, double t_end) const {
+  return x <= x0 ? h_left : state(x, t_end).h;
+}
+
+double RitterDamBreak::arrival(double x, double depth) const {
+  if (x <= x0) return depth <= h_left ? 0.0 : kInfinity;
+  const double xi = 2.0 * std::sqrt(g * h_left) - 3.0 * std::sqrt(g * depth);  // the fan's xi at that depth
+  return xi > 0.0 ? (x - x0) / xi : kInfinity;
 }
 
 }  // namespace sphflood::verify

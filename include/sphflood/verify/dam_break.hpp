@@ -51,6 +51,16 @@ class StokerDamBreak {
   // Passive tracer with D = 0: c_left behind the contact, c_right ahead of it, their mean on it.
   double tracer(double x, double t) const;
 
+  // Envelopes at a fixed x over [0, t_end]. The depth there is monotone in time: it falls
+  // upstream of the dam (h_L, the fan, h_m) and rises downstream (h_R, h_m behind the bore,
+  // the fan where it reaches past the dam), so the maximum is h_L upstream and h(x, t_end)
+  // downstream.
+  double max_depth(double x, double t_end) const;
+  // The first time h(x, t) >= depth: 0 where the initial state reaches it, the bore's passage
+  // (x - x0) / S where h_m does, the fan's (x - x0) / (2 c_L - 3 sqrt(g depth)) where only the
+  // fan does (u_m > c_m); +infinity where it never does.
+  double arrival(double x, double depth) const;
+
  private:
   StokerParameters parameters_;
   double c_l_ = 0.0, h_m_ = 0.0, c_m_ = 0.0, u_m_ = 0.0, shock_speed_ = 0.0;
@@ -76,6 +86,14 @@ struct RitterDamBreak {
   double head_position(double t) const;   // x0 - c_L t
   double front_position(double t) const;  // x0 + 2 c_L t, the wet/dry front
   double tracer(double x, double t) const;  // c_left where wet, 0 where dry
+
+  // Envelopes at a fixed x over [0, t_end]: the depth falls in time upstream of the dam and
+  // rises downstream (the fan deepens as xi = (x - x0) / t shrinks), so the maximum is h_L
+  // upstream and h(x, t_end) downstream.
+  double max_depth(double x, double t_end) const;
+  // The first time h(x, t) >= depth: 0 upstream (depth <= h_L), (x - x0) / (2 c_L - 3 sqrt(g
+  // depth)) downstream; +infinity where the fan never reaches it (depth >= 4 h_L / 9).
+  double arrival(double x, double depth) const;
 };
 
 }  // namespace sphflood::verify

@@ -31,6 +31,20 @@ struct ThackerPlanar {
   ShallowState2D state(double x, double y, double t) const;
   Vec2 wet_centre(double t) const;
   double volume() const;  // integral of h over the plane, pi a^2 h0 / 2, constant in time
+
+  // Envelopes over a period at a point at distance R from the basin centre, angle phi
+  // (X = R cos phi, Y = R sin phi). With rho the distance to the wet centre,
+  //   h = h0 (a^2 - rho^2) / a^2,  rho^2 = R^2 + eta^2 - 2 R eta cos(omega t - phi),
+  // largest at omega t = phi (rho = |R - eta|), where the surface zeta peaks too:
+  //   max h    = max(h0 (a^2 - (R - eta)^2) / a^2, 0)      (wet for |R - eta| < a)
+  //   max zeta = eta h0 (2 R - eta) / a^2                   (the level, where ever wet)
+  double max_depth(double x, double y) const;
+  double max_surface(double x, double y) const;
+  // The first t >= 0 with h >= depth: h >= depth where cos(omega t - phi) >= kappa,
+  // kappa = (R^2 + eta^2 - a^2 (1 - depth / h0)) / (2 R eta), i.e. within alpha = acos(kappa)
+  // of phi; 0 where that window holds t = 0, (phi - alpha) / omega otherwise (phi in
+  // [0, 2 pi)), +infinity where h never reaches the depth.
+  double arrival(double x, double y, double depth) const;
 };
 
 }  // namespace sphflood::verify
