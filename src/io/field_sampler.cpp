@@ -23,8 +23,9 @@ constexpr std::size_t kParallelParticles = 2048;
 constexpr int kStripsPerThread = 4;  // dynamic claims even out strips whose work was misjudged
 }  // namespace
 
-GridSampler::GridSampler(const terrain::GeoReference& grid, std::vector<double> bed, double dry_depth)
-    : grid_(grid), bed_(std::move(bed)), dry_depth_(dry_depth) {
+GridSampler::GridSampler(const terrain::GeoReference& grid, std::vector<double> bed, double dry_depth,
+                         SurfaceEstimate estimate)
+    : grid_(grid), bed_(std::move(bed)), dry_depth_(dry_depth), estimate_(estimate) {
   const std::size_t cells = static_cast<std::size_t>(grid.width) * grid.height;
   bed_.resize(cells, std::numeric_limits<double>::quiet_NaN());
   depth_.resize(cells);
@@ -43,7 +44,7 @@ void GridSampler::make_splats(const ParticleFields& p) {
 #pragma omp parallel for schedule(static) if (n >= kParallelParticles)
   for (std::size_t j = 0; j < n; ++j) {
     Splat& s = splats_[j];
-    const double hj = sampling_h(p, j), radius = Kernel::kSupport * hj;
+    const double hj = sampling_h(p, j, estimate_), radius = Kernel::kSupport * hj;
     const double xj = p.x[j], yj = p.y[j];
     // Pixel-centre ranges within the support (centres at integer + 0.5 pixel coordinates).
     const Vec2 a = grid_.pixel_of_local(Vec2(xj - radius, yj - radius));
@@ -154,10 +155,11 @@ void GridSampler::scatter_strip(std::size_t s) {
       }
     }
   }
+  const bool shepard = estimate_ != SurfaceEstimate::kDepthSum;
   for (const std::size_t k : reached) {
-    const bool near = depth_[k] >= 0.1 * dry_depth_ && weight_[k] > 0.0;
-    const double d = near ? surface_[k] / weight_[k] - bed_[k] : 0.0;  // NaN bed: not wet
-    wet_[k] = near && d >= dry_depth_;
+    const bool near = depth_[k] >= (shepard ? 0.1 * dry_depth_ : dry_depth_) && weight_[k] > 0.0;
+    const double d = !near ? 0.0 : shepard ? surface_[k] / weight_[k] - bed_[k] : depth_[k];
+    wet_[k] = near && d >= dry_depth_ && !std::isnan(bed_[k]);
     if (wet_[k]) {
       depth_[k] = d;
       speed_[k] /= weight_[k];

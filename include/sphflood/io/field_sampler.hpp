@@ -22,8 +22,12 @@ struct ParticleFields {
 //   s(p)   = sum_j (m_j / rho_w) W(|p - x_j|, H_j)          (the SPH depth sum, unnormalised)
 //   eta(p) = sum_j V_j (b_j + d_j) W / sum_j V_j W           (the water surface, Shepard)
 //   f(p)   = sum_j V_j f_j W / sum_j V_j W,  V_j = m_j / rho_j   (f = |v|, C)
-// with H_j = min(h_j, 2 h0_j): an isolated particle at a wet/dry front whose h has grown would
-// otherwise paint a disc of radius 4 h0 and more. The point is wet when s(p) reaches a tenth of
+// with the support H_j = h0_j, the particle's seeding support, by default: an isolated particle
+// at a wet/dry front whose h has grown cannot paint a wide disc, and a particle in a pile, whose
+// h has shrunk, cannot narrow its kernel. On a flat bed its terms V_j d_j W = m_j W / rho_w do
+// not grow with its depth, so one disturbed particle lifts the surface by at most w / (1 - w)
+// times the depth around it, w its share of the weight (0.32 on a lattice with h = 1.2 dx; the
+// test envelope_spike_test.cpp). The point is wet when s(p) reaches a tenth of
 // the dry depth (a particle is near) and the surface stands at least dry_depth above the bed
 // there; its depth is eta(p) - b(p). On a slope this keeps the water off the banks above the
 // surface, which the raw SPH sum smears onto them. Shepard values are convex combinations of
@@ -34,8 +38,28 @@ struct PointSample {
   double depth = 0.0, speed = 0.0, conc = 0.0;  // m, m/s, kg/m^3
 };
 
-// The sampling support H_j = min(h_j, 2 h0_j) of particle j (m).
-inline double sampling_h(const ParticleFields& p, std::size_t j) { return std::min(p.h[j], 2.0 * p.h0[j]); }
+// How a pixel's water surface comes from the particles: the candidates that the envelope-*
+// verify cases measure side by side (docs/decisions.md has the table that chose the default).
+enum class SurfaceEstimate {
+  kShepard,            // eta(p) as above with H_j = min(h_j, 2 h0_j) (the default until issue 27)
+  kShepardFullH,       // the same with H_j = h_j
+  kShepardReferenceH,  // the same with H_j = h0_j (the default)
+  kShepardClampedH,    // the same with H_j = min(max(h_j, h0_j), 2 h0_j)
+  kDepthSum,           // depth s(p) itself (not normalised), H_j = min(h_j, 2 h0_j); wet if s >= dry
+};
+
+// The forecast's estimate (grid and gauges), chosen against the exact envelopes.
+inline constexpr SurfaceEstimate kDefaultSurfaceEstimate = SurfaceEstimate::kShepardReferenceH;
+
+// The sampling support H_j of particle j (m) for the estimate.
+inline double sampling_h(const ParticleFields& p, std::size_t j, SurfaceEstimate e = kDefaultSurfaceEstimate) {
+  switch (e) {
+    case SurfaceEstimate::kShepardFullH: return p.h[j];
+    case SurfaceEstimate::kShepardReferenceH: return p.h0[j];
+    case SurfaceEstimate::kShepardClampedH: return std::min(std::max(p.h[j], p.h0[j]), 2.0 * p.h0[j]);
+    default: return std::min(p.h[j], 2.0 * p.h0[j]);
+  }
+}
 
 // Samples every pixel centre of `grid`; buffers are reused between calls. Only the cells within
 // some particle's support are touched: the grid is cut into row strips of about equal work, and
@@ -51,7 +75,8 @@ class GridSampler {
   using StripVisitor = std::function<void(std::span<const std::size_t> cells)>;
 
   // `bed` holds b at every pixel centre (NaN: never wet).
-  GridSampler(const terrain::GeoReference& grid, std::vector<double> bed, double dry_depth);
+  GridSampler(const terrain::GeoReference& grid, std::vector<double> bed, double dry_depth,
+              SurfaceEstimate estimate = kDefaultSurfaceEstimate);
 
   void sample(const ParticleFields& p, const StripVisitor& visit = {});
 
@@ -81,6 +106,7 @@ class GridSampler {
   terrain::GeoReference grid_;
   std::vector<double> bed_;
   double dry_depth_;
+  SurfaceEstimate estimate_;
   std::vector<double> depth_, weight_, surface_, speed_, conc_;
   std::vector<std::uint8_t> wet_;
   std::vector<std::uint32_t> stamp_;  // the sample that last reached the cell (0: none)

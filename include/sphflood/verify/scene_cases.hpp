@@ -10,7 +10,7 @@
 
 namespace sphflood::verify {
 
-// Adds the scene-based cases (lab-isolated-obstacle) to cases(); call before cases() is first
+// Adds the cases that need sphflood_io (lab-isolated-obstacle, the envelope-* cases) to cases(); call before cases() is first
 // used. Idempotent.
 void register_scene_cases();
 

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "../cases/case_support.hpp"
+#include "envelope_cases.hpp"
 #include "sphflood/core/error.hpp"
 #include "sphflood/run/forecast.hpp"
 #include "sphflood/verify/gauge_compare.hpp"
@@ -119,7 +120,10 @@ void add_lab_cases(std::vector<CaseInfo>& out) {
 }
 }  // namespace
 
-void register_scene_cases() { add_case_provider(add_lab_cases); }
+void register_scene_cases() {
+  add_case_provider(add_lab_cases);
+  add_case_provider(detail::add_envelope_cases);
+}
 
 void set_scene_assignments(std::vector<std::string> assignments) { assignments_store() = std::move(assignments); }
 const std::vector<std::string>& scene_assignments() { return assignments_store(); }

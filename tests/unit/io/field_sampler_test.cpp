@@ -93,10 +93,25 @@ double grid_weight(double dx, double dy, double h) {
 // The textbook form, W(hypot(dx, dy), h) (the gauges' and the sampler's before).
 double textbook_weight(double dx, double dy, double h) { return Kernel::value(std::hypot(dx, dy), h); }
 
+// The estimates' supports H_j, written out (field_sampler.hpp).
+double support(const Particles& p, std::size_t j, io::SurfaceEstimate e = io::kDefaultSurfaceEstimate) {
+  switch (e) {
+    case io::SurfaceEstimate::kShepardFullH: return p.h[j];
+    case io::SurfaceEstimate::kShepardReferenceH: return p.h0[j];
+    case io::SurfaceEstimate::kShepardClampedH: return std::clamp(p.h[j], p.h0[j], 2.0 * p.h0[j]);
+    default: return std::min(p.h[j], 2.0 * p.h0[j]);
+  }
+}
+
+constexpr io::SurfaceEstimate kEveryEstimate[] = {
+    io::SurfaceEstimate::kShepard, io::SurfaceEstimate::kShepardFullH, io::SurfaceEstimate::kShepardReferenceH,
+    io::SurfaceEstimate::kShepardClampedH, io::SurfaceEstimate::kDepthSum};
+
 // The reference: every cell, every particle in ascending index, the sampler's formulas.
 template <class Weight = double (*)(double, double, double)>
 Sample brute_force(const terrain::GeoReference& g, const std::vector<double>& bed, const Particles& p,
-                   double dry_depth, Weight weight_of = grid_weight) {
+                   double dry_depth, Weight weight_of = grid_weight,
+                   io::SurfaceEstimate estimate = io::kDefaultSurfaceEstimate) {
   Sample out;
   for (int r = 0; r < g.height; ++r)
     for (int c = 0; c < g.width; ++c) {
@@ -104,8 +119,7 @@ Sample brute_force(const terrain::GeoReference& g, const std::vector<double>& be
       const double cy = g.geotransform[3] + (r + 0.5) * g.geotransform[5] - g.origin.y();
       double sum = 0.0, weight = 0.0, surface = 0.0, speed = 0.0, conc = 0.0;
       for (std::size_t j = 0; j < p.x.size(); ++j) {
-        const double hj = std::min(p.h[j], 2.0 * p.h0[j]);
-        const double kw = weight_of(cx - p.x[j], cy - p.y[j], hj);
+        const double kw = weight_of(cx - p.x[j], cy - p.y[j], support(p, j, estimate));
         if (kw <= 0.0) continue;
         const double volume = p.mass[j] / p.rho[j];
         sum += p.mass[j] / kWaterDensity * kw;
@@ -115,9 +129,11 @@ Sample brute_force(const terrain::GeoReference& g, const std::vector<double>& be
         conc += volume * kw * p.conc[j];
       }
       const double b = bed[static_cast<std::size_t>(r) * g.width + c];
-      const bool near = sum >= 0.1 * dry_depth && weight > 0.0;
-      const double d = near ? surface / weight - b : 0.0;
-      const bool wet = near && d >= dry_depth;
+      // The depth sum itself, or the Shepard surface above the bed (NaN bed: never wet).
+      const bool shepard = estimate != io::SurfaceEstimate::kDepthSum;
+      const bool near = sum >= (shepard ? 0.1 : 1.0) * dry_depth && weight > 0.0;
+      const double d = !near ? 0.0 : shepard ? surface / weight - b : sum;
+      const bool wet = near && d >= dry_depth && !std::isnan(b);
       out.wet.push_back(wet ? 1 : 0);
       out.depth.push_back(wet ? d : 0.0);
       out.speed.push_back(wet ? speed / weight : 0.0);
@@ -148,18 +164,20 @@ TEST_F(GridSamplerTest, EqualsTheSweepOverEveryCellAndClearsWhatTheLastSampleRea
   const auto g = test_grid();
   const auto bed = test_bed(g);
   const double dry = 0.01;
-  io::GridSampler sampler(g, bed, dry);
   // Two steps with the water in different places: the second must leave no trace of the first.
   const Particles first = random_particles(600, 1, 10.0, 120.0, 20.0, 120.0);
   const Particles second = random_particles(500, 2, 60.0, 170.0, 0.0, 60.0);
-  for (const int threads : {1, 2}) {
-    omp_set_num_threads(threads);
-    sampler.sample(first.fields());
-    const std::size_t wet_first = expect_same(copy_of(sampler), brute_force(g, bed, first, dry));
-    sampler.sample(second.fields());
-    const std::size_t wet_second = expect_same(copy_of(sampler), brute_force(g, bed, second, dry));
-    EXPECT_GT(wet_first, 1000u);
-    EXPECT_GT(wet_second, 1000u);
+  for (const auto e : kEveryEstimate) {
+    io::GridSampler sampler(g, bed, dry, e);
+    for (const int threads : {1, 2}) {
+      omp_set_num_threads(threads);
+      sampler.sample(first.fields());
+      const std::size_t wet_first = expect_same(copy_of(sampler), brute_force(g, bed, first, dry, grid_weight, e));
+      sampler.sample(second.fields());
+      const std::size_t wet_second = expect_same(copy_of(sampler), brute_force(g, bed, second, dry, grid_weight, e));
+      EXPECT_GT(wet_first, 1000u) << static_cast<int>(e);
+      EXPECT_GT(wet_second, 1000u) << static_cast<int>(e);
+    }
   }
 }
 
@@ -245,7 +263,7 @@ TEST_F(GridSamplerTest, EnvelopesFoldTheReachedCellsLikeEveryCell) {
 io::PointSample point_brute_force(const Particles& p, Vec2 q, double bed, double dry_depth) {
   double sum = 0.0, weight = 0.0, surface = 0.0, speed = 0.0, conc = 0.0;
   for (std::size_t j = 0; j < p.x.size(); ++j) {
-    const double kw = Kernel::value(std::hypot(q.x() - p.x[j], q.y() - p.y[j]), std::min(p.h[j], 2.0 * p.h0[j]));
+    const double kw = Kernel::value(std::hypot(q.x() - p.x[j], q.y() - p.y[j]), support(p, j));
     if (kw <= 0.0) continue;
     const double vw = p.mass[j] / p.rho[j] * kw;
     sum += p.mass[j] / kWaterDensity * kw;
