@@ -100,7 +100,19 @@ nlohmann::json source_water(const scene::Scene& sc, const terrain::Dem& dem, con
                        {"wet_cells", w.fill.wet_cells},
                        {"wet_area_m2", static_cast<double>(w.fill.wet_cells) * dem.cell_area()},
                        {"max_depth_m", w.fill.max_depth_m}};
-  if (d.found) {
+  if (src.spills()) {
+    // The run starts dry (or with the water given) and the source brings its own liquid.
+    const double volume = src.spill_volume > 0.0 ? src.spill_volume : src.spill_rate * src.spill_duration;
+    nlohmann::json spill{{"kind", src.spill_volume > 0.0 ? "volume" : "rate"},
+                         {"volume_m3", volume},
+                         {"c0_kg_m3", src.c0},
+                         {"pollutant_kg", src.c0 * volume},
+                         {"disc_area_m2", kPi * src.radius * src.radius},
+                         {"depth_on_disc_m", volume / (kPi * src.radius * src.radius)}};
+    if (src.spill_rate > 0.0) spill["rate_m3_s"] = src.spill_rate, spill["duration_s"] = src.spill_duration;
+    j["spill"] = spill;
+  }
+  if (d.found && !src.spills()) {
     // The same estimate a run makes before it allocates its particles.
     const double spacing = sc.number("fluid.spacing_m") > 0.0 ? sc.number("fluid.spacing_m") : dem.geo.pixel_width();
     const double res = sc.number("output.resolution_m");
@@ -127,7 +139,18 @@ std::string source_water_text(const nlohmann::json& j) {
   if (j.contains("water_given"))
     o << "water given    " << j["water_given"].get<std::string>() << " (a run uses it; the default below applies "
       << "only without it)\n";
-  if (j["in_depression"].get<bool>()) {
+  if (j.contains("spill")) {
+    const auto& p = j["spill"];
+    o << "initial water  the source's own liquid (a spill; the depression rule does not apply): "
+      << format_number(p["volume_m3"].get<double>(), 6) << " m3";
+    if (p["kind"] == "rate")
+      o << " as " << format_number(p["rate_m3_s"].get<double>(), 6) << " m3/s for "
+        << format_number(p["duration_s"].get<double>(), 6) << " s";
+    else
+      o << " at t = 0, " << format_number(p["depth_on_disc_m"].get<double>(), 4) << " m deep on the disc";
+    o << ", carrying " << format_number(p["c0_kg_m3"].get<double>(), 6) << " kg/m3 ("
+      << format_number(p["pollutant_kg"].get<double>(), 6) << " kg of pollutant)\n";
+  } else if (j["in_depression"].get<bool>()) {
     const auto& d = j["depression"];
     o << "initial water  in a depression: filled to its pour level " << format_number(d["level_m"].get<double>(), 6)
       << " m, pour point (" << format_number(d["pour_point"][0].get<double>(), 12) << ", "
@@ -141,7 +164,8 @@ std::string source_water_text(const nlohmann::json& j) {
                                       format_number(m["fitting_spacing_m"].get<double>(), 6) + " m or larger\n");
   } else {
     o << "initial water  none by default: the source is not in a depression (water there drains to the "
-         "DEM edge or a nodata hole); without water given a run needs --water-level Z or --initial-depth FILE\n";
+         "DEM edge or a nodata hole); without water given a run needs --water-level Z or --initial-depth FILE, "
+         "or --spill-volume V or --spill-rate Q,T for a spill that brings its own liquid\n";
   }
   return o.str();
 }
@@ -201,6 +225,7 @@ int run_info(const InfoOptions& options) {
   // The source whose default initial water to report: the first --source, else the scene's first disc.
   std::vector<scene::SourceSpec> sources;
   for (const auto& text : options.sources) sources.push_back(scene::parse_source_flag(text));
+  scene::apply_spill_flags(sources, options.spill_volume, options.spill_rate);
   if (sources.empty() && !options.scene.empty())
     for (auto& spec : scene::load_sources(options.scene))
       if (spec.shape == scene::SourceShape::kDisc) sources.push_back(std::move(spec));

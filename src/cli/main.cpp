@@ -40,6 +40,8 @@ int main(int argc, char** argv) {
   info_cmd->add_option("--source", info.sources,
                        "X,Y,R[,C0]: report the initial water a run with this source gets by default "
                        "(the depression around it filled to its pour level, or none)");
+  info_cmd->add_option("--spill-volume", info.spill_volume, "V (m3): the --source spills V of its own liquid at t = 0");
+  info_cmd->add_option("--spill-rate", info.spill_rate, "Q,T: the --source spills Q m3/s of its own liquid for T s");
   info_cmd->add_option("--bed-spacing", info.bed_spacing,
                        "Average the bed onto a coarser grid of this spacing (m)");
   info_cmd->add_option("--out", info.out,
@@ -58,6 +60,10 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--dem", run.dem, "DEM raster (GeoTIFF or any single-band GDAL raster)");
   run_cmd->add_option("--source", run.sources,
                       "X,Y,R[,C0]: instantaneous pollutant disc in DEM map units, C0 kg/m3 (default 1); repeatable");
+  run_cmd->add_option("--spill-volume", run.spill_volume,
+                      "V (m3): the --source brings its own liquid, V of water carrying C0 released on the disc at t = 0");
+  run_cmd->add_option("--spill-rate", run.spill_rate,
+                      "Q,T: the --source brings its own liquid, Q m3/s of water carrying C0 for T s");
   run_cmd->add_option("--water-level", run.water_level,
                       "Z (m): fill the cells connected to the seed whose bed is below Z");
   run_cmd->add_option("--water-seed", run.water_seed, "X,Y: where the fill starts (default: the first source)");

@@ -64,6 +64,7 @@ int run_run(const RunOptions& o) {
       auto spec = scene::parse_source_flag(s);
       rq.flag_sources.push_back(std::move(spec));
     }
+    scene::apply_spill_flags(rq.flag_sources, o.spill_volume, o.spill_rate);
     for (const auto& b : o.inflows) rq.flag_boundaries.push_back(scene::parse_inflow_flag(b));
     for (const auto& b : o.outflows) rq.flag_boundaries.push_back(scene::parse_outflow_flag(b));
   }

@@ -37,11 +37,13 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
       solver_(solver_parameters(config), config.walls, bed, line),
       diffusion_(diffusion_settings(config)) {
   config_.diffusivity.validate();
+  spills_ = std::move(config_.spills);
+  config_.spills.clear();
   bool inflow = false;
   for (const auto& b : config_.open_boundaries) inflow = inflow || b.kind == boundaries::OpenBoundaryKind::kInflow;
-  if (f_.size() == 0 && !inflow)
-    throw InputError("the scene has no water: no fluid particle was created (and no inflow brings any)");
-  if (f_.size() == 0 && !(config_.open_boundary_spacing > 0.0))
+  if (f_.size() == 0 && !inflow && spills_.empty())
+    throw InputError("the scene has no water: no fluid particle was created (and no inflow or spill brings any)");
+  if (f_.size() == 0 && inflow && !(config_.open_boundary_spacing > 0.0))
     throw InputError("a run that starts dry needs SimulationConfig::open_boundary_spacing (the particle spacing)");
   if (!(config_.cfl > 0.0)) throw InputError("time.cfl must be positive");
   double h_max = 0.0;
@@ -53,6 +55,7 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
     f_.h[i] = f_.h0[i];
     if (!bed_ && !line_) f_.manning[i] = config_.manning;
   }
+  for (const auto& s : spills_) h_max = std::max(h_max, s.smoothing_length());
   reference_h_ = h_max;
   if (!config_.open_boundaries.empty()) {
     // Buffer spacing: given, or the fluid's (median h0 / kappa with kappa = 1.2; kept for
@@ -95,6 +98,13 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
       if (worst < 1e-12) break;
     }
   }
+  // Spills released at t = 0 join the calibrated water uncalibrated, so their masses stay the
+  // volume they bring.
+  if (release_spills(true)) {
+    remove_particles();
+    solver_.prepare(f_, false);
+    density_stats_ = solver_.solve_density(f_);
+  }
   if (!zones_->empty()) {
     for (auto& z : *zones_) z.update_states(f_, solver_.fluid_count(), 0.0, config_.open_boundary_invariant);
     solver_.refresh_ghosts(f_);
@@ -104,11 +114,13 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
     // ratio of it), as an equivalent smoothing length.
     double area = 0.0;
     for (std::size_t i = 0; i < solver_.fluid_count(); ++i) area = std::max(area, f_.mass[i] / f_.rho0[i]);
+    for (const auto& s : spills_) area = std::max(area, s.particle_area());
     refiner_.emplace(config_.refinement, config_.swe.dim, refine::kKappa * std::sqrt(area));
   }
   solver_.compute_accelerations(f_);
   head_bound_ = initial_head_bound();
   initial_pollutant_ = pollutant_mass();
+  for (const auto& s : spills_) initial_pollutant_ -= s.ledger().pollutant_in;  // counted as spilled
   for (auto& source : config_.sources) sources_.add(std::move(source));
   config_.sources.clear();
   if (!sources_.empty()) {
@@ -170,6 +182,7 @@ void Simulation::save(StateRecord& r) const {
                                            refine_pending_.refused, refine_pending_.joined};
   }
   sources_.save(r, "sources/");
+  for (std::size_t k = 0; k < spills_.size(); ++k) spills_[k].save(r, "simulation/spills/" + std::to_string(k) + "/");
   if (!zones_->empty()) {
     r.scalars["simulation/open_boundary_spacing"] = open_boundary_spacing_;
     for (std::size_t k = 0; k < zones_->size(); ++k)
@@ -190,6 +203,11 @@ Simulation::Simulation(RestoreTag, const StateRecord& r, SimulationConfig config
       solver_(solver_parameters(config), config.walls, bed, line),
       diffusion_(diffusion_settings(config)) {
   config_.diffusivity.validate();
+  spills_ = std::move(config_.spills);
+  config_.spills.clear();
+  for (std::size_t k = 0; k < spills_.size(); ++k) spills_[k].restore(r, "simulation/spills/" + std::to_string(k) + "/");
+  if (r.arrays.contains("simulation/spills/" + std::to_string(spills_.size()) + "/ledger"))
+    throw InputError("checkpoint: it has more spills than this run");
   const auto& x = state_entry(r.arrays, "simulation/particles/x");
   f_.resize(x.size());
   for (auto& [name, a] : f_.named_arrays()) {
@@ -269,12 +287,13 @@ PollutantBalance Simulation::pollutant_balance() const {
     b.boundary_in += z.ledger().pollutant_in;
     b.boundary_out += z.ledger().pollutant_out;
   }
+  for (const auto& s : spills_) b.spilled += s.ledger().pollutant_in;
   return b;
 }
 
 double PollutantBalance::relative_residual() const {
-  const double scale = std::max(initial + injected + boundary_in, 1e-300);
-  return (in_domain + removed + boundary_out - initial - injected - boundary_in - guard) / scale;
+  const double scale = std::max(initial + injected + boundary_in + spilled, 1e-300);
+  return (in_domain + removed + boundary_out - initial - injected - boundary_in - spilled - guard) / scale;
 }
 
 double Simulation::water_mass() const {
@@ -309,7 +328,27 @@ double Simulation::initial_boundary_depth(const boundaries::OpenBoundary& b, dou
 double Simulation::stable_dt() const {
   double scale = solver_.cfl_time_scale(f_);
   for (const auto& z : *zones_) scale = std::min(scale, z.cfl_time_scale());
+  for (const auto& s : spills_) scale = std::min(scale, s.cfl_time_scale(t_));
   return std::min(config_.dt_max, config_.cfl * scale);
+}
+
+// The liquid the spills owe by now as new (or grown) fluid particles, on the fluid rows with the
+// ghosts stripped; `settle` releases all of it (see boundaries::Spill). Returns whether any came.
+bool Simulation::release_spills(bool settle) {
+  if (spills_.empty()) return false;
+  solver_.strip_ghosts(f_);
+  const std::size_t before = f_.size();
+  bool changed = false;
+  for (auto& s : spills_) changed = s.release_until(f_, t_, settle) || changed;
+  if (!bed_ && !line_)
+    for (std::size_t i = before; i < f_.size(); ++i) f_.manning[i] = config_.manning;
+  return changed;
+}
+
+// Whether a spill has liquid still to release (the domain may be dry until then).
+bool Simulation::spills_pending() const {
+  return std::any_of(spills_.begin(), spills_.end(),
+                     [this](const boundaries::Spill& s) { return t_ < s.release().end() || !s.settled(t_); });
 }
 
 void Simulation::advance(double t_end) {
@@ -360,6 +399,7 @@ void Simulation::step(double t_end) {
   // Land exactly on t_end; avoid a sliver of a step just before it.
   if (t_ + dt >= t_end || t_ + 1.5 * dt > t_end) dt = std::min(dt, t_end - t_);
   if (t_ + dt >= t_end) dt = t_end - t_;
+  const bool lands = t_ + dt >= t_end;  // spills settle what they owe at the caller's times
   const double kick = 0.5 * (dt + dt_prev_);
   const double g = kGravity, dmin = config_.swe.friction_depth_min;
   const bool two_d = config_.swe.dim == 2;
@@ -414,10 +454,11 @@ void Simulation::step(double t_end) {
   if (!zones_->empty()) exchange_open_boundaries();
   // New particles need the full density solve (their rho is only the parent's).
   const bool refined = refiner_ && refine_particles();
+  const bool spilled = release_spills(lands);
   remove_particles();
   solver_.prepare(f_, steps_ % config_.reorder_every == 0);
   solver_.predict_density(f_, dt);
-  if (steps_ % config_.swe.nr_every == 0 || refined)
+  if (steps_ % config_.swe.nr_every == 0 || refined || spilled)
     density_stats_ = solver_.solve_density(f_);
   else
     solver_.finish_density(f_);
@@ -597,7 +638,7 @@ void Simulation::remove_particles() {
       else ++removed_.h_too_large;
     }
   if (any) f_.compact(keep_);
-  if (f_.size() == 0 && zones_->empty()) throw NumericalError("every water particle has left the domain");
+  if (f_.size() == 0 && zones_->empty() && !spills_pending()) throw NumericalError("every water particle has left the domain");
 }
 
 // The per-step stability watch: the first non-finite or negative quantity stops the run with
@@ -629,6 +670,8 @@ void Simulation::check_state() const {
 Simulation::HeadBound Simulation::initial_head_bound() const {
   HeadBound b;
   if (!zones_->empty() || config_.periodic.any() || solver_.fluid_count() == 0) return b;
+  for (const auto& s : spills_)
+    if (s.release().end() > 0.0) return b;  // water yet to come may stand higher
   double head = -std::numeric_limits<double>::infinity(), deepest = 0.0;
   for (std::size_t i = 0; i < solver_.fluid_count(); ++i) {
     const double v2 = f_.u_full[i] * f_.u_full[i] + f_.v_full[i] * f_.v_full[i];

@@ -101,7 +101,8 @@ setup::DepressionWater fill_source_depression(const scene::Scene& sc, const terr
     throw InputError("no initial water: the source centre at " + at + " (bed " + format_number(d.bed, 6) +
                      " m) is not in a depression of the DEM (water there drains to the DEM edge or a nodata hole), "
                      "so the default rule, fill the depression around the source to its pour level, has nothing to "
-                     "fill; give --water-level Z (with --water-seed X,Y) or --initial-depth FILE");
+                     "fill; give --water-level Z (with --water-seed X,Y) or --initial-depth FILE, or, for a spill on "
+                     "dry ground that brings its own liquid, --spill-volume V (m3) or --spill-rate Q,T (m3/s over T s)");
   out.water.source =
       "depression around the source at " + at + " filled to its pour level " + format_number(d.pour_level, 8) + " m";
   log::info("filled the depression around the source to " + format_number(d.pour_level, 6) +
@@ -113,14 +114,56 @@ setup::DepressionWater fill_source_depression(const scene::Scene& sc, const terr
 
 // The memory the initial particles of `water` at `spacing` would need, before any is made.
 setup::MemoryEstimate estimate_run_memory(const scene::Scene& sc, const terrain::Dem& dem,
-                                          const setup::WaterGrid& water, double spacing) {
+                                          const setup::WaterGrid& water, double spacing, double spill_particles) {
   const double res = sc.number("output.resolution_m");
   const auto e = dem.geo.extent();
   const double grid_cells = res > 0.0 ? std::ceil((e[2] - e[0]) / res) * std::ceil((e[3] - e[1]) / res)
                                       : static_cast<double>(dem.cell_count());
-  return setup::estimate_memory(static_cast<double>(water.wet_cells()) * dem.cell_area(), spacing, grid_cells,
+  const double area = static_cast<double>(water.wet_cells()) * dem.cell_area() + spill_particles * spacing * spacing;
+  return setup::estimate_memory(area, spacing, grid_cells,
                                 setup::available_memory_bytes(),
                                 static_cast<double>(sc.integer("refine.max_particles")));
+}
+
+// The number of particles a spill will make at `spacing`, from its geometry alone (before any
+// slot is laid out): one per lattice point of the disc, and for a rate one per particle volume.
+double spill_particle_estimate(const scene::SourceSpec& s, double spacing, double kappa) {
+  const double slots = kPi * s.radius * s.radius / (spacing * spacing);
+  if (!(s.spill_rate > 0.0)) return slots;
+  const double q = s.spill_rate / (2.0 * kPi * s.radius);
+  const double particle = std::cbrt(q * q / kGravity) * spacing * spacing / kernels::lattice_sum<2>(kappa);
+  return slots + s.spill_rate * s.spill_duration / particle;
+}
+
+// A spill's particles on the run's lattice: the disc must lie on the DEM and hold lattice points
+// on valid terrain.
+boundaries::Spill make_spill(const scene::SourceSpec& s, const terrain::Dem& dem, double spacing, double kappa) {
+  const auto& geo = dem.geo;
+  const auto e = geo.extent();
+  const std::string who = s.name == s.origin ? s.name : "source '" + s.name + "' (" + s.origin + ")";
+  if (s.centre.x() - s.radius < e[0] || s.centre.x() + s.radius > e[2] || s.centre.y() - s.radius < e[1] ||
+      s.centre.y() + s.radius > e[3])
+    throw InputError(who + ": the spill's disc (centre (" + format_number(s.centre.x(), 12) + ", " +
+                     format_number(s.centre.y(), 12) + "), radius " + format_number(s.radius) +
+                     " m) reaches past the DEM extent x " + format_number(e[0], 12) + " .. " + format_number(e[2], 12) +
+                     ", y " + format_number(e[1], 12) + " .. " + format_number(e[3], 12) +
+                     "; move it or shrink the radius so that the liquid starts on the DEM");
+  std::vector<Vec2> slots = boundaries::disc_slots(geo.to_local(Vec2(e[0], e[1])), spacing, geo.to_local(s.centre),
+                                                   s.radius, [&](const Vec2& p) { return inside_valid_cell(dem, p); });
+  if (slots.empty())
+    throw InputError(who + ": the spill's disc of radius " + format_number(s.radius) + " m holds no point of the " +
+                     format_number(spacing) + " m particle lattice on valid terrain; use a radius of at least " +
+                     format_number(spacing) + " m or a finer --spacing");
+  boundaries::Spill spill(scene::spill_release(s, geo), std::move(slots), spacing, kappa);
+  log::info(who + ": spills " +
+            (s.spill_rate > 0.0 ? format_number(s.spill_rate, 6) + " m3/s for " + format_number(s.spill_duration, 6) +
+                                      " s (particles of " + format_number(spill.particle_volume(), 4) + " m3, depth " +
+                                      format_number(spill.reference_depth(), 4) + " m)"
+                                : format_number(s.spill_volume, 6) + " m3 (" +
+                                      format_number(spill.reference_depth(), 4) + " m deep on the disc)") +
+            " carrying " + format_number(s.c0, 6) + " kg/m3, on " + std::to_string(spill.slot_count()) +
+            " lattice points of the disc");
+  return spill;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -163,7 +206,14 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file, const For
   // Sources: the scene's [[source]] tables, then the --source flags.
   if (!scene_file.empty()) in.source_specs = scene::load_sources(scene_file);
   in.source_specs.insert(in.source_specs.end(), flag_sources.begin(), flag_sources.end());
-  in.sources = io::resolve_sources(in.source_specs, geo);
+  // A spill's pollutant comes with its liquid, so it is no pollutant source of its own.
+  bool spill = false;
+  {
+    std::vector<transport::Source> all = io::resolve_sources(in.source_specs, geo);
+    for (std::size_t k = 0; k < all.size(); ++k)
+      if (in.source_specs[k].spills()) spill = true;
+      else in.sources.push_back(std::move(all[k]));
+  }
   double c0_max = 0.0;
   for (std::size_t k = 0; k < in.source_specs.size(); ++k) {
     const auto& s = in.source_specs[k];
@@ -206,7 +256,7 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file, const For
         spec, geo, [&](const Vec2& p) { return inside_valid_cell(in.dem, p); }, in.spacing));
     inflow = inflow || spec.kind == boundaries::OpenBoundaryKind::kInflow;
   }
-  if (water.source.empty() && !inflow && !in.source_specs.empty() &&
+  if (water.source.empty() && !inflow && !spill && !in.source_specs.empty() &&
       in.source_specs[0].shape == scene::SourceShape::kDisc) {
     in.depression = fill_source_depression(sc, in.dem, in.source_specs[0]);
     in.depression_seed = in.source_specs[0].centre;
@@ -214,18 +264,24 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file, const For
     in.water_method = "depression";
   }
   if (water.source.empty()) {
-    if (!inflow)
+    if (!inflow && !spill)
       throw InputError(
-          "no initial water: give --water-level Z (with --water-seed X,Y), --initial-depth FILE, or an inflow "
-          "(--inflow or an [[open_boundary]] with kind = \"inflow\") to start dry");
+          "no initial water: give --water-level Z (with --water-seed X,Y), --initial-depth FILE, an inflow "
+          "(--inflow or an [[open_boundary]] with kind = \"inflow\") to start dry, or a --source with "
+          "--spill-volume V or --spill-rate Q,T that brings its own liquid");
     water = setup::WaterGrid{};
-    water.source = "dry start (water enters through the inflows)";
+    water.source = spill ? (inflow ? "dry start (water comes from the spills and the inflows)"
+                                   : "dry start (the water is the spills' own liquid)")
+                         : "dry start (water enters through the inflows)";
     in.water_method = "dry";
   }
   in.water_source = water.source;
-  if (!water.depth.empty()) {
+  double spill_particles = 0.0;
+  for (const auto& s : in.source_specs)
+    if (s.spills()) spill_particles += spill_particle_estimate(s, in.spacing, sc.number("fluid.kappa"));
+  if (!water.depth.empty() || spill) {
     // Refuse a run that would exhaust the machine before its particles are allocated.
-    const auto need = estimate_run_memory(sc, in.dem, water, in.spacing);
+    auto need = estimate_run_memory(sc, in.dem, water, in.spacing, spill_particles);
     if (!need.fits)
       throw InputError("the run would not fit: " + setup::describe(need) + "; use --spacing " +
                        format_number(need.fitting_spacing_m, 6) + " m or larger (fluid.spacing_m)");
@@ -308,6 +364,8 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file, const For
   in.config.refinement = scene::refinement_settings(
       sc, geo, in.zone_specs, [&geo](const fs::path& file) { return io::read_source_mask(file, geo); });
   in.config.sources = in.sources;
+  for (const auto& s : in.source_specs)
+    if (s.spills()) in.config.spills.push_back(make_spill(s, in.dem, in.spacing, sc.number("fluid.kappa")));
   return in;
 }
 
@@ -567,6 +625,8 @@ nlohmann::json Forecast::record() const {
     nlohmann::json e{{"name", s.name}, {"origin", s.origin}, {"continuous", s.continuous}};
     if (s.shape == scene::SourceShape::kDisc) e["disc"] = {s.centre.x(), s.centre.y(), s.radius};
     if (s.continuous) e["rate_kg_s"] = s.rate; else e["c0_kg_m3"] = s.c0;
+    if (s.spill_volume > 0.0) e["spill_volume_m3"] = s.spill_volume;
+    if (s.spill_rate > 0.0) e["spill_rate_m3_s"] = s.spill_rate, e["spill_duration_s"] = s.spill_duration;
     sources.push_back(e);
   }
   j["sources"] = sources;
@@ -630,7 +690,7 @@ void Forecast::write_summary(const std::string& status, const std::string& reaso
     j["time_step_s"] = {{"min", std::isfinite(dt_min_) ? dt_min_ : 0.0},
                         {"max", dt_max_},
                         {"mean", s.steps() > 0 ? s.time() / static_cast<double>(s.steps()) : 0.0}};
-    // Water balance: initial + in through open boundaries = final + removed + out.
+    // Water balance: initial + in through open boundaries and spills = final + removed + out.
     double water_in = 0.0, water_out = 0.0;
     nlohmann::json open = nlohmann::json::array();
     for (const auto& z : s.open_boundaries()) {
@@ -652,6 +712,25 @@ void Forecast::write_summary(const std::string& status, const std::string& reaso
                       {"last_froude", l.froude}});
     }
     if (!open.empty()) j["open_boundaries"] = open;
+    nlohmann::json spills = nlohmann::json::array();
+    for (const auto& spill : s.spills()) {
+      const auto& l = spill.ledger();
+      const auto& r = spill.release();
+      water_in += l.volume_in * kWaterDensity;
+      spills.push_back({{"name", r.name},
+                        {"kind", r.is_rate() ? "rate" : "volume"},
+                        {"volume_m3", r.total()},
+                        {"start_s", r.start},
+                        {"end_s", r.end()},
+                        {"c0_kg_m3", r.c0},
+                        {"volume_in_m3", l.volume_in},
+                        {"pollutant_in_kg", l.pollutant_in},
+                        {"particles_in", l.particles_in},
+                        {"grown_volume_m3", l.grown_volume},
+                        {"lattice_points", spill.slot_count()},
+                        {"reference_depth_m", spill.reference_depth()}});
+    }
+    if (!spills.empty()) j["spills"] = spills;
     const double scale = std::max(initial_water_ + water_in, 1e-300);
     j["water_mass_kg"] = {{"initial", initial_water_},
                           {"final", s.water_mass()},
@@ -660,7 +739,7 @@ void Forecast::write_summary(const std::string& status, const std::string& reaso
                           {"out", water_out},
                           {"relative_residual",
                            (s.water_mass() + s.removals().mass + water_out - initial_water_ - water_in) / scale}};
-    j["pollutant_mass_kg"] = {{"initial", b.initial},     {"injected", b.injected},
+    j["pollutant_mass_kg"] = {{"initial", b.initial},     {"injected", b.injected},  {"spilled", b.spilled},
                               {"not_injected", b.not_injected}, {"in_domain", b.in_domain},
                               {"removed", b.removed},     {"implicit_guard", b.guard},
                               {"relative_residual", b.relative_residual()}};
@@ -828,6 +907,7 @@ int Forecast::run(bool resume) {
     sim_->reset_phase_times();  // the solver's phases count steps; its start-up is set-up
     initial_particles_ = sim_->fluid_count();
     initial_water_ = sim_->water_mass();
+    for (const auto& spill : sim_->spills()) initial_water_ -= spill.ledger().volume_in * kWaterDensity;  // counted as in
     log::info("initial water: " + in_.water_source + "; " + std::to_string(initial_particles_) +
               " particles at " + format_number(in_.spacing) + " m");
     observe(0.0);

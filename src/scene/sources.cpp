@@ -18,8 +18,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::vector<std::string> kSourceKeys{"name", "x",  "y",    "radius", "polygon",
-                                           "mask", "c0", "rate", "start",  "end"};
+const std::vector<std::string> kSourceKeys{"name",  "x",   "y",   "radius",          "polygon",         "mask",
+                                           "c0",    "rate", "start", "end", "spill_volume_m3", "spill_rate_m3_s",
+                                           "spill_duration_s"};
 
 constexpr const char* kShapeHelp =
     "give x, y and radius (a disc), polygon = [[x1, y1], [x2, y2], [x3, y3]], or mask = "
@@ -42,10 +43,45 @@ std::vector<Vec2> polygon_vertices(const TableReader& r) {
   return v;
 }
 
+// The spill keys of a [[source]]: a disc's own liquid, a volume or a rate with its duration.
+void read_spill(const TableReader& r, SourceSpec& s) {
+  const bool volume = r.has("spill_volume_m3"), rate = r.has("spill_rate_m3_s");
+  if (!volume && !rate) {
+    if (r.has("spill_duration_s"))
+      r.fail_at("spill_duration_s", "belongs to a spill rate: add spill_rate_m3_s = <m3/s>, or drop it");
+    return;
+  }
+  if (volume && rate)
+    r.fail("has both spill_volume_m3 and spill_rate_m3_s; a spill releases a volume at start or a rate over "
+           "spill_duration_s: keep one");
+  if (s.shape != SourceShape::kDisc)
+    r.fail("is a spill (its own liquid) but not a disc; a spill needs x, y and radius");
+  if (s.continuous)
+    r.fail_at("rate", "(kg/s) adds pollutant to water already there; a spill's liquid carries c0 (kg/m^3): use c0");
+  const auto positive = [&](const char* key, const std::string& unit) {
+    const double v = r.number(key, unit);
+    if (!(v > 0.0) || !std::isfinite(v))
+      r.fail_at(key, "= " + text::format_number(v) + " " + unit + " must be a positive finite number");
+    return v;
+  };
+  if (volume) {
+    if (r.has("spill_duration_s"))
+      r.fail_at("spill_duration_s", "belongs to a spill rate; a spill volume is released at start: drop it");
+    s.spill_volume = positive("spill_volume_m3", "m3");
+    return;
+  }
+  s.spill_rate = positive("spill_rate_m3_s", "m3/s");
+  if (!r.has("spill_duration_s"))
+    r.fail("has spill_rate_m3_s but no spill_duration_s; add spill_duration_s = <s> (how long the rate lasts)");
+  s.spill_duration = positive("spill_duration_s", "s");
+}
+
 SourceSpec read_source(const toml::table& table, const std::string& where,
                        const std::string& default_name, const fs::path& base) {
   TableReader r(table, where);
-  r.reject_unknown(kSourceKeys, "a [[source]] takes x, y, radius | polygon | mask, c0 | rate, start, end, name");
+  r.reject_unknown(kSourceKeys,
+                   "a [[source]] takes x, y, radius | polygon | mask, c0 | rate, start, end, name, "
+                   "spill_volume_m3 | spill_rate_m3_s with spill_duration_s");
 
   SourceSpec s;
   s.origin = where;
@@ -122,6 +158,7 @@ SourceSpec read_source(const toml::table& table, const std::string& where,
                 "= " + text::format_number(s.end) + " s is before start = " +
                     text::format_number(s.start) + " s; swap them (end >= start)");
   }
+  read_spill(r, s);
   return s;
 }
 
@@ -180,6 +217,50 @@ SourceSpec parse_source_flag(const std::string& text_value) {
   s.radius = values[2];
   s.c0 = values[3];
   return s;
+}
+
+void apply_spill_flags(std::vector<SourceSpec>& flag_sources, const std::string& volume, const std::string& rate) {
+  if (volume.empty() && rate.empty()) return;
+  const std::string flag = volume.empty() ? "--spill-rate " + rate : "--spill-volume " + volume;
+  if (flag_sources.size() != 1)
+    throw InputError(flag + " is the liquid of one --source X,Y,R[,C0], but " + std::to_string(flag_sources.size()) +
+                     " --source flags are given; give exactly one (several spills: [[source]] tables with "
+                     "spill_volume_m3 or spill_rate_m3_s)");
+  SourceSpec& source = flag_sources.front();
+  if (!volume.empty() && !rate.empty())
+    throw InputError("--spill-volume " + volume + " and --spill-rate " + rate +
+                     ": give one (a volume released at t = 0, or a rate Q,T in m3/s over T s)");
+  const auto positive = [](const std::string& text_value, const std::string& usage, const std::string& what) {
+    const std::vector<double> v = detail::parse_number_list(text_value, usage, {what}, 1);
+    if (!(v[0] > 0.0) || !std::isfinite(v[0]))
+      throw InputError(usage + " (" + what + " = " + text::format_number(v[0]) + " must be > 0)");
+    return v[0];
+  };
+  if (!volume.empty()) {
+    source.spill_volume = positive(volume, "--spill-volume '" + volume + "': expected V, the volume in m3, e.g. --spill-volume 30", "V");
+    return;
+  }
+  const std::string usage = "--spill-rate '" + rate +
+                            "': expected Q,T (m3/s over T seconds), e.g. --spill-rate 0.5,600";
+  const std::vector<double> v = detail::parse_number_list(rate, usage, {"Q", "T"}, 1);
+  if (v.size() < 2) throw InputError(usage + " (the duration T is missing)");
+  if (!(v[0] > 0.0) || !std::isfinite(v[0])) throw InputError(usage + " (Q = " + text::format_number(v[0]) + " m3/s must be > 0)");
+  if (!(v[1] > 0.0) || !std::isfinite(v[1])) throw InputError(usage + " (T = " + text::format_number(v[1]) + " s must be > 0)");
+  source.spill_rate = v[0];
+  source.spill_duration = v[1];
+}
+
+boundaries::SpillRelease spill_release(const SourceSpec& s, const terrain::GeoReference& dem) {
+  boundaries::SpillRelease r;
+  r.name = s.name;
+  r.centre = dem.to_local(s.centre);
+  r.radius = s.radius;
+  r.volume = s.spill_volume;
+  r.rate = s.spill_rate;
+  r.duration = s.spill_duration;
+  r.start = s.start;
+  r.c0 = s.c0;
+  return r;
 }
 
 std::vector<transport::Source> resolve_sources(const std::vector<SourceSpec>& specs,
@@ -283,6 +364,11 @@ std::string sources_to_toml(const std::vector<SourceSpec>& specs) {
     } else {
       out << "c0 = " << number_literal(s.c0) << "  # kg/m^3\n";
       out << "start = " << number_literal(s.start) << "  # s, release time\n";
+    }
+    if (s.spill_volume > 0.0) out << "spill_volume_m3 = " << number_literal(s.spill_volume) << "  # m3\n";
+    if (s.spill_rate > 0.0) {
+      out << "spill_rate_m3_s = " << number_literal(s.spill_rate) << "  # m3/s\n";
+      out << "spill_duration_s = " << number_literal(s.spill_duration) << "  # s\n";
     }
   }
   return out.str();

@@ -12,6 +12,7 @@ struct InfoOptions {
   std::string scene;      // TOML scene file; empty: none
   std::vector<std::string> assignments;  // --set key=value
   std::vector<std::string> sources;      // --source X,Y,R[,C0]: report its default initial water
+  std::string spill_volume, spill_rate;  // --spill-volume V, --spill-rate Q,T: the source's own liquid
   std::string out;        // when set: write bed rasters, info.json and the resolved scene here
   double bed_spacing = -1.0;  // < 0: scene value
   bool json = false;      // print the summary as JSON instead of text
@@ -23,6 +24,7 @@ struct RunOptions {
   std::vector<std::string> inflows, outflows;  // --inflow / --outflow
   std::string water_level, water_seed, dam, spacing, duration, output_every, diffusion;
   std::string arrival_threshold, depth_threshold, threads;
+  std::string spill_volume, spill_rate;  // --spill-volume V, --spill-rate Q,T: the --source's own liquid
   bool overwrite = false;
   bool quiet = false;
 };

@@ -11,6 +11,7 @@
 
 #include "sphflood/boundaries/buffer_zone.hpp"
 #include "sphflood/boundaries/open_boundary.hpp"
+#include "sphflood/boundaries/spill.hpp"
 #include "sphflood/core/state_record.hpp"
 #include "sphflood/particles/fluid_particles.hpp"
 #include "sphflood/refine/refinement.hpp"
@@ -59,6 +60,9 @@ struct SimulationConfig {
   // not a single extra operation. Applied once per step after the drift, before the neighbour
   // search, so the new particles enter that step's density solve and forces like any other.
   refine::RefinementSettings refinement;
+  // Spills that bring their own liquid (water carrying C0 from a disc); none by default, and then
+  // no spill work at all. New particles join after the drift, like the daughters of a split.
+  std::vector<boundaries::Spill> spills;
 };
 
 // The pollutant mass balance of the run (kg): initial + injected + guard = in domain + removed.
@@ -71,8 +75,9 @@ struct PollutantBalance {
   double removed = 0.0;    // carried out by particles that left the domain
   double boundary_in = 0.0;   // carried in through open boundaries
   double boundary_out = 0.0;  // carried out through open boundaries
-  // (in + out - initial - injected - guard), boundary terms included, over
-  // max(initial + injected + boundary_in, tiny): closes to round-off.
+  double spilled = 0.0;       // carried in by the liquid of spills
+  // (in + out - initial - injected - guard), boundary and spill terms included, over
+  // max(initial + injected + boundary_in + spilled, tiny): closes to round-off.
   double relative_residual() const;
 };
 
@@ -156,6 +161,8 @@ class Simulation {
   // The open boundaries' buffer zones, in the order of SimulationConfig::open_boundaries, with
   // their ledgers (water and pollutant through each line, regimes).
   const std::vector<boundaries::BufferZone>& open_boundaries() const { return *zones_; }
+  // The spills, in the order of SimulationConfig::spills, with their ledgers (water and pollutant in).
+  const std::vector<boundaries::Spill>& spills() const { return spills_; }
   // Splits and merges since the start of the run, and since the last call of
   // take_refinement_counts() (which resets that second count: one call per output interval).
   const refine::RefinementCounts& refinement_totals() const { return refine_total_; }
@@ -172,6 +179,8 @@ class Simulation {
   void diffuse(double dt);
   void remove_particles();
   void exchange_open_boundaries();
+  bool release_spills(bool settle);
+  bool spills_pending() const;
   double stable_dt() const;
   double initial_boundary_depth(const boundaries::OpenBoundary& b, double h, double fallback) const;
   void reflect_through_virtual_walls(std::size_t n);
@@ -210,6 +219,7 @@ class Simulation {
   // and stay where they are when the Simulation is moved (restore() returns one by value).
   std::unique_ptr<std::vector<boundaries::BufferZone>> zones_ = std::make_unique<std::vector<boundaries::BufferZone>>();
   double open_boundary_spacing_ = 0.0;          // their buffer spacing, m
+  std::vector<boundaries::Spill> spills_;
   double covered_until_ = -1.0;                // open-boundary data checked up to this time
   std::optional<refine::Refiner> refiner_;     // only when config.refinement.enabled
   refine::RefinementCounts refine_total_, refine_pending_;

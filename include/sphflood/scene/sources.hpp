@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "sphflood/boundaries/spill.hpp"
 #include "sphflood/core/types.hpp"
 #include "sphflood/terrain/geo_reference.hpp"
 #include "sphflood/transport/sources.hpp"
@@ -29,13 +30,20 @@ struct SourceSpec {
   double rate = 0.0;           // kg/s, continuous
   double start = 0.0;          // s, release time (instantaneous) or start (continuous)
   double end = std::numeric_limits<double>::infinity();  // s, continuous; inf: until the run ends
+  // A spill that brings its own liquid (disc only): water carrying c0, a volume released at
+  // `start` or a rate over [start, start + spill_duration]; 0 when the source only adds pollutant.
+  double spill_volume = 0.0;    // m^3
+  double spill_rate = 0.0;      // m^3/s
+  double spill_duration = 0.0;  // s
+  bool spills() const { return spill_volume > 0.0 || spill_rate > 0.0; }
   std::string origin;  // where it was declared, for messages: "scene 'f' line 12"
 };
 
 // Reads every [[source]] table of a scene file (the file is parsed again with toml++; Scene::
 // load_file skips the top-level `source` array). Keys: x, y, radius (disc) | polygon = [[x, y],
 // ...] | mask = "file.tif"; c0 (kg/m^3, instantaneous, default 1.0) | rate (kg/s, continuous);
-// start, end (s); name. Unknown keys, a missing radius, two regions, both c0 and rate, end <
+// start, end (s); name; spill_volume_m3 | spill_rate_m3_s with spill_duration_s (a disc's own
+// liquid). Unknown keys, a missing radius, two regions, both c0 and rate, end <
 // start, radius <= 0, fewer than 3 polygon vertices and the like are InputErrors naming the
 // file, the source number, its line and the fix. No [[source]] table: an empty vector.
 std::vector<SourceSpec> load_sources(const std::filesystem::path& scene_file);
@@ -43,6 +51,14 @@ std::vector<SourceSpec> load_sources(const std::filesystem::path& scene_file);
 // Parses the command-line flag `--source x,y,r[,c0]` (map coordinates and radius in m, c0 in
 // kg/m^3, default 1.0): an instantaneous disc released at t = 0.
 SourceSpec parse_source_flag(const std::string& text);
+
+// Makes the one --source flag a spill: `volume` (--spill-volume V, m^3) or `rate` (--spill-rate
+// Q,T: m^3/s over T s); empty strings leave the sources as they are. InputError for both, a value
+// that is not a positive finite number, a rate without its duration, or not exactly one --source.
+void apply_spill_flags(std::vector<SourceSpec>& flag_sources, const std::string& volume, const std::string& rate);
+
+// The spill's liquid as a boundaries::SpillRelease in the DEM's local frame.
+boundaries::SpillRelease spill_release(const SourceSpec& source, const terrain::GeoReference& dem);
 
 // Reads a mask raster onto the DEM grid (io::read_source_mask bound to the DEM): the scene layer
 // does not depend on GDAL, so the caller passes the reader.
