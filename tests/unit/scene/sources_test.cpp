@@ -265,10 +265,16 @@ TEST(SceneSources, DocumentedExampleParses) {
   ASSERT_NE(end, std::string::npos);
   const auto specs =
       scene::load_sources(write_scene("doc_example.toml", text.substr(begin + 8, end - begin - 8)));
-  ASSERT_EQ(specs.size(), 3u);
+  ASSERT_EQ(specs.size(), 4u);
   EXPECT_TRUE(specs[0].continuous);
   EXPECT_EQ(specs[1].shape, SourceShape::kPolygon);
-  EXPECT_EQ(specs[2].shape, SourceShape::kMask);
+  EXPECT_TRUE(specs[2].spills());
+  EXPECT_EQ(specs[2].spill_volume, 30.0);
+  EXPECT_EQ(specs[3].shape, SourceShape::kMask);
+  // The record reproduces the spill.
+  const auto again = scene::load_sources(write_scene("doc_record.toml", scene::sources_to_toml(specs)));
+  EXPECT_EQ(again[2].spill_volume, 30.0);
+  EXPECT_EQ(again[2].c0, 2.0);
 }
 
 TEST(SceneSources, RecordReadsBackToTheSameSpecs) {
