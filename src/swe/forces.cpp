@@ -16,9 +16,9 @@ namespace sphflood::swe {
 namespace {
 
 // The minmod limiter psi(r) = max(0, min(1, r)) [SWE-SPHysics limiter_minmod.f] enters
-// through limited() below. Velocity differences below this (m/s) count as no jump [SWE-SPHysics: r = 10]. Smaller
-// values (1e-6 ... 1e-9) damp the round-off mode of a lake at rest at a lower level but let
-// the shoreline particles of the emerged-bump case drift up to 9e-4 m/s: measured, kept 1e-5.
+// through limited() below. Velocity differences below this (m/s) are round-off, not a flow
+// feature: they keep their whole jump (first-order Lax-Friedrichs), so that the dissipation
+// damps them instead of MUSCL cancelling it and leaving a still lake's shore mode undamped.
 constexpr double kMusclThreshold = 1e-5;
 
 // minmod(s / d) d without the division: s clamped between 0 and d.
@@ -26,11 +26,12 @@ inline double limited(double s, double d) { return d > 0.0 ? std::clamp(s, 0.0, 
 
 // MUSCL jump of one velocity component across the pair (i right, j left) [§2.4]: in smooth
 // regions (psi = 1) the reconstructed states meet and the jump vanishes; at a discontinuity
-// (psi = 0) the whole difference phi_i - phi_j remains. minmod(slope / diff) diff is formed as
-// a clamp (equal up to round-off), which saves two divisions per pair and component.
+// (psi = 0) the whole difference phi_i - phi_j remains, as it does for a round-off difference.
+// minmod(slope / diff) diff is formed as a clamp (equal up to round-off), which saves two
+// divisions per pair and component.
 inline double muscl_jump(double phi_i, double phi_j, double slope_i, double slope_j) {
   const double diff = phi_i - phi_j;
-  if (std::abs(diff) <= kMusclThreshold) return 0.0;  // r = 10 on both sides: psi = 1, no jump
+  if (std::abs(diff) <= kMusclThreshold) return diff;  // round-off: damped, not reconstructed
   const double right = phi_i - 0.5 * limited(slope_i, diff);
   const double left = phi_j + 0.5 * limited(slope_j, diff);
   return right - left;
