@@ -21,6 +21,12 @@ namespace {
 // damps them instead of MUSCL cancelling it and leaving a still lake's shore mode undamped.
 constexpr double kMusclThreshold = 1e-5;
 
+// det M_i of the gradient correction (1 in a full lattice, about 0.5 in a free edge row, 0.25 at
+// a corner, 0 for a particle alone or with one neighbour) below which the balanced form's
+// difference gradient has no footing: such a particle takes the variational acceleration,
+// which keeps its bed slope and friction (the balanced one leaves it coasting over the terrain).
+constexpr double kMinFooting = 0.05;
+
 // minmod(s / d) d without the division: s clamped between 0 and d.
 inline double limited(double s, double d) { return d > 0.0 ? std::clamp(s, 0.0, d) : std::clamp(s, d, 0.0); }
 
@@ -47,7 +53,10 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
   grad_u_.resize(Dim * n_fluid_);
   grad_eta_.resize(Dim * n_fluid_);
   const bool edges = blended_;
-  if (edges) kernel_sum_.resize(Dim * n_fluid_);
+  if (edges) {
+    kernel_sum_.resize(Dim * n_fluid_);
+    unsupported_.resize(n_fluid_);
+  }
   if (Dim == 1)
     grad_v_.assign(n_fluid_, 0.0);
   else
@@ -168,7 +177,10 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
         const double L = std::abs(m00) > 1e-6 ? 1.0 / m00 : 1.0;
         grad_u_[i] = L * gu0;
         grad_eta_[i] = L * ge0;
-        if (edges) kernel_sum_[i] = beside_boundary ? 0.0 : k0;
+        if (edges) {
+          kernel_sum_[i] = beside_boundary ? 0.0 : k0;
+          unsupported_[i] = std::abs(m00) < kMinFooting;
+        }
       } else {
         const double det = m00 * m11 - m01 * m10;
         double l00 = 1, l01 = 0, l10 = 0, l11 = 1;
@@ -190,6 +202,7 @@ void SweSolver::gradients_impl(const particles::FluidParticles& f) {
           const bool edge = !beside_boundary && !ghosts;
           kernel_sum_[2 * i] = edge ? k0 : 0.0;
           kernel_sum_[2 * i + 1] = edge ? k1 : 0.0;
+          unsupported_[i] = std::abs(det) < kMinFooting;
         }
       }
     }
@@ -480,7 +493,7 @@ void SweSolver::forces_impl(particles::FluidParticles& f) {
         // one's internal force is the pair sums without their depth terms (exactly Pi_ij and the
         // guard: at rest both vanish and t - t_depth is exactly 0).
         const double froude = depth[i] > 0.0 ? std::sqrt(ui * ui + vi * vi) / ci : 1e300;
-        const double theta = std::max(blend_weight(froude, p_.blend_froude), spill_weight_impl<Dim>(f, i));
+        const double theta = unsupported_[i] ? 1.0 : std::max(blend_weight(froude, p_.blend_froude), spill_weight_impl<Dim>(f, i));
         const auto [vx, vy] = accelerate(tx, ty, false);
         const auto [bx, by] = accelerate(tx - tpx, ty - tpy, true);
         ax = theta * vx + (1.0 - theta) * bx;

@@ -315,6 +315,7 @@ class SweSolver {
   std::vector<double> grad_u_, grad_v_;     // MUSCL velocity gradients, Dim components each
   std::vector<double> grad_eta_;            // g-free surface gradient (balanced form)
   std::vector<double> kernel_sum_;          // sum_j V_j grad_i W_ij, Dim components (blended form)
+  std::vector<std::uint8_t> unsupported_;   // 1: too few neighbours for a corrected gradient (blended)
   // Per row (fluid and ghosts), from row_terms_impl: 1/h, sigma / h^(d+1), m / rho,
   // sqrt(g d) + |v|, g / (2 rho_w Omega) (0 when balanced).
   std::vector<double> inv_h_, dw_scale_, volume_, speed_, pressure_;

@@ -111,3 +111,27 @@ TEST(BlendedPressure, FastWaterIsTheVariationalForm) {
 }
 
 }  // namespace
+
+// A particle with no neighbour (spray thrown off a front, the last of a drained pool) gives the
+// balanced form's difference gradient nothing to difference: without a fallback it feels no bed
+// slope and coasts over the terrain, uphill too, with the depth of its own kernel. The blended
+// form gives it the variational acceleration: down the bed slope, -g b' (the bed source of the
+// classical depth-averaged equations; no pair force, no friction at rest).
+TEST(BlendedPressure, ParticleAloneSlidesDownTheBedSlope) {
+  const double dx = 1.0, slope = 0.25;
+  std::vector<double> bed;
+  for (double x = 0.5 * dx; x < 200.0; x += dx) bed.push_back(slope * x);
+  const terrain::BedLine line(0.5 * dx, dx, bed, {0.0});
+  for (const auto form : {swe::PressureForm::kBlended, swe::PressureForm::kVariational}) {
+    particles::FluidParticles f;
+    f.add(100.0, 0.0, kWaterDensity * 0.5 * dx, kWaterDensity * 0.5, 1.2 * dx);
+    integrate::SimulationConfig config;
+    config.swe.dim = 1;
+    config.swe.pressure = form;
+    config.walls.x_min = 0.0;
+    config.walls.x_max = 200.0;
+    const integrate::Simulation sim(std::move(f), config, nullptr, &line);
+    // The bed's MLS fit of a plane is the plane: b' = slope to round-off.
+    EXPECT_NEAR(sim.particles().ax[0], -kGravity * slope, 1e-9);
+  }
+}
