@@ -191,6 +191,19 @@ struct Inputs {
   terrain::GeoReference grid;
 };
 
+// The time step follows min(h, h_b): on a DEM much finer than the particle spacing the bed's
+// smoothing length sets it, not the particles'. Says so, and how to average the bed.
+void note_fine_bed(const scene::Scene& sc, const terrain::GeoReference& geo, double spacing) {
+  const double h_b = sc.number("bed.kappa") * 0.5 * (geo.pixel_width() + geo.pixel_height());
+  const double h0 = sc.number("fluid.kappa") * spacing;
+  if (!(h_b < 0.75 * h0)) return;
+  log::info("the DEM's cells (" + format_number(geo.pixel_width(), 6) + " m) are finer than the particle spacing (" +
+            format_number(spacing, 6) + " m): the time step follows the bed's smoothing length h_b = " +
+            format_number(h_b, 6) + " m rather than the particles' h = " + format_number(h0, 6) +
+            " m; --set bed.spacing_m=" + format_number(spacing, 6) +
+            " averages the bed (and the output grid) onto the particle spacing, with about h / h_b times fewer steps");
+}
+
 Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file, const ForecastRequest& rq) {
   const auto& flag_sources = rq.flag_sources;
   Inputs in;
@@ -246,6 +259,7 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file, const For
     in.water_method = "depth_file";
   }
   in.spacing = sc.number("fluid.spacing_m") > 0.0 ? sc.number("fluid.spacing_m") : geo.pixel_width();
+  note_fine_bed(sc, geo, in.spacing);
 
   // Open boundaries: the scene's [[open_boundary]] tables, then --inflow and --outflow.
   if (!scene_file.empty()) in.boundary_specs = scene::load_open_boundaries(scene_file);
