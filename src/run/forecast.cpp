@@ -29,6 +29,7 @@
 #include "sphflood/io/field_sampler.hpp"
 #include "sphflood/io/particle_snapshot.hpp"
 #include "sphflood/io/quicklook.hpp"
+#include "sphflood/io/time_tag.hpp"
 #include "sphflood/io/raster_writer.hpp"
 #include "sphflood/io/source_mask.hpp"
 #include "sphflood/io/state_file.hpp"
@@ -68,12 +69,6 @@ std::vector<double> numbers_in(const std::string& text, std::size_t count, const
   }
   if (v.size() != count) throw InputError(key + " = \"" + text + "\" is not " + form);
   return v;
-}
-
-std::string time_tag(double t) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "t%06lld", static_cast<long long>(std::llround(t)));
-  return buffer;
 }
 
 bool inside_valid_cell(const terrain::Dem& dem, Vec2 local) {
@@ -413,7 +408,11 @@ void write_text_atomic(const fs::path& path, const std::string& text) {
 class Forecast {
  public:
   Forecast(const ForecastRequest& rq, scene::Scene sc, fs::path out, fs::path scene_file)
-      : rq_(rq), sc_(std::move(sc)), out_(std::move(out)), in_(load_inputs(sc_, scene_file, rq)) {}
+      : rq_(rq),
+        sc_(std::move(sc)),
+        out_(std::move(out)),
+        in_(load_inputs(sc_, scene_file, rq)),
+        time_tag_(in_.every, in_.duration) {}
 
   int run(bool resume);
 
@@ -439,6 +438,7 @@ class Forecast {
   // Set before the inputs are read: the run's wall time and its set-up phase start here.
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   Inputs in_;
+  io::TimeTag time_tag_;  // the t000400 / t000001.500 part of the per-output file names
   std::optional<integrate::Simulation> sim_;
   // The particles after the last step that passed the stability watch, written as
   // last_good_particles.h5 when a later step fails (copied every step: nine arrays, reusing
@@ -492,7 +492,7 @@ void Forecast::observe(double t) {
 
 void Forecast::write_outputs(double t) {
   const swe::PhaseTimer timer(phases_.outputs);
-  const std::string tag = time_tag(t);
+  const std::string tag = time_tag_(t);
   const auto& g = *grid_;
   io::RasterGrid depth, speed, conc;
   depth.geo = speed.geo = conc.geo = in_.grid;
