@@ -1,4 +1,4 @@
-// GeoTIFF writing through GDAL (temporary name + rename) and QGIS .qml style sidecars.
+// Cloud-Optimized GeoTIFF writing through GDAL (temporary name + rename) and QGIS .qml styles.
 #include "sphflood/io/raster_writer.hpp"
 
 #include <gdal_priv.h>
@@ -33,33 +33,16 @@ RasterGrid make_grid(const terrain::GeoReference& dem_geo, double resolution) {
   return grid;
 }
 
-void write_geotiff(const fs::path& path, const RasterGrid& grid, const RasterMeta& meta) {
-  detail::ensure_gdal_registered();
-  detail::GdalErrorCapture capture;
+namespace {
+
+// The grid as a Float32 in-memory dataset with everything the file should carry: CRS,
+// geotransform, nodata, band description and units. The COG driver only copies a dataset, so
+// this is the source it copies.
+detail::DatasetPtr in_memory_raster(const RasterGrid& grid, const RasterMeta& meta) {
   const int w = grid.geo.width, h = grid.geo.height;
-  if (grid.values.size() != static_cast<std::size_t>(w) * h)
-    throw Error(ExitCode::kNumerical, "internal: raster " + path.string() + " has " +
-                                          std::to_string(grid.values.size()) +
-                                          " values for a " + std::to_string(w) + " x " +
-                                          std::to_string(h) + " grid");
-  const fs::path temporary = path.parent_path() / ("." + path.filename().string() + ".partial");
-  GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
-  // Tiles must be multiples of 16; a raster smaller than one tile is written in strips.
-  const bool tiled = w >= 256 || h >= 256;
-  std::vector<const char*> options{"COMPRESS=DEFLATE", "PREDICTOR=3"};
-  if (tiled) options.insert(options.end(), {"TILED=YES", "BLOCKXSIZE=256", "BLOCKYSIZE=256"});
-  options.push_back(nullptr);
-  GDALDataset* ds = driver->Create(temporary.c_str(), w, h, 1, GDT_Float32,
-                                   const_cast<char**>(options.data()));
-  const auto fail = [&](const std::string& what) {
-    std::error_code ec;
-    fs::remove(temporary, ec);
-    throw Error(ExitCode::kBadInput, "cannot write raster " + path.string() + ": " + what +
-                                         (capture.last_message().empty()
-                                              ? std::string{}
-                                              : " (" + capture.last_message() + ")"));
-  };
-  if (!ds) fail("GDAL could not create the file");
+  GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
+  detail::DatasetPtr ds(mem->Create("", w, h, 1, GDT_Float32, nullptr));
+  if (!ds) return ds;
   double gt[6];
   std::copy(grid.geo.geotransform.begin(), grid.geo.geotransform.end(), gt);
   bool ok = ds->SetGeoTransform(gt) == CE_None;
@@ -77,10 +60,48 @@ void write_geotiff(const fs::path& path, const RasterGrid& grid, const RasterMet
   band->SetMetadataItem("UNITS", meta.units.c_str());
   ok = ok && band->RasterIO(GF_Write, 0, 0, w, h, const_cast<float*>(grid.values.data()), w, h,
                             GDT_Float32, 0, 0) == CE_None;
-  ok = ok && band->FlushCache() == CE_None;
+  if (!ok) ds.reset();
+  return ds;
+}
+
+// COG driver options: 256 x 256 tiles, DEFLATE with the floating-point predictor for the full
+// resolution and the overviews, overviews by averaging (nodata cells left out) until one tile
+// holds the whole raster.
+constexpr const char* kCogOptions[] = {"COMPRESS=DEFLATE",          "PREDICTOR=YES",
+                                       "OVERVIEW_COMPRESS=DEFLATE", "OVERVIEW_PREDICTOR=YES",
+                                       "BLOCKSIZE=256",             "RESAMPLING=AVERAGE",
+                                       "OVERVIEWS=AUTO",            nullptr};
+
+}  // namespace
+
+void write_geotiff(const fs::path& path, const RasterGrid& grid, const RasterMeta& meta) {
+  detail::ensure_gdal_registered();
+  detail::GdalErrorCapture capture;
+  const int w = grid.geo.width, h = grid.geo.height;
+  if (grid.values.size() != static_cast<std::size_t>(w) * h)
+    throw Error(ExitCode::kNumerical, "internal: raster " + path.string() + " has " +
+                                          std::to_string(grid.values.size()) +
+                                          " values for a " + std::to_string(w) + " x " +
+                                          std::to_string(h) + " grid");
+  const fs::path temporary = path.parent_path() / ("." + path.filename().string() + ".partial");
+  const auto fail = [&](const std::string& what) {
+    std::error_code ec;
+    fs::remove(temporary, ec);
+    throw Error(ExitCode::kBadInput, "cannot write raster " + path.string() + ": " + what +
+                                         (capture.last_message().empty()
+                                              ? std::string{}
+                                              : " (" + capture.last_message() + ")"));
+  };
+  const detail::DatasetPtr source = in_memory_raster(grid, meta);
+  if (!source) fail("GDAL could not hold it in memory");
+  GDALDriver* cog = GetGDALDriverManager()->GetDriverByName("COG");
+  if (!cog) fail("GDAL has no COG driver");
+  GDALDataset* ds = cog->CreateCopy(temporary.c_str(), source.get(), FALSE,
+                                    const_cast<char**>(kCogOptions), nullptr, nullptr);
+  if (!ds) fail("GDAL's COG driver could not write the file");
   // GDAL 3.6's GDALClose returns nothing: a failure while closing shows as a captured error.
   GDALClose(ds);
-  if (!ok || CPLGetLastErrorType() >= CE_Failure) fail("GDAL reported an error while writing");
+  if (CPLGetLastErrorType() >= CE_Failure) fail("GDAL reported an error while writing");
   std::error_code ec;
   fs::rename(temporary, path, ec);
   if (ec) fail("rename from the temporary file failed: " + ec.message());

@@ -1,4 +1,4 @@
-// Georeferenced Float32 GeoTIFF output (DEFLATE, tiled, nodata) written atomically, plus QGIS styles.
+// Georeferenced Float32 Cloud-Optimized GeoTIFF output written atomically, plus QGIS styles.
 #pragma once
 
 #include <filesystem>
@@ -30,8 +30,9 @@ struct RasterMeta {
   std::string units;        // e.g. "m", "kg m-3", "s"
 };
 
-// Writes a Float32 GeoTIFF: DEFLATE with the floating-point predictor, 256 x 256 tiles,
-// nodata = kNodata, the grid's CRS and geotransform, band description and units. The file is
+// Writes a Float32 Cloud-Optimized GeoTIFF (GDAL's COG driver): 256 x 256 tiles, DEFLATE with
+// the floating-point predictor, overviews averaged down to one tile, nodata = kNodata, the
+// grid's CRS and geotransform, band description and units. The file is
 // written under a hidden temporary name in the same folder and renamed when complete, so a
 // crash never leaves a half-written raster under the final name. Throws Error on failure.
 void write_geotiff(const std::filesystem::path& path, const RasterGrid& grid,

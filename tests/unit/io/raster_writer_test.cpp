@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -86,6 +87,55 @@ TEST(RasterWriter, WritesCompressedTiledFloat32WithNodataAndUnits) {
   // No temporary file is left behind.
   for (const auto& entry : std::filesystem::directory_iterator(dir))
     EXPECT_EQ(entry.path().filename().string().find(".partial"), std::string::npos);
+}
+
+// Every GeoTIFF is a Cloud-Optimized GeoTIFF: GDAL reports the COG layout (the ghost header
+// and the IFDs before the data), 256 x 256 tiles at every level, overviews down to one tile
+// with the band's nodata, and GDAL's own validator (python3-gdal) accepts it.
+TEST(RasterWriter, WritesACloudOptimizedGeoTiffWithOverviews) {
+  const auto dir = fresh_dir("cog");
+  terrain::GeoReference geo;
+  geo.width = 700;
+  geo.height = 520;
+  geo.geotransform = {500000.0, 5.0, 0.0, 4400000.0, 0.0, -5.0};
+  OGRSpatialReference utm;
+  utm.importFromEPSG(32613);
+  char* wkt = nullptr;
+  utm.exportToWkt(&wkt);
+  geo.crs_wkt = wkt;
+  CPLFree(wkt);
+  io::RasterGrid grid = io::make_grid(geo);
+  for (std::size_t k = 0; k < grid.values.size(); ++k) grid.values[k] = k % 5 == 0 ? io::kNodata : 0.01f * (k % 97);
+  const auto path = dir / "concentration_t000001.500.tif";
+  io::write_geotiff(path, grid, {"pollutant concentration", "kg m-3"});
+  GDALDataset* ds = GDALDataset::Open(path.c_str(), GDAL_OF_RASTER);
+  ASSERT_NE(ds, nullptr);
+  const char* layout = ds->GetMetadataItem("LAYOUT", "IMAGE_STRUCTURE");
+  ASSERT_NE(layout, nullptr);
+  EXPECT_STREQ(layout, "COG");
+  EXPECT_EQ(ds->GetSpatialRef()->GetAuthorityCode(nullptr), std::string("32613"));
+  double gt[6];
+  ds->GetGeoTransform(gt);
+  EXPECT_EQ(std::vector<double>(gt, gt + 6), std::vector<double>(geo.geotransform.begin(), geo.geotransform.end()));
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  EXPECT_STREQ(band->GetDescription(), "pollutant concentration");
+  EXPECT_STREQ(band->GetUnitType(), "kg m-3");
+  ASSERT_GE(band->GetOverviewCount(), 2);  // 350 x 260, 175 x 130: the last fits one tile
+  for (int i = 0; i < band->GetOverviewCount(); ++i) {
+    GDALRasterBand* o = band->GetOverview(i);
+    int bx = 0, by = 0, has = 0;
+    o->GetBlockSize(&bx, &by);
+    EXPECT_EQ(bx, 256);
+    EXPECT_EQ(by, 256);
+    EXPECT_EQ(o->GetNoDataValue(&has), io::kNodata);
+  }
+  const GDALRasterBand* last = band->GetOverview(band->GetOverviewCount() - 1);
+  EXPECT_LE(std::max(const_cast<GDALRasterBand*>(last)->GetXSize(), const_cast<GDALRasterBand*>(last)->GetYSize()), 256);
+  GDALClose(ds);
+  const std::string validate = "/usr/bin/python3 -c 'import osgeo_utils.samples.validate_cloud_optimized_geotiff' 2>/dev/null";
+  if (std::system(validate.c_str()) != 0) GTEST_SKIP() << "python3-gdal's COG validator is not installed";
+  const std::string run = "/usr/bin/python3 -m osgeo_utils.samples.validate_cloud_optimized_geotiff " + path.string();
+  EXPECT_EQ(std::system(run.c_str()), 0) << run;
 }
 
 TEST(RasterWriter, FailureLeavesNothingUnderTheFinalName) {
