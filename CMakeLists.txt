@@ -54,6 +54,9 @@ find_package(tomlplusplus REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+# netCDF-C (Debian libnetcdf-dev) appends the records of forecast.nc.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET netcdf)
 
 configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/sphflood/core/version.hpp @ONLY)
 
@@ -87,7 +90,7 @@ target_link_libraries(sphflood_io PUBLIC sphflood_core GDAL::GDAL
 set_source_files_properties(src/io/field_sampler.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # PUBLIC so that the io tests can read snapshots back through the HDF5 API.
 target_include_directories(sphflood_io PUBLIC ${HDF5_INCLUDE_DIRS})
-target_link_libraries(sphflood_io PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_C_LIBRARIES})
+target_link_libraries(sphflood_io PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_C_LIBRARIES} PkgConfig::NETCDF)
 
 # The command-line tool.
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)

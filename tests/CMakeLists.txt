@@ -61,6 +61,10 @@ target_link_libraries(sphflood_micro_bench PRIVATE sphflood_io benchmark::benchm
 add_test(NAME QgisOpensOutputs
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gis/qgis_opens_outputs.sh $<TARGET_FILE:sphflood> ${CMAKE_SOURCE_DIR})
 set_tests_properties(QgisOpensOutputs PROPERTIES LABELS gis ENVIRONMENT ${SPHFLOOD_TEST_ENV} TIMEOUT 120)
+# A forecast's COGs, forecast.nc and gauges.gpkg as GDAL's Python bindings read them (label `gis`).
+add_test(NAME ForecastFilesOpenInGdal
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gis/forecast_files_open_in_gdal.sh $<TARGET_FILE:sphflood> ${CMAKE_SOURCE_DIR})
+set_tests_properties(ForecastFilesOpenInGdal PROPERTIES LABELS gis ENVIRONMENT ${SPHFLOOD_TEST_ENV} TIMEOUT 300)
 # The forecast's maps in QGIS: concentration and depth rasters with their styles (label `qgis`).
 add_test(NAME QgisOpensForecast
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gis/qgis_opens_forecast.sh $<TARGET_FILE:sphflood> ${CMAKE_SOURCE_DIR})

@@ -32,6 +32,8 @@ GridSampler::GridSampler(const terrain::GeoReference& grid, std::vector<double> 
   weight_.resize(cells);
   surface_.resize(cells);
   speed_.resize(cells);
+  u_.resize(cells);
+  v_.resize(cells);
   conc_.resize(cells);
   wet_.resize(cells);
   stamp_.resize(cells);
@@ -60,6 +62,8 @@ void GridSampler::make_splats(const ParticleFields& p) {
     s.volume = p.mass[j] / p.rho[j];
     s.water = p.mass[j] / kWaterDensity;
     s.speed = std::hypot(p.u[j], p.v[j]);
+    s.u = p.u[j];
+    s.v = p.v[j];
     s.conc = p.conc[j];
     s.eta = p.bed[j] + p.rho[j] / kWaterDensity;  // b_j + d_j
   }
@@ -139,18 +143,21 @@ void GridSampler::scatter_strip(std::size_t s) {
         const std::size_t k = first + i;
         if (stamp_[k] != sample_count_) {  // first reached in this sample
           stamp_[k] = sample_count_;
-          depth_[k] = weight_[k] = surface_[k] = speed_[k] = conc_[k] = 0.0;
+          depth_[k] = weight_[k] = surface_[k] = speed_[k] = u_[k] = v_[k] = conc_[k] = 0.0;
           reached.push_back(k);
         }
       }
       double *depth = depth_.data() + first, *weight = weight_.data() + first, *surface = surface_.data() + first,
-             *speed = speed_.data() + first, *conc = conc_.data() + first;
+             *speed = speed_.data() + first, *u = u_.data() + first, *v = v_.data() + first,
+             *conc = conc_.data() + first;
       for (int i = a; i <= b; ++i) {
         const double vw = sp.volume * kw[i];
         depth[i] += sp.water * kw[i];
         weight[i] += vw;
         surface[i] += vw * sp.eta;
         speed[i] += vw * sp.speed;
+        u[i] += vw * sp.u;
+        v[i] += vw * sp.v;
         conc[i] += vw * sp.conc;
       }
     }
@@ -163,9 +170,11 @@ void GridSampler::scatter_strip(std::size_t s) {
     if (wet_[k]) {
       depth_[k] = d;
       speed_[k] /= weight_[k];
+      u_[k] /= weight_[k];
+      v_[k] /= weight_[k];
       conc_[k] /= weight_[k];
     } else {
-      depth_[k] = speed_[k] = conc_[k] = 0.0;
+      depth_[k] = speed_[k] = u_[k] = v_[k] = conc_[k] = 0.0;
     }
   }
 }

@@ -27,6 +27,7 @@
 #include "sphflood/io/dem_reader.hpp"
 #include "sphflood/io/envelopes.hpp"
 #include "sphflood/io/field_sampler.hpp"
+#include "sphflood/io/netcdf_stack.hpp"
 #include "sphflood/io/particle_snapshot.hpp"
 #include "sphflood/io/quicklook.hpp"
 #include "sphflood/io/time_tag.hpp"
@@ -379,7 +380,8 @@ void prepare_output_dir(const fs::path& dir, bool overwrite) {
       const auto name = e.path().filename().string();
       const auto ext = e.path().extension().string();
       if (e.is_regular_file() && (ext == ".tif" || ext == ".qml" || ext == ".h5" || ext == ".xdmf" ||
-                                  ext == ".png" || ext == ".json" || ext == ".csv" || name == "resolved_scene.toml"))
+                                  ext == ".png" || ext == ".json" || ext == ".csv" || ext == ".nc" ||
+                                  ext == ".gpkg" || ext == ".partial" || name == "resolved_scene.toml"))
         fs::remove(e.path());
     }
   }
@@ -421,6 +423,8 @@ class Forecast {
   void observe(double t);
   void keep_last_good();
   std::string write_last_good() const;
+  void open_netcdf(bool resume);
+  void finish_netcdf();
   void write_outputs(double t);
   void write_envelopes();
   void quicklook(const fs::path& png, const io::RasterGrid& field, const std::string& title,
@@ -450,6 +454,7 @@ class Forecast {
   std::optional<io::GridSampler> grid_;
   std::optional<io::Envelopes> envelopes_;
   std::optional<GaugeRecorder> gauges_;
+  std::optional<io::NetcdfStack> netcdf_;  // forecast.nc, a record per output time (output.netcdf)
   std::vector<double> outputs_written_;
   std::vector<double> refine_per_output_;  // splits, merges per output interval (pairs)
   long next_output_ = 0;  // index k of the next output time k * every
@@ -494,14 +499,16 @@ void Forecast::write_outputs(double t) {
   const swe::PhaseTimer timer(phases_.outputs);
   const std::string tag = time_tag_(t);
   const auto& g = *grid_;
-  io::RasterGrid depth, speed, conc;
-  depth.geo = speed.geo = conc.geo = in_.grid;
+  io::RasterGrid depth, speed, u, v, conc;
+  depth.geo = speed.geo = u.geo = v.geo = conc.geo = in_.grid;
   depth.values.assign(g.size(), io::kNodata);
-  speed.values = conc.values = depth.values;
+  speed.values = u.values = v.values = conc.values = depth.values;
   for (std::size_t k = 0; k < g.size(); ++k)
     if (g.wet(k)) {
       depth.values[k] = static_cast<float>(g.depth(k));
       speed.values[k] = static_cast<float>(g.speed(k));
+      u.values[k] = static_cast<float>(g.u(k));
+      v.values[k] = static_cast<float>(g.v(k));
       conc.values[k] = static_cast<float>(g.conc(k));
     }
   const auto write = [&](const std::string& name, const io::RasterGrid& r, const io::RasterMeta& meta,
@@ -518,6 +525,8 @@ void Forecast::write_outputs(double t) {
   write("speed", speed, {"flow speed", "m s-1"}, io::ColourRamp::kDepth, 0.0, s1);
   (void)d0;
   (void)s0;
+  // The record's index is the count of outputs before it, which a resumed run restores.
+  if (netcdf_) netcdf_->write(outputs_written_.size(), t, {depth.values, speed.values, u.values, v.values, conc.values});
   if (sc_.boolean("output.particles")) {
     const auto& p = sim_->particles();
     const std::size_t n = sim_->fluid_count();
@@ -544,6 +553,31 @@ void Forecast::write_outputs(double t) {
   const auto rc = sim_->take_refinement_counts();  // splits and merges since the last output
   refine_per_output_.push_back(static_cast<double>(rc.splits));
   refine_per_output_.push_back(static_cast<double>(rc.merges));
+}
+
+// The fields of forecast.nc, in the order write_outputs hands them over.
+std::vector<io::StackVariable> netcdf_variables() {
+  return {{"depth", "water depth", "m", ""},
+          {"speed", "flow speed", "m s-1", ""},
+          {"u", "flow velocity along x (grid east)", "m s-1", ""},
+          {"v", "flow velocity along y (grid north)", "m s-1", ""},
+          {"concentration", "pollutant concentration (mass per volume of water)", "kg m-3", ""}};
+}
+
+// forecast.nc: a new file, or on --resume the temporary one the interrupted session left.
+void Forecast::open_netcdf(bool resume) {
+  if (!sc_.boolean("output.netcdf")) return;
+  const swe::PhaseTimer timer(phases_.outputs);
+  netcdf_.emplace(out_ / "forecast.nc", in_.grid, netcdf_variables(),
+                  resume ? io::NetcdfStack::Mode::kAppend : io::NetcdfStack::Mode::kCreate);
+}
+
+// Gives forecast.nc its final name: the run completed, or failed after the records it holds.
+void Forecast::finish_netcdf() {
+  if (!netcdf_) return;
+  const swe::PhaseTimer timer(phases_.outputs);
+  netcdf_->finish();
+  netcdf_.reset();
 }
 
 // Concentration over a hillshade, plume only (C below 0.1 % of the colour range is not drawn).
@@ -597,7 +631,10 @@ void Forecast::write_envelopes() {
     envelope_png("max_depth", envelopes_->max_depth(), "maximum water depth over " + format_number(in_.duration, 8) + " s",
                  "maximum depth", "m", io::ColourRamp::kDepth);
   }
-  if (!gauges_->empty()) gauges_->write_csv(out_ / "gauges.csv");
+  if (!gauges_->empty()) {
+    gauges_->write_csv(out_ / "gauges.csv");
+    gauges_->write_geopackage(out_ / "gauges.gpkg", in_.grid.crs_wkt);
+  }
 }
 
 nlohmann::json Forecast::record() const {
@@ -885,6 +922,7 @@ int Forecast::run(bool resume) {
   gauges_.emplace(in_.gauges, *in_.sampler, in_.dry_depth, in_.arrival_threshold, in_.depth_threshold);
 
   double observers_before = 0.0, outputs_before = 0.0;
+  open_netcdf(resume);
   if (resume) {
     restore();
     observers_before = phases_.observers;
@@ -948,6 +986,7 @@ int Forecast::run(bool resume) {
             ++next_output_;
           }
           checkpoint();
+          netcdf_.reset();  // closed under its temporary name, for --resume to extend
           write_summary("interrupted", "stopped by a signal after the step to t = " + format_number(sim_->time(), 10) +
                                            " s; continue with --resume " + out_.string());
           progress.finish();
@@ -962,15 +1001,24 @@ int Forecast::run(bool resume) {
   } catch (const NumericalError& e) {
     progress.finish();
     const std::string snapshot = write_last_good();
+    try {
+      finish_netcdf();
+    } catch (const Error&) {  // the numerical failure is the one to report
+    }
     write_summary("failed", std::string(e.what()) + snapshot);
     throw NumericalError(std::string(e.what()) + snapshot);
   } catch (const Error& e) {
     progress.finish();
+    try {
+      finish_netcdf();
+    } catch (const Error&) {  // the first error is the one to report
+    }
     write_summary("failed", e.what());
     throw;
   }
   progress.finish();
   write_envelopes();
+  finish_netcdf();
   write_summary("completed", "");
   std::error_code ec;
   fs::remove(out_ / "checkpoint.h5", ec);

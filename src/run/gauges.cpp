@@ -10,6 +10,7 @@
 
 #include "sphflood/core/error.hpp"
 #include "sphflood/core/text.hpp"
+#include "sphflood/io/gauge_geopackage.hpp"
 
 namespace sphflood::run {
 
@@ -157,6 +158,17 @@ void GaugeRecorder::write_csv(const std::filesystem::path& path) const {
           << ',' << num(flood_arrival_[k]) << '\n';
   }
   std::filesystem::rename(tmp, path);
+}
+
+void GaugeRecorder::write_geopackage(const std::filesystem::path& path, const std::string& crs_wkt) const {
+  std::vector<io::GaugePoint> points;
+  for (std::size_t k = 0; k < gauges_.size(); ++k) {
+    io::GaugePoint p{gauges_[k].name, gauges_[k].map.x(), gauges_[k].map.y(), bed_[k], max_level_[k],
+                     max_conc_[k],    arrival_[k],        flood_arrival_[k],  {}};
+    for (const Row& r : rows_[k]) p.rows.push_back({r.t, r.wet, r.depth, r.speed, r.conc});
+    points.push_back(std::move(p));
+  }
+  io::write_gauge_geopackage(path, crs_wkt, points);
 }
 
 void GaugeRecorder::save(StateRecord& r) const {

@@ -182,6 +182,9 @@ const std::vector<KeySpec>& schema() {
        "Write particles_tNNNNNN.h5 with an .xdmf (ParaView) at every output time."},
       {"output.quicklooks", KeyType::kBoolean, "", true,
        "Write a quick-look PNG (concentration over a hillshade) per output time and envelope."},
+      {"output.netcdf", KeyType::kBoolean, "", true,
+       "Write forecast.nc: depth, speed, u, v and concentration at every output time in one "
+       "CF-1.8 NetCDF."},
       {"output.dir", KeyType::kPath, "", std::string{"sphflood_out"},
        "Folder for every output; created if missing."},
       {"output.resolution_m", KeyType::kNumber, "m", 0.0,

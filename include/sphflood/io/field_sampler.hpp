@@ -21,7 +21,7 @@ struct ParticleFields {
 // At a point p with bed elevation b(p) (from the DEM grid):
 //   s(p)   = sum_j (m_j / rho_w) W(|p - x_j|, H_j)          (the SPH depth sum, unnormalised)
 //   eta(p) = sum_j V_j (b_j + d_j) W / sum_j V_j W           (the water surface, Shepard)
-//   f(p)   = sum_j V_j f_j W / sum_j V_j W,  V_j = m_j / rho_j   (f = |v|, C)
+//   f(p)   = sum_j V_j f_j W / sum_j V_j W,  V_j = m_j / rho_j   (f = |v|, u, v, C)
 // with the support H_j = h0_j, the particle's seeding support, by default: an isolated particle
 // at a wet/dry front whose h has grown cannot paint a wide disc, and a particle in a pile, whose
 // h has shrunk, cannot narrow its kernel. On a flat bed its terms V_j d_j W = m_j W / rho_w do
@@ -86,6 +86,9 @@ class GridSampler {
   double depth(std::size_t k) const { return current(k) ? depth_[k] : 0.0; }
   double speed(std::size_t k) const { return current(k) ? speed_[k] : 0.0; }
   double conc(std::size_t k) const { return current(k) ? conc_[k] : 0.0; }
+  // The velocity components (m/s along the grid's x and y), Shepard averages like the speed.
+  double u(std::size_t k) const { return current(k) ? u_[k] : 0.0; }
+  double v(std::size_t k) const { return current(k) ? v_[k] : 0.0; }
 
   // The cells the last sample() reached (a kernel weight > 0), by strip; every other cell is
   // dry. A strip's cells lie in its own rows, so strips can be processed in parallel.
@@ -96,7 +99,7 @@ class GridSampler {
   // Particle j's pixel-centre box within its support and its sums' factors.
   struct Splat {
     int c0, c1, r0, r1;  // r0 > r1: reaches no pixel centre
-    double x, y, h, water, volume, speed, conc, eta;
+    double x, y, h, water, volume, speed, u, v, conc, eta;
   };
   bool current(std::size_t k) const { return stamp_[k] == sample_count_; }
   void make_splats(const ParticleFields& p);
@@ -107,7 +110,7 @@ class GridSampler {
   std::vector<double> bed_;
   double dry_depth_;
   SurfaceEstimate estimate_;
-  std::vector<double> depth_, weight_, surface_, speed_, conc_;
+  std::vector<double> depth_, weight_, surface_, speed_, u_, v_, conc_;
   std::vector<std::uint8_t> wet_;
   std::vector<std::uint32_t> stamp_;  // the sample that last reached the cell (0: none)
   std::uint32_t sample_count_ = 0;

@@ -36,6 +36,8 @@ class GaugeRecorder {
   void record(const io::ParticleFields& p, double t);
   // gauges.csv: the time series, then a summary block per gauge.
   void write_csv(const std::filesystem::path& path) const;
+  // gauges.gpkg: the points in the CRS `crs_wkt` with their summaries, the series related.
+  void write_geopackage(const std::filesystem::path& path, const std::string& crs_wkt) const;
 
   void save(StateRecord& r) const;
   void restore(const StateRecord& r);

@@ -1,6 +1,7 @@
 // `sphflood run` end to end as a user runs it: georeferenced outputs, bounds, mass balance,
 // interrupt + resume identity, and every bad input refused before anything is written.
 #include <gdal_priv.h>
+#include <ogrsf_frmts.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -9,7 +10,9 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "../io/test_rasters.hpp"
@@ -27,6 +30,39 @@ using Raster = sphflood::testing::RasterData;
 Result run(const std::string& args) { return sphflood::testing::run_cli(args); }
 Raster read(const fs::path& path) { return sphflood::testing::read_raster(path); }
 nlohmann::json summary(const fs::path& out) { return sphflood::testing::read_summary(out); }
+
+// One variable of forecast.nc as GDAL's netCDF driver reads it: a band per time.
+struct NetcdfVariable {
+  std::array<double, 6> gt{};
+  std::string epsg, units;
+  double nodata = 0.0;
+  std::vector<double> times;               // NETCDF_DIM_time of each band
+  std::vector<std::vector<float>> bands;  // row-major, north row first
+};
+
+NetcdfVariable read_netcdf(const fs::path& nc, const std::string& variable) {
+  GDALAllRegister();
+  NetcdfVariable v;
+  const std::string name = "NETCDF:\"" + nc.string() + "\":" + variable;
+  GDALDataset* ds = static_cast<GDALDataset*>(GDALOpen(name.c_str(), GA_ReadOnly));
+  if (!ds) return v;
+  ds->GetGeoTransform(v.gt.data());
+  if (const OGRSpatialReference* srs = ds->GetSpatialRef())
+    if (const char* code = srs->GetAuthorityCode(nullptr)) v.epsg = code;
+  const int w = ds->GetRasterXSize(), h = ds->GetRasterYSize();
+  for (int b = 1; b <= ds->GetRasterCount(); ++b) {
+    GDALRasterBand* band = ds->GetRasterBand(b);
+    v.nodata = band->GetNoDataValue();
+    v.units = band->GetUnitType();
+    const char* t = band->GetMetadataItem("NETCDF_DIM_time");
+    v.times.push_back(t ? std::atof(t) : -1.0);
+    std::vector<float> values(static_cast<std::size_t>(w) * h);
+    if (band->RasterIO(GF_Read, 0, 0, w, h, values.data(), w, h, GDT_Float32, 0, 0) != CE_None) values.clear();
+    v.bands.push_back(std::move(values));
+  }
+  GDALClose(ds);
+  return v;
+}
 
 // A valley of 5 m cells falling to the east (x) with parabolic sides, a nodata block on the
 // floodplain; a reservoir filled to 100.5 m behind a dam across the valley at x = 500150 m.
@@ -63,8 +99,11 @@ TEST_F(Run, WritesGeoreferencedBoundedOutputsWithClosedBalances) {
                            "time_of_max_concentration.tif", "flood_arrival_time.tif", "max_level.tif",
                            "concentration_t000040.qml", "summary.json", "resolved_scene.toml", "gauges.csv",
                            "particles_t000040.h5", "particles_t000040.xdmf", "concentration_t000040.png",
-                           "max_concentration.png", "arrival_time.png", "max_depth.png"})
+                           "max_concentration.png", "arrival_time.png", "max_depth.png", "forecast.nc",
+                           "gauges.gpkg"})
     EXPECT_TRUE(fs::exists(out_ / name)) << name;
+  for (const auto& e : fs::directory_iterator(out_))  // no temporary left behind
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
   EXPECT_FALSE(fs::exists(out_ / "checkpoint.h5"));  // removed once the run completed
   const Raster dem = read(dir_ / "dem.tif");
   for (const char* name : {"concentration_t000040.tif", "depth_t000040.tif", "max_concentration.tif"}) {
@@ -95,6 +134,63 @@ TEST_F(Run, WritesGeoreferencedBoundedOutputsWithClosedBalances) {
     if (dem.values[k] == -9999.0f) {
       EXPECT_EQ(dmax.values[k], -9999.0f) << k;
     }
+  }
+  // forecast.nc: every variable on the DEM's grid and CRS, a band per output time, equal to the
+  // GeoTIFF of that time.
+  for (const auto& [variable, units] : std::vector<std::pair<std::string, std::string>>{
+           {"depth", "m"}, {"speed", "m s-1"}, {"u", "m s-1"}, {"v", "m s-1"}, {"concentration", "kg m-3"}}) {
+    const NetcdfVariable v = read_netcdf(out_ / "forecast.nc", variable);
+    EXPECT_EQ(v.gt, dem.gt) << variable;
+    EXPECT_EQ(v.epsg, "32613") << variable;
+    EXPECT_EQ(v.units, units) << variable;
+    EXPECT_EQ(v.nodata, -9999.0) << variable;
+    EXPECT_EQ(v.times, (std::vector<double>{0.0, 20.0, 40.0})) << variable;
+    if (variable == "u" || variable == "v") continue;
+    for (std::size_t b = 0; b < v.bands.size(); ++b) {
+      const Raster tif = read(out_ / (variable + "_t0000" + (b == 0 ? "00" : b == 1 ? "20" : "40") + ".tif"));
+      EXPECT_EQ(v.bands[b], tif.values) << variable << " band " << b;
+    }
+  }
+  {  // the velocity's magnitude is no more than the speed (the average of |v| >= |average of v|)
+    const auto u = read_netcdf(out_ / "forecast.nc", "u"), v = read_netcdf(out_ / "forecast.nc", "v"),
+               speed = read_netcdf(out_ / "forecast.nc", "speed");
+    ASSERT_EQ(u.bands.size(), 3u);
+    std::size_t moving = 0;
+    for (std::size_t k = 0; k < u.bands[2].size(); ++k) {
+      const float s = speed.bands[2][k];
+      ASSERT_EQ(u.bands[2][k] == -9999.0f, s == -9999.0f) << k;
+      if (s == -9999.0f) continue;
+      EXPECT_LE(std::hypot(u.bands[2][k], v.bands[2][k]), s * (1.0f + 1e-5f) + 1e-6f) << k;
+      moving += s > 0.01f;
+    }
+    EXPECT_GT(moving, 20u);
+  }
+  {  // gauges.gpkg: the gauge as a point in the DEM's CRS, its series in the related table
+    GDALDataset* gpkg = static_cast<GDALDataset*>(GDALOpenEx((out_ / "gauges.gpkg").c_str(), GDAL_OF_VECTOR, nullptr, nullptr, nullptr));
+    ASSERT_NE(gpkg, nullptr);
+    OGRLayer* points = gpkg->GetLayerByName("gauges");
+    OGRLayer* series = gpkg->GetLayerByName("gauge_series");
+    ASSERT_NE(points, nullptr);
+    ASSERT_NE(series, nullptr);
+    EXPECT_STREQ(points->GetSpatialRef()->GetAuthorityCode(nullptr), "32613");
+    EXPECT_EQ(series->GetGeomType(), wkbNone);
+    ASSERT_EQ(points->GetFeatureCount(), 1);
+    std::unique_ptr<OGRFeature> g(points->GetNextFeature());
+    EXPECT_STREQ(g->GetFieldAsString("name"), "G1");
+    const OGRPoint* p = g->GetGeometryRef()->toPoint();
+    EXPECT_EQ(p->getX(), 500250.0);
+    EXPECT_EQ(p->getY(), 4400100.0);
+    EXPECT_TRUE(g->IsFieldSetAndNotNull(g->GetFieldIndex("max_level_m")));
+    std::vector<double> times;
+    for (auto& row : *series) {
+      EXPECT_EQ(row->GetFieldAsInteger64("gauge_fid"), g->GetFID());
+      EXPECT_STREQ(row->GetFieldAsString("gauge"), "G1");
+      times.push_back(row->GetFieldAsDouble("time_s"));
+      if (row->GetFieldAsInteger("wet")) EXPECT_GT(row->GetFieldAsDouble("depth_m"), 0.0);
+      else EXPECT_FALSE(row->IsFieldSetAndNotNull(row->GetFieldIndex("concentration_kg_m3")));
+    }
+    EXPECT_EQ(times, (std::vector<double>{0.0, 20.0, 40.0}));
+    GDALClose(gpkg);
   }
   const auto j = summary(out_);
   EXPECT_EQ(j["status"], "completed");
@@ -144,6 +240,8 @@ TEST_F(Run, InterruptedAndResumedRunEqualsTheUninterruptedOne) {
   EXPECT_EQ(summary(b)["status"], "interrupted");
   EXPECT_TRUE(fs::exists(b / "checkpoint.h5"));
   EXPECT_FALSE(fs::exists(b / "concentration_t000040.tif"));
+  EXPECT_FALSE(fs::exists(b / "forecast.nc"));  // under its temporary name until the run completes
+  EXPECT_TRUE(fs::exists(b / ".forecast.nc.partial"));
   const Result resumed = run("--resume " + b.string() + " --quiet");
   ASSERT_EQ(resumed.code, 0) << resumed.output;
   EXPECT_EQ(summary(b)["status"], "completed");
@@ -155,6 +253,49 @@ TEST_F(Run, InterruptedAndResumedRunEqualsTheUninterruptedOne) {
     for (std::size_t k = 0; k < ra.values.size(); ++k)
       ASSERT_EQ(ra.values[k], rb.values[k]) << e.path().filename() << " cell " << k;
   }
+  // The interrupted session's forecast.nc was extended, not restarted: the same records.
+  for (const char* variable : {"depth", "u", "concentration"}) {
+    const NetcdfVariable va = read_netcdf(a / "forecast.nc", variable), vb = read_netcdf(b / "forecast.nc", variable);
+    EXPECT_EQ(vb.times, (std::vector<double>{0.0, 20.0, 40.0})) << variable;
+    EXPECT_EQ(va.times, vb.times) << variable;
+    EXPECT_EQ(va.bands, vb.bands) << variable;
+  }
+}
+
+// Outputs 0.25 s apart: every output time has its own files (the tag keeps milliseconds), and
+// the consumers of the names (styles, snapshots, quick looks) follow the same tag.
+TEST_F(Run, OutputsAQuarterSecondApartAllHaveTheirOwnFiles) {
+  const Result r = run(base("1", "0.25") + " --out " + out_.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::set<std::string> depth_files;
+  for (const char* t : {"t000000.000", "t000000.250", "t000000.500", "t000000.750", "t000001.000"}) {
+    for (const std::string stem : {"depth_", "speed_", "concentration_"}) {
+      EXPECT_TRUE(fs::exists(out_ / (stem + t + ".tif"))) << stem << t;
+      EXPECT_TRUE(fs::exists(out_ / (stem + t + ".qml"))) << stem << t;
+    }
+    for (const std::string name : {std::string("particles_") + t + ".h5", std::string("particles_") + t + ".xdmf",
+                                   std::string("concentration_") + t + ".png"})
+      EXPECT_TRUE(fs::exists(out_ / name)) << name;
+    depth_files.insert((out_ / (std::string("depth_") + t + ".tif")).string());
+  }
+  std::size_t tifs = 0;
+  for (const auto& e : fs::directory_iterator(out_))
+    tifs += e.path().filename().string().starts_with("depth_t") && e.path().extension() == ".tif";
+  EXPECT_EQ(tifs, 5u);
+  // Distinct contents too: the water moved between the first and the last output.
+  const Raster first = read(out_ / "depth_t000000.000.tif"), last = read(out_ / "depth_t000001.000.tif");
+  ASSERT_EQ(first.values.size(), last.values.size());
+  EXPECT_NE(first.values, last.values);
+  EXPECT_EQ(depth_files.size(), 5u);
+  EXPECT_EQ(read_netcdf(out_ / "forecast.nc", "depth").times, (std::vector<double>{0.0, 0.25, 0.5, 0.75, 1.0}));
+}
+
+TEST_F(Run, NetcdfCanBeTurnedOff) {
+  const Result r = run(base("20", "10") + " --set output.netcdf=false --out " + out_.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out_ / "depth_t000020.tif"));
+  EXPECT_FALSE(fs::exists(out_ / "forecast.nc"));
+  EXPECT_FALSE(fs::exists(out_ / ".forecast.nc.partial"));
 }
 
 TEST_F(Run, BadInputsStopBeforeAnythingIsWritten) {
