@@ -1,4 +1,5 @@
-// Particle splitting and merging: the §6 daughter pattern, coalescing of nearest pairs, selection.
+// Particle splitting and merging: the square and §6 hexagon daughter patterns, coalescing of
+// nearest pairs, selection.
 #include "sphflood/refine/refinement.hpp"
 
 #include <algorithm>
@@ -21,6 +22,14 @@ SplitCriterion split_criterion_from_name(const std::string& name) {
   if (name == "absolute") return SplitCriterion::kAbsolute;
   throw InputError("refine.criterion: unknown criterion \"" + name + "\" (use none, relative or absolute)");
 }
+
+SplitPattern split_pattern_from_name(const std::string& name) {
+  if (name == "square4") return SplitPattern::kSquare4;
+  if (name == "hexagon7") return SplitPattern::kHexagon7;
+  throw InputError("refine.pattern: unknown pattern \"" + name + "\" (use square4 or hexagon7)");
+}
+
+std::string to_string(SplitPattern pattern) { return pattern == SplitPattern::kSquare4 ? "square4" : "hexagon7"; }
 
 std::string to_string(SplitCriterion criterion) {
   switch (criterion) {
@@ -55,19 +64,54 @@ void RefinementSettings::validate() const {
   if (max_particles == 0) bad("max_particles", 0.0, "give a positive particle count");
 }
 
-void split_particle(particles::FluidParticles& f, std::size_t i, double epsilon, double alpha) {
-  const double m = f.mass[i], h = f.h[i], rho = f.rho[i];
-  const double x0 = f.x[i], y0 = f.y[i];
+namespace {
+
+// The direction of the pattern's first axis: along the flow, x at rest (§6.1).
+double pattern_angle(const particles::FluidParticles& f, std::size_t i) {
   const double uf = f.u_full[i], vf = f.v_full[i];
-  // The hexagon's first vertex points along the flow (§6.1), so that a row of daughters is not
-  // placed across a front the same way whatever its direction.
-  const double theta = std::abs(uf) > 1e-3 || std::abs(vf) > 1e-3 ? std::atan2(vf, uf) : 0.0;
+  return std::abs(uf) > 1e-3 || std::abs(vf) > 1e-3 ? std::atan2(vf, uf) : 0.0;
+}
+
+// Appends `count` copies of row i to every array; returns the first new row.
+std::size_t append_copies(particles::FluidParticles& f, std::size_t i, int count) {
   const std::size_t first = f.size();
-  f.resize(first + kDaughters - 1);
+  f.resize(first + static_cast<std::size_t>(count));
   for (auto& [name, a] : f.named_arrays()) {
     const double value = (*a)[i];
     std::fill(a->begin() + static_cast<std::ptrdiff_t>(first), a->end(), value);
   }
+  return first;
+}
+
+// A daughter's smoothing length and its own references at birth (rho = the parent's).
+void set_daughter_size(particles::FluidParticles& f, std::size_t d, double h, double rho) {
+  f.h[d] = f.h0[d] = h;
+  f.rho[d] = f.rho0[d] = rho;
+}
+
+}  // namespace
+
+std::size_t split_square(particles::FluidParticles& f, std::size_t i) {
+  const double m = f.mass[i], h = f.h[i], rho = f.rho[i];
+  const double x0 = f.x[i], y0 = f.y[i], theta = pattern_angle(f, i);
+  const double c = std::cos(theta), s = std::sin(theta), a = 0.25 * h / kKappa;
+  const std::size_t first = append_copies(f, i, kSquareDaughters - 1);
+  const double corners[kSquareDaughters][2] = {{-1, -1}, {1, -1}, {-1, 1}, {1, 1}};
+  for (int k = 0; k < kSquareDaughters; ++k) {
+    const std::size_t d = k == 0 ? i : first + static_cast<std::size_t>(k - 1);
+    const double px = a * corners[k][0], py = a * corners[k][1];
+    f.x[d] = x0 + c * px - s * py;
+    f.y[d] = y0 + s * px + c * py;
+    f.mass[d] = 0.25 * m;
+    set_daughter_size(f, d, 0.5 * h, rho);
+  }
+  return first;
+}
+
+std::size_t split_hexagon(particles::FluidParticles& f, std::size_t i, double epsilon, double alpha) {
+  const double m = f.mass[i], h = f.h[i], rho = f.rho[i];
+  const double x0 = f.x[i], y0 = f.y[i], theta = pattern_angle(f, i);
+  const std::size_t first = append_copies(f, i, kDaughters - 1);
   const double m_vertex = kVertexMassFraction * m;
   const double radius = epsilon * h;
   for (int k = 0; k < kDaughters - 1; ++k) {
@@ -78,10 +122,8 @@ void split_particle(particles::FluidParticles& f, std::size_t i, double epsilon,
     f.mass[d] = m_vertex;
   }
   f.mass[i] = m - 6.0 * m_vertex;
-  for (std::size_t d : {i, first, first + 1, first + 2, first + 3, first + 4, first + 5}) {
-    f.h[d] = f.h0[d] = alpha * h;
-    f.rho[d] = f.rho0[d] = rho;
-  }
+  for (std::size_t d : {i, first, first + 1, first + 2, first + 3, first + 4, first + 5}) set_daughter_size(f, d, alpha * h, rho);
+  return first;
 }
 
 void merge_particles(particles::FluidParticles& f, std::size_t a, std::size_t b) {
@@ -122,6 +164,14 @@ double Refiner::split_threshold(Vec2 p) const {
   for (const auto& z : s_.zones)
     if (z.h_target < t && z.region.contains(p)) t = z.h_target;
   return t;
+}
+
+double Refiner::daughter_distance(double h) const {
+  return s_.pattern == SplitPattern::kHexagon7 ? s_.epsilon * h : std::sqrt(2.0) * 0.25 * h / kKappa;
+}
+
+double Refiner::placement_reach(double h) const {
+  return s_.pattern == SplitPattern::kHexagon7 ? s_.epsilon * h : 1.5 * 0.25 * h / kKappa;
 }
 
 double Refiner::merge_limit(Vec2 p) const {
@@ -181,16 +231,16 @@ RefinementCounts Refiner::apply(particles::FluidParticles& f, const PlacementChe
     if (!(f.depth[i] > s_.depth_min)) continue;
     const Vec2 p(f.x[i], f.y[i]);
     if (!(equivalent_h(f, i) > split_threshold(p))) continue;
-    if (!can_place(p.x(), p.y(), s_.epsilon * f.h[i])) continue;
+    if (!can_place(p.x(), p.y(), placement_reach(f.h[i]))) continue;
     split_rows_.push_back(i);
   }
   if (split_rows_.empty()) return counts;
 
-  // The particles near the candidates in cells of the largest hexagon reach (radius plus joining
-  // distance): the 3 x 3 cells round a vertex hold every particle it could join. Daughters are
-  // added as they are placed.
+  // The particles near the candidates in cells of the largest pattern reach (daughter distance
+  // plus joining distance): the 3 x 3 cells round a daughter hold every particle it could join.
+  // Daughters are added as they are placed.
   double cell = 0.0;
-  for (const std::size_t i : split_rows_) cell = std::max(cell, (1.0 + kCoincidence) * s_.epsilon * f.h[i]);
+  for (const std::size_t i : split_rows_) cell = std::max(cell, (1.0 + kCoincidence) * daughter_distance(f.h[i]));
   const auto key = [cell](double x, double y, int di = 0, int dj = 0) {
     const auto cx = static_cast<std::int64_t>(std::floor(x / cell)) + di;
     const auto cy = static_cast<std::int64_t>(std::floor(y / cell)) + dj;
@@ -205,8 +255,9 @@ RefinementCounts Refiner::apply(particles::FluidParticles& f, const PlacementChe
     if (it != cells_.end()) it->second.push_back(j);
   }
   keep_.assign(n, 1);
+  const int new_rows = s_.pattern == SplitPattern::kHexagon7 ? kDaughters : kSquareDaughters;
   for (const std::size_t i : split_rows_) {
-    if (f.size() + kDaughters - 1 > s_.max_particles) {
+    if (f.size() + new_rows - 1 > s_.max_particles) {
       ++counts.refused;
       if (!warned_) {
         warned_ = true;
@@ -215,14 +266,17 @@ RefinementCounts Refiner::apply(particles::FluidParticles& f, const PlacementChe
       }
       continue;
     }
-    const double join = kCoincidence * s_.epsilon * f.h[i];
-    const std::size_t first = f.size();
-    split_particle(f, i, s_.epsilon, s_.alpha);
+    const double radius = daughter_distance(f.h[i]), join = kCoincidence * radius;
+    const bool hexagon = s_.pattern == SplitPattern::kHexagon7;
+    const std::size_t first = hexagon ? split_hexagon(f, i, s_.epsilon, s_.alpha) : split_square(f, i);
     ++counts.splits;
     keep_.resize(f.size(), 1);
+    // The square's first daughter (row i) is off the parent's position: it too may land on a
+    // particle, but it is the row the others would join, so it is only recorded in the cells.
+    if (!hexagon) cells_[key(f.x[i], f.y[i])].push_back(i);
     for (std::size_t d = first; d < f.size(); ++d) {
       std::size_t onto = d;
-      if (wall_gap && 2.0 * wall_gap(f.x[d], f.y[d]) < s_.epsilon * f.h[i]) {
+      if (hexagon && wall_gap && 2.0 * wall_gap(f.x[d], f.y[d]) < radius) {
         onto = i;
       } else {
         double nearest = join;

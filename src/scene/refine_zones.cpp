@@ -84,6 +84,7 @@ refine::RefinementSettings refinement_settings(const Scene& sc, const terrain::G
   refine::RefinementSettings r;
   r.enabled = sc.boolean("refine.enabled");
   r.criterion = refine::split_criterion_from_name(sc.string("refine.criterion"));
+  r.pattern = refine::split_pattern_from_name(sc.string("refine.pattern"));
   r.factor = sc.number("refine.factor");
   r.h_max = sc.number("refine.h_max_m");
   r.depth_min = sc.number("refine.depth_min_m");

@@ -19,31 +19,51 @@
 
 namespace sphflood::refine {
 
-// The size of a particle. A daughter keeps a large h (alpha h of its parent, formulation §6.1)
-// although it carries a seventh of the mass, so h itself does not say how finely the water is
-// resolved: every criterion below compares the *equivalent smoothing length*
+// The size of a particle. A hexagon daughter keeps a large h (alpha h of its parent, formulation
+// §6.1) although it carries a seventh of the mass, so h itself does not say how finely the water
+// is resolved: every criterion below compares the *equivalent smoothing length*
 //   h_eq,i = kappa sqrt(A_i),   A_i = m_i / rho_i   (the particle's area, §6.1),  kappa = 1.2,
 // the h that a never-split particle of that area has (h = kappa sqrt(m / rho), formulation
-// §1.3). For a never-split particle h_eq = h (to the mass calibration, ~1e-3). Splitting
-// divides h_eq by ~2.4 (centre daughter: sqrt(0.179) = 0.42), so a daughter is not split again
-// until its area has grown ~5.6 times, and no criterion cascades.
+// §1.3). For a never-split particle h_eq = h (to the mass calibration, ~1e-3). A square split
+// halves h_eq, a hexagon split divides it by ~2.4 (centre daughter: sqrt(0.179) = 0.42), so a
+// daughter is not split again until its area has grown 4 (5.6) times, and no criterion cascades.
 inline constexpr double kKappa = 1.2;
 double equivalent_h(const particles::FluidParticles& f, std::size_t i);
 
-// The pattern of formulation §6.1 [SWE-SPHysics refinement_2D.f; Vacondio, Rogers & Stansby
-// 2012]: a centre daughter and six on a hexagon of radius epsilon h. The §6 mass fractions do
-// not sum to one (0.178705766141917 + 6 x 0.136882287617319 = 0.99999949); the vertex fraction
-// is kept and the centre daughter takes the rest of the mass (m - 6 m_vertex), so that water
-// mass is conserved to round-off (the centre fraction becomes 0.178706274296086).
+// The daughter patterns.
+//  - kSquare4: four daughters of a quarter of the mass each, on the corners of the
+//    parent's lattice cell at (+-s/4, +-s/4), s = h / kappa the parent's spacing, with h / 2.
+//    The daughters are the parent scaled by one half: a particle of a square lattice becomes
+//    the four particles of the lattice of half the spacing in its cell, so a whole lattice
+//    split at once keeps every SPH density sum (and with it every depth and force) exactly,
+//    and no daughter lands on a neighbour's. [After the refinement of a regular lattice into
+//    its sub-cells, as in the adaptive particle refinement of Feldman & Bonet 2007, IJNME
+//    72:295, whose daughter masses minimise the change of the density field.]
+//  - kHexagon7 (default): the pattern of formulation §6.1 [SWE-SPHysics refinement_2D.f; Vacondio, Rogers
+//    & Stansby 2012, IJNMF 69:1377]: a centre daughter and six on a hexagon of radius epsilon h,
+//    with alpha h.
+// The square's daughters have half the parent's h, so the edge between split and unsplit
+// particles changes the scatter density sums of both sides there by ~10 %: a split zone in a
+// lake at rest, and the edge of the split region of a cylindrical dam break at 4 m, pile water
+// up. Hence the hexagon (h 0.9 h, the parent's density field nearly kept) stays the default.
+enum class SplitPattern { kSquare4, kHexagon7 };
+SplitPattern split_pattern_from_name(const std::string& name);
+std::string to_string(SplitPattern pattern);
+inline constexpr int kSquareDaughters = 4;
+
+// The §6 hexagon mass fractions do not sum to one (0.178705766141917 + 6 x 0.136882287617319 =
+// 0.99999949); the vertex fraction is kept and the centre daughter takes the rest of the mass
+// (m - 6 m_vertex), so that water mass is conserved to round-off (the centre fraction becomes
+// 0.178706274296086).
 inline constexpr double kVertexMassFraction = 0.136882287617319;
 inline constexpr int kDaughters = 7;
-// A vertex daughter that would land closer than this fraction of the hexagon radius to another
-// particle joins that particle instead (merge_particles), so that water, momentum and pollutant
-// stay exact; one whose mirror image across a wall would be nearer than the radius itself (the
-// vertex nearer its image than its own centre) joins the centre daughter. Two particles that close sit inside the clumping guard's reach (0.37 of
-// the radius between daughters at epsilon 0.4 and the default guard) and would be pushed apart
-// from rest: on a square lattice the hexagons of neighbouring parents put facing vertices 0.033 h
-// apart, and a split lake at rest over a bump moved at 5.2e-2 m/s; with joining, 3.2e-3 m/s.
+// A daughter that would land closer than this fraction of its distance from the parent to
+// another particle joins that particle instead (merge_particles), so that water, momentum and
+// pollutant stay exact; a hexagon vertex whose mirror image across a wall would be nearer than
+// the radius itself (the vertex nearer its image than its own centre) joins the centre daughter.
+// Two particles that close sit inside the clumping guard's reach and would be pushed apart from
+// rest: on a square lattice the hexagons of neighbouring parents put facing vertices 0.033 h
+// apart. (Square daughters of lattice particles never come that close.)
 inline constexpr double kCoincidence = 0.35;
 
 // A zone where the water must be resolved at least as finely as `h_target` (m): inside
@@ -71,7 +91,8 @@ struct RefinementSettings {
   // Only particles deeper than this split (d_min,ref of §6.1): splitting the last millimetres of
   // a front gains nothing and makes the thinnest, least stable particles.
   double depth_min = 0.01;  // m
-  // The hexagon radius epsilon h and the daughters' h = alpha h of the parent [§6.1].
+  SplitPattern pattern = SplitPattern::kHexagon7;
+  // kHexagon7 only: the hexagon radius epsilon h and the daughters' h = alpha h of the parent [§6.1].
   double epsilon = 0.4;
   double alpha = 0.9;
   // Merging (coalescing, §6.2): two particles that are each other's nearest neighbour, closer
@@ -101,19 +122,21 @@ struct RefinementCounts {
   }
 };
 
-// Splits particle i into the seven daughters of §6.1: i becomes the centre daughter, the six
-// vertex daughters are appended at the end of every array. Daughters copy every field of the
-// parent (velocities u, v, u_full, v_full, accelerations, C, psi, bed) except:
-//   x, y:   centre at the parent; vertex k at x_i + epsilon h_i (cos, sin)(theta + k pi / 3),
-//           theta the direction of (u_full, v_full) (0 when |u|, |v| <= 1e-3 m/s);
-//   mass:   vertex kVertexMassFraction m_i, centre the rest (sum = m_i to round-off);
-//   h:      alpha h_i; and their own references h0 = alpha h_i, rho0 = rho_i, so that
-//           h = h0 (rho0 / rho)^(1/2) holds at birth (rho = rho_i): the h floor (h >= 0.5 h0) and
-//           the removal rule (h > 100 h0) then act relative to the daughter's birth, and a
-//           daughter of a compressed parent is not pushed up to a floor.
+// Splits particle i: i becomes the first daughter, the others are appended at the end of every
+// array. Daughters copy every field of the parent (velocities u, v, u_full, v_full,
+// accelerations, C, psi, bed) except x, y, mass, h and their own references h0 = h, rho0 = rho
+// (rho = the parent's), so that h = h0 (rho0 / rho)^(1/2) holds at birth: the h floor
+// (h >= 0.5 h0) and the removal rule (h > 100 h0) then act relative to the daughter's birth.
 // Water mass sum m, momentum sum m v (both velocity arrays) and pollutant mass sum m C / rho_w
-// are conserved to round-off. 2-D only.
-void split_particle(particles::FluidParticles& f, std::size_t i, double epsilon, double alpha);
+// are conserved to round-off. The pattern's axes follow (u_full, v_full) (x when |u|, |v| <=
+// 1e-3 m/s, §6.1), so that a lattice at rest splits into its sub-lattice. 2-D only.
+//
+// Square (kSquare4): daughters at x_i + (s/4)(+-1, +-1) in the rotated frame, s = h_i / kappa,
+// each m_i / 4 (exact in binary) and h_i / 2. Returns the first appended row.
+std::size_t split_square(particles::FluidParticles& f, std::size_t i);
+// Hexagon (kHexagon7, §6.1): centre at the parent, vertex k at x_i + epsilon h_i (cos, sin)(theta
+// + k pi / 3); vertex mass kVertexMassFraction m_i, centre the rest; every h alpha h_i.
+std::size_t split_hexagon(particles::FluidParticles& f, std::size_t i, double epsilon, double alpha);
 
 // Merges particle b into particle a (b is left for the caller to remove) [§6.2]:
 //   m = m_a + m_b; x, y, u, v, u_full, v_full, ax, ay, psi, C and the bed fields mass-weighted
@@ -124,8 +147,8 @@ void split_particle(particles::FluidParticles& f, std::size_t i, double epsilon,
 //   references rho0 = rho, h0 = h (consistent at birth, as for daughters). 2-D only.
 void merge_particles(particles::FluidParticles& f, std::size_t a, std::size_t b);
 
-// Whether the seven daughters of a particle at (x, y) may be placed on a hexagon of radius r
-// (false near walls, outside the domain, near open boundaries).
+// Whether the daughters of a particle at (x, y) may be placed within r of it (false near walls,
+// outside the domain, near open boundaries).
 using PlacementCheck = std::function<bool(double x, double y, double r)>;
 // Distance from (x, y) to the nearest mirror wall (infinity where there is none).
 using WallGap = std::function<double(double x, double y)>;
@@ -150,13 +173,19 @@ class Refiner {
   // index, the other removed), then the splits (every particle with h_eq above the threshold,
   // depth > depth_min and a placement that `can_place` accepts, in index order, until
   // max_particles). Deterministic: the same state gives the same result.
-  // A vertex daughter within kCoincidence of the hexagon radius of a particle already there (one
-  // not split this step, or a daughter placed before it) joins that particle, and one whose
-  // image across a mirror wall (`wall_gap`) would be nearer than the radius joins its centre.
+  // A daughter within kCoincidence of its distance from the parent of a particle already there
+  // (one not split this step, or a daughter placed before it) joins that particle, and a hexagon
+  // vertex whose image across a mirror wall (`wall_gap`) would be nearer than the radius joins
+  // its centre. Square daughters are placed only where their images across the walls stay half a
+  // daughter spacing away (`can_place` within 3/8 of the parent's spacing).
   RefinementCounts apply(particles::FluidParticles& f, const PlacementCheck& can_place, const WallGap& wall_gap = {});
 
  private:
   std::size_t merge_step(particles::FluidParticles& f);
+  // Distance of the pattern's daughters from a parent of smoothing length h (hexagon: the
+  // vertices), and the reach `can_place` is asked for (square: 3/8 of the spacing h / kappa).
+  double daughter_distance(double h) const;
+  double placement_reach(double h) const;
 
   RefinementSettings s_;
   double h_ref_ = 0.0;

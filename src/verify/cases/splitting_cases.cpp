@@ -101,7 +101,7 @@ CaseRecord ritter_split(double dx) {
   CaseRecord rec =
       make_record("ritter-2d-split", 2, "h on [1500, 2000] m with splitting (5 m bin means, 1 m nodes)", dx);
   rec.particles = split.particles;
-  rec.steps = plain.steps + split.steps;  // both runs
+  rec.steps = plain.steps + split.steps;  // the plain and the default split run
   set_norms(rec, split.front);
   rec.mass_error = std::max(plain.mass_error, split.mass_error);
   rec.metrics = {{"e1_front_plain", plain.front.e1},
@@ -121,7 +121,9 @@ CaseRecord ritter_split(double dx) {
   rec.wall_s = clock.seconds();
   // Targets of issue 6: splitting lowers E1(h) near the front and moves the front towards the
   // exact 1990.45 m, not beyond it by more than one spacing (10 m at the reference spacing).
-  // Measured at 10 m: E1 near the front 0.173 with splitting, front 1765.6 m.
+  // Measured at 10 m: E1 near the front 0.173 with splitting, front 1765.6 m. With refine.pattern =
+  // square4 (not run here: 5 times the steps of the hexagon run): E1 0.208, front 1909 m, 1118
+  // steps against 211 (docs/decisions.md, 2026-12-24).
   Checks c(rec);
   c.at_most("water mass change without splitting", plain.mass_error, 1e-12);
   c.at_most("water mass change with splitting", split.mass_error, 1e-12);
@@ -241,7 +243,8 @@ struct LakeRun {
   long steps = 0;
 };
 
-LakeRun run_split_lake(double dx, double length, double width, bool bump, double zone_x0, double zone_x1) {
+LakeRun run_split_lake(double dx, double length, double width, bool bump, double zone_x0, double zone_x1,
+                       refine::SplitPattern pattern = refine::SplitPattern::kHexagon7) {
   const double eta0 = 0.5, t_end = 20.0;
   const int nx = static_cast<int>(std::lround(length / dx)), ny = static_cast<int>(std::lround(width / dx));
   const terrain::Dem dem = terrain::Dem::from_function(nx, ny, dx, [bump](double x, double) {
@@ -263,6 +266,7 @@ LakeRun run_split_lake(double dx, double length, double width, bool bump, double
   config.swe.clumping_guard = 0.4;
   config.refinement.enabled = true;
   config.refinement.criterion = refine::SplitCriterion::kNone;
+  config.refinement.pattern = pattern;
   const double y1 = ny * dx + 1.0;
   config.refinement.zones.push_back(
       {transport::Polygon{{Vec2(zone_x0, -1), Vec2(zone_x1, -1), Vec2(zone_x1, y1), Vec2(zone_x0, y1)}}, dx});
@@ -340,7 +344,8 @@ CaseRecord lake_record(const std::string& name, const LakeRun& r, double dx, con
 // the SPH pressure gradient accelerates as much as full ones, so a slow ramp moves them more, not
 // less.
 // The peak bounds guard the measured values against regressions at the spacing they were
-// measured at.
+// measured at. refine.pattern = square4 (daughters h / 2) piles water up at the zone's edge
+// (the run stops at 1-6 s at every spacing), so this case keeps the hexagon.
 CaseRecord lake_split_zone(double dx) {
   const Stopwatch clock;
   const LakeRun r = run_split_lake(dx, 25.0, 5.0, true, 8.0, 12.0);
@@ -357,15 +362,27 @@ CaseRecord lake_split_zone(double dx) {
 }
 
 // A whole flat basin split at once (10 m x 3 m, every particle split, two thirds of them beside
-// a wall) stays at 1.9e-2 m/s at 0.5 m with the clumping guard, as before joining; without the
-// guard, 1.9e-2 m/s too (it was 5e-3 before joining, the wall joins now change the wall rows).
+// a wall) stays at 1.9e-2 m/s at 0.5 m with the default hexagon and the clumping guard, as before
+// joining; without the guard, 1.9e-2 m/s too (it was 5e-3 before joining, the wall joins now
+// change the wall rows). The square pattern makes the lattice of half the spacing, every
+// density sum unchanged: measured max|u| 6e-15 / 9e-15 / 2.6e-14 m/s and max|eta - eta0|
+// 5e-16 / 8e-16 / 3e-15 m at 1.5 / 1 / 0.5 m, so the issue's 1e-3 holds with round-off to spare.
 CaseRecord lake_split_all(double dx) {
   const Stopwatch clock;
   const LakeRun r = run_split_lake(dx, 10.0, 3.0, false, -1.0, 26.0);
+  const LakeRun square = run_split_lake(dx, 10.0, 3.0, false, -1.0, 26.0, refine::SplitPattern::kSquare4);
   CaseRecord rec = lake_record("lake-at-rest-split-all", r, dx, clock);
+  rec.metrics.insert(rec.metrics.end(), {{"max_u_0_20s_square4", square.max_u},
+                                         {"max_eta_error_0_20s_square4", square.max_eta},
+                                         {"mass_error_square4", square.mass_error}});
+  rec.wall_s = clock.seconds();
   Checks c(rec);
   c.equal("splits (every particle once)", static_cast<double>(r.splits), static_cast<double>(r.cells));
   if (dx == 0.5) c.at_most("max|u| over 0-20 s (m/s)", r.max_u, 2.5e-2);  // measured 1.86e-2
+  c.equal("square4 splits (every particle once)", static_cast<double>(square.splits), static_cast<double>(r.cells));
+  c.at_most("square4: max|u| over 0-20 s (m/s)", square.max_u, 1e-3);           // issue 28's target
+  c.at_most("square4: max|eta - eta0| over 0-20 s (m)", square.max_eta, 1e-3);  // issue 28's target
+  c.at_most("square4: water mass change", square.mass_error, 1e-12);
   c.finish();
   return rec;
 }

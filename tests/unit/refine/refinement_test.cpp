@@ -66,7 +66,7 @@ particles::FluidParticles sample(double speed_u = 1.3, double speed_v = -0.7) {
 TEST(Split, ConservesMassMomentumAndPollutantToRoundOff) {
   auto f = sample();
   const Totals before = totals(f);
-  refine::split_particle(f, 4, 0.4, 0.9);
+  refine::split_hexagon(f, 4, 0.4, 0.9);
   ASSERT_EQ(f.size(), 9u + 6u);
   expect_conserved(before, totals(f));
 }
@@ -75,7 +75,7 @@ TEST(Split, PlacesTheSevenDaughtersAsFormulationSection6) {
   auto f = sample();
   const auto parent = sample();
   const std::size_t i = 4;
-  refine::split_particle(f, i, 0.4, 0.9);
+  refine::split_hexagon(f, i, 0.4, 0.9);
   const double h = parent.h[i], theta = std::atan2(parent.v_full[i], parent.u_full[i]);
   EXPECT_EQ(f.x[i], parent.x[i]);
   EXPECT_EQ(f.y[i], parent.y[i]);
@@ -111,9 +111,72 @@ TEST(Split, AtRestTheFirstVertexPointsAlongX) {
   for (std::size_t k = 0; k < f.size(); ++k) f.u[k] = f.v[k] = f.u_full[k] = f.v_full[k] = 0.0;
   f.u_full[0] = 9e-4;  // below the 1e-3 m/s threshold of §6.1
   f.v_full[0] = -9e-4;
-  refine::split_particle(f, 0, 0.4, 0.9);
+  refine::split_hexagon(f, 0, 0.4, 0.9);
   EXPECT_NEAR(f.y[9], f.y[0], 1e-15);
   EXPECT_GT(f.x[9], f.x[0]);
+}
+
+TEST(SplitSquare, ConservesMassMomentumAndPollutantToRoundOff) {
+  auto f = sample();
+  const Totals before = totals(f);
+  refine::split_square(f, 4);
+  ASSERT_EQ(f.size(), 9u + 3u);
+  expect_conserved(before, totals(f));
+}
+
+TEST(SplitSquare, PlacesFourQuartersOnTheParentsSubCellWithHalfTheSmoothingLength) {
+  auto f = sample();
+  const auto parent = sample();
+  const std::size_t i = 4;
+  EXPECT_EQ(refine::split_square(f, i), 9u);
+  const double h = parent.h[i], a = 0.25 * h / refine::kKappa;
+  const double theta = std::atan2(parent.v_full[i], parent.u_full[i]);
+  const double c = std::cos(theta), s = std::sin(theta);
+  double sx = 0.0, sy = 0.0;
+  for (std::size_t d : {i, std::size_t{9}, std::size_t{10}, std::size_t{11}}) {
+    const double dx = f.x[d] - parent.x[i], dy = f.y[d] - parent.y[i];
+    // In the frame of the flow every daughter sits at (+-a, +-a).
+    EXPECT_NEAR(std::abs(c * dx + s * dy), a, 1e-14);
+    EXPECT_NEAR(std::abs(-s * dx + c * dy), a, 1e-14);
+    sx += dx, sy += dy;
+    EXPECT_EQ(f.mass[d], 0.25 * parent.mass[i]);
+    EXPECT_EQ(f.h[d], 0.5 * h);
+    EXPECT_EQ(f.rho[d], parent.rho[i]);
+    EXPECT_DOUBLE_EQ(f.h0[d] * std::sqrt(f.rho0[d] / f.rho[d]), f.h[d]);
+    EXPECT_EQ(f.u[d], parent.u[i]);
+    EXPECT_EQ(f.conc[d], parent.conc[i]);
+  }
+  EXPECT_NEAR(sx, 0.0, 1e-14);  // centred on the parent: momentum and centre of mass kept
+  EXPECT_NEAR(sy, 0.0, 1e-14);
+  EXPECT_NEAR(refine::equivalent_h(f, i) / refine::equivalent_h(parent, i), 0.5, 1e-15);
+}
+
+// Every particle of a square lattice at rest split at once gives the lattice of half the
+// spacing: the daughters of neighbouring parents neither join nor come closer than it.
+TEST(SplitSquare, ALatticeSplitWholeBecomesTheLatticeOfHalfItsSpacing) {
+  particles::FluidParticles f;
+  for (int a = 0; a < 6; ++a)
+    for (int b = 0; b < 6; ++b) f.add(a + 0.5, b + 0.5, 250.0, 250.0, 1.2);  // spacing 1 m, h_eq 1.2 m
+  for (std::size_t i = 0; i < f.size(); ++i) f.depth[i] = 0.25;
+  refine::RefinementSettings s;
+  s.enabled = true;
+  s.pattern = refine::SplitPattern::kSquare4;
+  s.criterion = refine::SplitCriterion::kNone;
+  s.zones.push_back({transport::Disc{Vec2(3, 3), 100.0}, 1.0});
+  refine::Refiner r(s, 2, 1.2);
+  const auto c = r.apply(f, [](double, double, double) { return true; });
+  EXPECT_EQ(c.splits, 36);
+  EXPECT_EQ(c.joined, 0);
+  ASSERT_EQ(f.size(), 144u);
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    // On the nodes (k + 1/2) 0.5 m; h = 1.2 x the new spacing.
+    EXPECT_NEAR(std::remainder(f.x[i] - 0.25, 0.5), 0.0, 1e-14);
+    EXPECT_NEAR(std::remainder(f.y[i] - 0.25, 0.5), 0.0, 1e-14);
+    EXPECT_DOUBLE_EQ(f.h[i], 0.6);
+  }
+  EXPECT_EQ(refine::split_pattern_from_name("square4"), refine::SplitPattern::kSquare4);
+  EXPECT_EQ(refine::to_string(refine::SplitPattern::kHexagon7), "hexagon7");
+  EXPECT_THROW(refine::split_pattern_from_name("triangle3"), InputError);
 }
 
 TEST(Merge, ConservesMassMomentumAndPollutantToRoundOff) {
@@ -145,7 +208,7 @@ TEST(Merge, MergingTheSevenDaughtersBackRestoresTheParent) {
   auto f = sample();
   const auto parent = sample();
   const std::size_t i = 4;
-  refine::split_particle(f, i, 0.4, 0.9);
+  refine::split_hexagon(f, i, 0.4, 0.9);
   // Opposite vertices first (k and k + 3), so every partial merge stays on the parent's
   // position, then those three into the centre.
   std::vector<std::uint8_t> keep(f.size(), 1);
@@ -354,8 +417,10 @@ struct DamBreak {
     c.refinement.enabled = true;
     c.refinement.factor = 1.2;
     c.refinement.merge = true;
+    c.refinement.pattern = pattern;
     return c;
   }
+  refine::SplitPattern pattern = refine::SplitPattern::kHexagon7;
 };
 
 TEST(RefinedSimulation, ConservesWaterAndPollutantAndCountsPerInterval) {
@@ -399,8 +464,11 @@ TEST(RefinedSimulation, DisabledIsBitIdenticalToNoSettings) {
   }
 }
 
-TEST(RefinedSimulation, CheckpointResumesBitForBit) {
-  const DamBreak d;
+class RefinedCheckpoint : public ::testing::TestWithParam<refine::SplitPattern> {};
+
+TEST_P(RefinedCheckpoint, ResumesBitForBit) {
+  DamBreak d;
+  d.pattern = GetParam();
   integrate::Simulation whole(d.water(), d.config());
   whole.advance(3.0);
   integrate::Simulation first(d.water(), d.config());
@@ -424,5 +492,9 @@ TEST(RefinedSimulation, CheckpointResumesBitForBit) {
     ASSERT_EQ(resumed.particles().depth[i], whole.particles().depth[i]) << i;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(RefinedSimulation, RefinedCheckpoint,
+                         ::testing::Values(refine::SplitPattern::kHexagon7, refine::SplitPattern::kSquare4),
+                         [](const auto& info) { return refine::to_string(info.param); });
 
 }  // namespace
