@@ -1,4 +1,5 @@
 // Envelopes: per-pixel maxima and first-arrival times, tracked every step.
+#include "sphflood/core/parallel_jobs.hpp"
 #include "sphflood/io/envelopes.hpp"
 
 #include <cmath>
@@ -65,18 +66,32 @@ void Envelopes::update(const GridSampler& s, std::span<const std::size_t> cells,
 }
 
 void Envelopes::write(const std::filesystem::path& dir, const terrain::GeoReference& grid) const {
-  write_one(dir, "max_concentration", grid, max_conc_, {"maximum pollutant concentration", "kg m-3"},
-            ColourRamp::kConcentration);
-  write_one(dir, "time_of_max_concentration", grid, time_max_conc_,
-            {"time of the maximum concentration", "s"}, ColourRamp::kTime);
-  write_one(dir, "arrival_time", grid, arrival_,
-            {"pollutant arrival time (C >= " + std::to_string(th_.arrival_conc) + " kg m-3)", "s"},
-            ColourRamp::kTime);
-  write_one(dir, "max_depth", grid, max_depth_, {"maximum water depth", "m"}, ColourRamp::kDepth);
-  write_one(dir, "flood_arrival_time", grid, flood_arrival_,
-            {"flood arrival time (depth >= " + std::to_string(th_.flood_depth) + " m)", "s"}, ColourRamp::kTime);
-  write_one(dir, "max_level", grid, max_level_, {"maximum water level (bed + depth)", "m"},
-            ColourRamp::kElevation);
+  // Six independent GeoTIFFs, written side by side.
+  run_jobs({
+      [&] {
+        write_one(dir, "max_concentration", grid, max_conc_, {"maximum pollutant concentration", "kg m-3"},
+                  ColourRamp::kConcentration);
+      },
+      [&] {
+        write_one(dir, "time_of_max_concentration", grid, time_max_conc_,
+                  {"time of the maximum concentration", "s"}, ColourRamp::kTime);
+      },
+      [&] {
+        write_one(dir, "arrival_time", grid, arrival_,
+                  {"pollutant arrival time (C >= " + std::to_string(th_.arrival_conc) + " kg m-3)", "s"},
+                  ColourRamp::kTime);
+      },
+      [&] { write_one(dir, "max_depth", grid, max_depth_, {"maximum water depth", "m"}, ColourRamp::kDepth); },
+      [&] {
+        write_one(dir, "flood_arrival_time", grid, flood_arrival_,
+                  {"flood arrival time (depth >= " + std::to_string(th_.flood_depth) + " m)", "s"},
+                  ColourRamp::kTime);
+      },
+      [&] {
+        write_one(dir, "max_level", grid, max_level_, {"maximum water level (bed + depth)", "m"},
+                  ColourRamp::kElevation);
+      },
+  });
 }
 
 void Envelopes::save(StateRecord& r) const {

@@ -19,6 +19,7 @@
 #include "sphflood/boundaries/virtual_walls.hpp"
 #include "sphflood/core/error.hpp"
 #include "sphflood/core/log.hpp"
+#include "sphflood/core/parallel_jobs.hpp"
 #include "sphflood/core/text.hpp"
 #include "sphflood/core/version.hpp"
 #include "sphflood/integrate/simulation.hpp"
@@ -440,6 +441,7 @@ class Forecast {
   void open_netcdf(bool resume);
   void finish_netcdf();
   void write_outputs(double t);
+  void write_particles(const std::string& tag, double t) const;
   void write_envelopes();
   void quicklook(const fs::path& png, const io::RasterGrid& field, const std::string& title,
                  const std::string& name, double c_top) const;
@@ -532,41 +534,51 @@ void Forecast::write_outputs(double t) {
     io::write_qml(path, ramp, lo, hi > lo ? hi : lo + 1.0);
   };
   const double c_top = std::max(c_max_, 1e-12);
-  write("concentration", conc, {"pollutant concentration", "kg m-3"}, io::ColourRamp::kConcentration, 0.0, c_top);
-  const auto [d0, d1] = io::value_range(depth);
-  write("depth", depth, {"water depth", "m"}, io::ColourRamp::kDepth, 0.0, d1);
-  const auto [s0, s1] = io::value_range(speed);
-  write("speed", speed, {"flow speed", "m s-1"}, io::ColourRamp::kDepth, 0.0, s1);
-  (void)d0;
-  (void)s0;
+  // The rasters and the quick look with GDAL side by side; then forecast.nc and the particle
+  // snapshot on this thread (the HDF5 library under both is not built for threads).
+  const auto depth_top = io::value_range(depth).second, speed_top = io::value_range(speed).second;
+  const bool particles = sc_.boolean("output.particles");
+  std::vector<std::function<void()>> jobs = {
+      [&] {
+        write("concentration", conc, {"pollutant concentration", "kg m-3"}, io::ColourRamp::kConcentration, 0.0,
+              c_top);
+      },
+      [&] { write("depth", depth, {"water depth", "m"}, io::ColourRamp::kDepth, 0.0, depth_top); },
+      [&] { write("speed", speed, {"flow speed", "m s-1"}, io::ColourRamp::kDepth, 0.0, speed_top); }};
+  if (sc_.boolean("output.quicklooks"))
+    jobs.emplace_back([&] {
+      quicklook(out_ / ("concentration_" + tag + ".png"), conc, "concentration t = " + format_number(t, 8) + " s",
+                "concentration", c_top);
+    });
+  run_jobs(jobs);
   // The record's index is the count of outputs before it, which a resumed run restores.
   if (netcdf_) netcdf_->write(outputs_written_.size(), t, {depth.values, speed.values, u.values, v.values, conc.values});
-  if (sc_.boolean("output.particles")) {
-    const auto& p = sim_->particles();
-    const std::size_t n = sim_->fluid_count();
-    const auto s = [n](const std::vector<double>& v) { return std::span<const double>(v.data(), n); };
-    io::ParticleSnapshot snap;
-    snap.time = t;
-    snap.origin = in_.dem.geo.origin;
-    snap.x = s(p.x);
-    snap.y = s(p.y);
-    snap.bed = s(p.bed);
-    snap.depth = s(p.depth);
-    snap.crs_wkt = in_.dem.geo.crs_wkt;
-    snap.fields = {{"depth", "m", s(p.depth)},   {"concentration", "kg m-3", s(p.conc)},
-                   {"u", "m s-1", s(p.u_full)},  {"v", "m s-1", s(p.v_full)},
-                   {"bed", "m", s(p.bed)},       {"mass", "kg", s(p.mass)},
-                   {"h", "m", s(p.h)}};
-    io::write_particle_snapshot(out_ / ("particles_" + tag + ".h5"), snap);
-  }
-  if (sc_.boolean("output.quicklooks"))
-    quicklook(out_ / ("concentration_" + tag + ".png"), conc, "concentration t = " + format_number(t, 8) + " s",
-              "concentration", c_top);
+  if (particles) write_particles(tag, t);
   gauges_->record(fields(), t);
   outputs_written_.push_back(t);
   const auto rc = sim_->take_refinement_counts();  // splits and merges since the last output
   refine_per_output_.push_back(static_cast<double>(rc.splits));
   refine_per_output_.push_back(static_cast<double>(rc.merges));
+}
+
+// particles_<tag>.h5 (+ .xdmf): the fluid particles at time t.
+void Forecast::write_particles(const std::string& tag, double t) const {
+  const auto& p = sim_->particles();
+  const std::size_t n = sim_->fluid_count();
+  const auto s = [n](const std::vector<double>& v) { return std::span<const double>(v.data(), n); };
+  io::ParticleSnapshot snap;
+  snap.time = t;
+  snap.origin = in_.dem.geo.origin;
+  snap.x = s(p.x);
+  snap.y = s(p.y);
+  snap.bed = s(p.bed);
+  snap.depth = s(p.depth);
+  snap.crs_wkt = in_.dem.geo.crs_wkt;
+  snap.fields = {{"depth", "m", s(p.depth)},   {"concentration", "kg m-3", s(p.conc)},
+                 {"u", "m s-1", s(p.u_full)},  {"v", "m s-1", s(p.v_full)},
+                 {"bed", "m", s(p.bed)},       {"mass", "kg", s(p.mass)},
+                 {"h", "m", s(p.h)}};
+  io::write_particle_snapshot(out_ / ("particles_" + tag + ".h5"), snap);
 }
 
 // The fields of forecast.nc, in the order write_outputs hands them over.
@@ -621,9 +633,6 @@ void Forecast::write_envelopes() {
       const double v = envelopes_->max_conc()[k];
       r.values[k] = std::isnan(v) ? io::kNodata : static_cast<float>(v);
     }
-    quicklook(out_ / "max_concentration.png", r,
-              "maximum concentration over " + format_number(in_.duration, 8) + " s", "maximum concentration",
-              std::max(c_max_, 1e-12));
     const auto envelope_png = [&](const char* name, const std::vector<double>& v, const std::string& title,
                                   const std::string& legend, const std::string& unit, io::ColourRamp ramp) {
       io::RasterGrid g;
@@ -639,11 +648,21 @@ void Forecast::write_envelopes() {
       q.ramp = ramp;
       io::write_quicklook_png(out_ / (std::string(name) + ".png"), q);
     };
-    envelope_png("arrival_time", envelopes_->arrival(),
-                 "pollutant arrival (C >= " + format_number(in_.arrival_threshold, 4) + " kg m-3)", "arrival time",
-                 "s", io::ColourRamp::kTime);
-    envelope_png("max_depth", envelopes_->max_depth(), "maximum water depth over " + format_number(in_.duration, 8) + " s",
-                 "maximum depth", "m", io::ColourRamp::kDepth);
+    run_jobs({[&] {
+                quicklook(out_ / "max_concentration.png", r,
+                          "maximum concentration over " + format_number(in_.duration, 8) + " s",
+                          "maximum concentration", std::max(c_max_, 1e-12));
+              },
+              [&] {
+                envelope_png("arrival_time", envelopes_->arrival(),
+                             "pollutant arrival (C >= " + format_number(in_.arrival_threshold, 4) + " kg m-3)",
+                             "arrival time", "s", io::ColourRamp::kTime);
+              },
+              [&] {
+                envelope_png("max_depth", envelopes_->max_depth(),
+                             "maximum water depth over " + format_number(in_.duration, 8) + " s", "maximum depth",
+                             "m", io::ColourRamp::kDepth);
+              }});
   }
   if (!gauges_->empty()) {
     gauges_->write_csv(out_ / "gauges.csv");
