@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "sphflood/integrate/simulation.hpp"
+#include "sphflood/terrain/dem.hpp"
+#include "sphflood/verify/thacker.hpp"
 #include "sphflood/verify/cases.hpp"
 #include "sphflood/verify/error_norms.hpp"
 
@@ -67,6 +69,12 @@ struct Setup {
   integrate::SimulationConfig config;
 };
 Setup cylindrical_dam_break(double half, double radius, double dx);
+
+// Thacker's planar oscillation as thacker-2d and envelope-thacker-2d start it: the paraboloid
+// bed on a square DEM of spacing dx over the exact solution's length, and one particle per wet
+// cell (depth above 1e-4 h0) with the exact depth and velocity at t = 0, h = 1.2 dx.
+terrain::Dem thacker_dem(const ThackerPlanar& exact, double dx);
+particles::FluidParticles thacker_particles(const ThackerPlanar& exact, const terrain::Dem& dem, double dx);
 
 // %g-style short text of a number for messages.
 std::string num(double value);

@@ -17,24 +17,10 @@ namespace {
 CaseRecord thacker(double dx) {
   const Stopwatch clock;
   const ThackerPlanar exact;
-  const int cells = static_cast<int>(std::lround(exact.length / dx));
-  const terrain::Dem dem = terrain::Dem::from_function(cells, cells, dx, [&](double x, double y) {
-    return exact.bed(x, y);
-  });
+  const terrain::Dem dem = thacker_dem(exact, dx);
   const terrain::BedParticles bed(dem, terrain::Roughness{0.0, {}, "none"});
   const terrain::BedSampler sampler(bed);
-  particles::FluidParticles f;
-  const double kappa = 1.2;
-  const Vec2 v0 = exact.velocity(0.0);
-  for (int row = 0; row < cells; ++row)
-    for (int col = 0; col < cells; ++col) {
-      const Vec2 p = dem.geo.cell_centre_local(col, row);
-      const double d0 = exact.depth(p.x(), p.y(), 0.0);
-      if (d0 <= 1e-4 * exact.h0) continue;
-      f.add(p.x(), p.y(), kWaterDensity * d0 * dx * dx, kWaterDensity * d0, kappa * dx);
-      f.u.back() = v0.x();
-      f.v.back() = v0.y();
-    }
+  particles::FluidParticles f = thacker_particles(exact, dem, dx);
   integrate::SimulationConfig config;
   config.swe.dim = 2;
   config.cfl = 0.2;
@@ -129,6 +115,27 @@ CaseRecord thacker(double dx) {
 }
 
 }  // namespace
+
+terrain::Dem thacker_dem(const ThackerPlanar& exact, double dx) {
+  const int cells = static_cast<int>(std::lround(exact.length / dx));
+  return terrain::Dem::from_function(cells, cells, dx, [&](double x, double y) { return exact.bed(x, y); });
+}
+
+particles::FluidParticles thacker_particles(const ThackerPlanar& exact, const terrain::Dem& dem, double dx) {
+  particles::FluidParticles f;
+  const double kappa = 1.2;
+  const Vec2 v0 = exact.velocity(0.0);
+  for (int row = 0; row < dem.height(); ++row)
+    for (int col = 0; col < dem.width(); ++col) {
+      const Vec2 p = dem.geo.cell_centre_local(col, row);
+      const double d0 = exact.depth(p.x(), p.y(), 0.0);
+      if (d0 <= 1e-4 * exact.h0) continue;
+      f.add(p.x(), p.y(), kWaterDensity * d0 * dx * dx, kWaterDensity * d0, kappa * dx);
+      f.u.back() = v0.x();
+      f.v.back() = v0.y();
+    }
+  return f;
+}
 
 void add_thacker_cases(std::vector<CaseInfo>& out) {
   out.push_back({"thacker-2d", "Thacker planar oscillation (a 1 m, h0 0.1 m), one period", 2,

@@ -269,23 +269,10 @@ CaseRecord envelope_stoker(double dx) {
 CaseRecord envelope_thacker(double dx) {
   const Stopwatch clock;
   const ThackerPlanar exact;
-  const int cells = static_cast<int>(std::lround(exact.length / dx));
-  const terrain::Dem dem = terrain::Dem::from_function(cells, cells, dx, [&](double x, double y) {
-    return exact.bed(x, y);
-  });
+  const terrain::Dem dem = thacker_dem(exact, dx);
   const terrain::BedParticles bed(dem, terrain::Roughness{0.0, {}, "none"});
   const terrain::BedSampler sampler(bed);
-  particles::FluidParticles f;
-  const Vec2 v0 = exact.velocity(0.0);
-  for (int row = 0; row < cells; ++row)
-    for (int col = 0; col < cells; ++col) {
-      const Vec2 p = dem.geo.cell_centre_local(col, row);
-      const double d0 = exact.depth(p.x(), p.y(), 0.0);
-      if (d0 <= 1e-4 * exact.h0) continue;
-      f.add(p.x(), p.y(), kWaterDensity * d0 * dx * dx, kWaterDensity * d0, 1.2 * dx);
-      f.u.back() = v0.x();
-      f.v.back() = v0.y();
-    }
+  particles::FluidParticles f = thacker_particles(exact, dem, dx);
   integrate::SimulationConfig config;
   config.swe.dim = 2;
   config.cfl = 0.2;
