@@ -21,6 +21,7 @@ namespace {
 constexpr double kParallelCells = 65536.0;
 constexpr std::size_t kParallelParticles = 2048;
 constexpr int kStripsPerThread = 4;  // dynamic claims even out strips whose work was misjudged
+constexpr int kLanes = 4;  // doubles per vector of the weight loop (AVX2 width; AVX-512 runs two)
 }  // namespace
 
 GridSampler::GridSampler(const terrain::GeoReference& grid, std::vector<double> bed, double dry_depth,
@@ -113,6 +114,7 @@ void GridSampler::cut_strips(std::size_t strips) {
 // cells reached. Per row of a particle's box the weights come first, in a loop the compiler
 // vectorises (sqrt, not hypot, and the kernel at one h: W = w_scale f(r / h)); the cells with
 // W > 0 are one run of columns (r grows monotonically away from the particle), summed as a run.
+template <bool kVelocity>
 void GridSampler::scatter_strip(std::size_t s) {
   const int w = grid_.width;
   const int row_begin = strip_first_row_[s], row_end = strip_first_row_[s + 1];
@@ -125,14 +127,20 @@ void GridSampler::scatter_strip(std::size_t s) {
     const Splat& sp = splats_[j];
     const Kernel::AtH kernel(sp.h);
     const int columns = sp.c1 - sp.c0 + 1;
-    weights.resize(static_cast<std::size_t>(columns));
+    // Weights for whole vectors of columns: a box is a few cells wide, and a remainder loop
+    // would run most of them one lane at a time. The lanes past the box are never read.
+    const int lanes = (columns + kLanes - 1) / kLanes * kLanes;
+    weights.resize(static_cast<std::size_t>(lanes));
     double* const kw = weights.data();
+    // Locals, so that the stores to kw cannot alias them and the loop vectorises.
+    const double x0 = gt[0], ox = grid_.origin.x(), xj = sp.x, w_scale = kernel.w_scale, inv_h = kernel.inv_h;
+    const int c0 = sp.c0;
     for (int row = std::max(sp.r0, row_begin); row <= std::min(sp.r1, row_end - 1); ++row) {
       const double cy = gt[3] + (row + 0.5) * py - grid_.origin.y();
       const double dy2 = (cy - sp.y) * (cy - sp.y);
-      for (int i = 0; i < columns; ++i) {
-        const double dx = gt[0] + (sp.c0 + i + 0.5) * px - grid_.origin.x() - sp.x;
-        kw[i] = kernel.w_scale * Kernel::shape(std::sqrt(dx * dx + dy2) * kernel.inv_h);
+      for (int i = 0; i < lanes; ++i) {
+        const double dx = x0 + (c0 + i + 0.5) * px - ox - xj;
+        kw[i] = w_scale * Kernel::shape(std::sqrt(dx * dx + dy2) * inv_h);
       }
       int a = 0, b = columns - 1;
       while (a <= b && !(kw[a] > 0.0)) ++a;
@@ -143,7 +151,8 @@ void GridSampler::scatter_strip(std::size_t s) {
         const std::size_t k = first + i;
         if (stamp_[k] != sample_count_) {  // first reached in this sample
           stamp_[k] = sample_count_;
-          depth_[k] = weight_[k] = surface_[k] = speed_[k] = u_[k] = v_[k] = conc_[k] = 0.0;
+          depth_[k] = weight_[k] = surface_[k] = speed_[k] = conc_[k] = 0.0;
+          if constexpr (kVelocity) u_[k] = v_[k] = 0.0;
           reached.push_back(k);
         }
       }
@@ -156,9 +165,11 @@ void GridSampler::scatter_strip(std::size_t s) {
         weight[i] += vw;
         surface[i] += vw * sp.eta;
         speed[i] += vw * sp.speed;
-        u[i] += vw * sp.u;
-        v[i] += vw * sp.v;
         conc[i] += vw * sp.conc;
+        if constexpr (kVelocity) {
+          u[i] += vw * sp.u;
+          v[i] += vw * sp.v;
+        }
       }
     }
   }
@@ -170,16 +181,16 @@ void GridSampler::scatter_strip(std::size_t s) {
     if (wet_[k]) {
       depth_[k] = d;
       speed_[k] /= weight_[k];
-      u_[k] /= weight_[k];
-      v_[k] /= weight_[k];
       conc_[k] /= weight_[k];
+      if constexpr (kVelocity) u_[k] /= weight_[k], v_[k] /= weight_[k];
     } else {
-      depth_[k] = speed_[k] = u_[k] = v_[k] = conc_[k] = 0.0;
+      depth_[k] = speed_[k] = conc_[k] = 0.0;
+      if constexpr (kVelocity) u_[k] = v_[k] = 0.0;
     }
   }
 }
 
-void GridSampler::sample(const ParticleFields& p, const StripVisitor& visit) {
+void GridSampler::sample(const ParticleFields& p, const StripVisitor& visit, Fields fields) {
   if (++sample_count_ == 0) {  // the stamps wrapped around: no cell is current
     std::fill(stamp_.begin(), stamp_.end(), 0u);
     sample_count_ = 1;
@@ -187,10 +198,14 @@ void GridSampler::sample(const ParticleFields& p, const StripVisitor& visit) {
   make_splats(p);
   cut_strips(static_cast<std::size_t>(kStripsPerThread * omp_get_max_threads()));
   const auto strips = static_cast<std::ptrdiff_t>(strip_particles_.size());
+  velocity_ = fields == Fields::kWithVelocity;
   // One thread team per sample: the visitor (the envelopes) runs in the same parallel loop.
 #pragma omp parallel for schedule(dynamic, 1) if (strips > 1)
   for (std::ptrdiff_t s = 0; s < strips; ++s) {
-    scatter_strip(static_cast<std::size_t>(s));
+    if (velocity_)
+      scatter_strip<true>(static_cast<std::size_t>(s));
+    else
+      scatter_strip<false>(static_cast<std::size_t>(s));
     if (visit) visit(reached_[s]);
   }
 }

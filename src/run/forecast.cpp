@@ -153,10 +153,13 @@ void Forecast::observe(double t) {
   const swe::PhaseTimer timer(phases_.observers);
   const auto f = fields();
   // The envelopes fold in each strip of the grid as soon as it is sampled, in the same team.
-  grid_->sample(f, [&](std::span<const std::size_t> cells) {
-    envelopes_->update(*grid_, cells, t);
-    hazard_->update(*grid_, cells);
-  });
+  grid_->sample(
+      f,
+      [&](std::span<const std::size_t> cells) {
+        envelopes_->update(*grid_, cells, t);
+        hazard_->update(*grid_, cells);
+      },
+      io::GridSampler::Fields::kEnvelopes);
   gauges_->track(f, t);
   receptors_->track(*grid_, f, t);
   // min and max are exact, so the reduction gives the same extremes for any thread count.
@@ -171,6 +174,8 @@ void Forecast::observe(double t) {
 void Forecast::write_outputs(double t) {
   const swe::PhaseTimer timer(phases_.outputs);
   const std::string tag = time_tag_(t);
+  // The step's sample again, with the velocity the rasters need (same particles, same sums).
+  grid_->sample(fields(), {}, io::GridSampler::Fields::kWithVelocity);
   const auto& g = *grid_;
   io::RasterGrid depth, speed, u, v, conc;
   depth.geo = speed.geo = u.geo = v.geo = conc.geo = in_.grid;

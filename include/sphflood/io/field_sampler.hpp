@@ -78,7 +78,11 @@ class GridSampler {
   GridSampler(const terrain::GeoReference& grid, std::vector<double> bed, double dry_depth,
               SurfaceEstimate estimate = kDefaultSurfaceEstimate);
 
-  void sample(const ParticleFields& p, const StripVisitor& visit = {});
+  // What a sample sums besides depth, speed and C: the velocity components only where they are
+  // written (the output rasters), not in the per-step envelopes.
+  enum class Fields { kEnvelopes, kWithVelocity };
+
+  void sample(const ParticleFields& p, const StripVisitor& visit = {}, Fields fields = Fields::kWithVelocity);
 
   const terrain::GeoReference& grid() const { return grid_; }
   std::size_t size() const { return depth_.size(); }
@@ -86,9 +90,11 @@ class GridSampler {
   double depth(std::size_t k) const { return current(k) ? depth_[k] : 0.0; }
   double speed(std::size_t k) const { return current(k) ? speed_[k] : 0.0; }
   double conc(std::size_t k) const { return current(k) ? conc_[k] : 0.0; }
-  // The velocity components (m/s along the grid's x and y), Shepard averages like the speed.
-  double u(std::size_t k) const { return current(k) ? u_[k] : 0.0; }
-  double v(std::size_t k) const { return current(k) ? v_[k] : 0.0; }
+  // The velocity components (m/s along the grid's x and y), Shepard averages like the speed;
+  // zero unless the last sample had Fields::kWithVelocity.
+  double u(std::size_t k) const { return current(k) && velocity_ ? u_[k] : 0.0; }
+  double v(std::size_t k) const { return current(k) && velocity_ ? v_[k] : 0.0; }
+  bool has_velocity() const { return velocity_; }
 
   // The cells the last sample() reached (a kernel weight > 0), by strip; every other cell is
   // dry. A strip's cells lie in its own rows, so strips can be processed in parallel.
@@ -104,6 +110,7 @@ class GridSampler {
   bool current(std::size_t k) const { return stamp_[k] == sample_count_; }
   void make_splats(const ParticleFields& p);
   void cut_strips(std::size_t strips);
+  template <bool kVelocity>
   void scatter_strip(std::size_t s);
 
   terrain::GeoReference grid_;
@@ -114,6 +121,7 @@ class GridSampler {
   std::vector<std::uint8_t> wet_;
   std::vector<std::uint32_t> stamp_;  // the sample that last reached the cell (0: none)
   std::uint32_t sample_count_ = 0;
+  bool velocity_ = true;  // the last sample summed u and v
   std::vector<Splat> splats_;
   std::vector<double> row_work_;                      // cells in the boxes per row, then cumulative
   std::vector<int> strip_first_row_;                  // strip s: rows [first[s], first[s + 1])

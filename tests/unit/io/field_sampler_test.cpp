@@ -220,6 +220,32 @@ TEST_F(GridSamplerTest, SameBitsOnOneAndTwoThreads) {
     }
 }
 
+// The per-step sample leaves out the velocity components; its depth, speed and C are the
+// bits of the full sample, and the velocity of the full one is the Shepard average of u and v.
+TEST(GridSampler, EnvelopeSampleSkipsOnlyTheVelocity) {
+  const auto g = test_grid();
+  const auto bed = test_bed(g);
+  const Particles p = random_particles(800, 5, 10.0, 170.0, 10.0, 130.0);
+  io::GridSampler sampler(g, bed, 0.01);
+  sampler.sample(p.fields(), {}, io::GridSampler::Fields::kEnvelopes);
+  EXPECT_FALSE(sampler.has_velocity());
+  const Sample lean = copy_of(sampler);
+  std::size_t nonzero_velocity = 0;
+  for (std::size_t k = 0; k < sampler.size(); ++k) nonzero_velocity += sampler.u(k) != 0.0 || sampler.v(k) != 0.0;
+  EXPECT_EQ(nonzero_velocity, 0u);
+  sampler.sample(p.fields(), {}, io::GridSampler::Fields::kWithVelocity);
+  EXPECT_TRUE(sampler.has_velocity());
+  EXPECT_GT(expect_same(copy_of(sampler), lean), 1000u);
+  // |average of v| <= average of |v| cell by cell, with the velocity present where it is wet.
+  std::size_t moving = 0;
+  for (std::size_t k = 0; k < sampler.size(); ++k)
+    if (sampler.wet(k)) {
+      EXPECT_LE(std::hypot(sampler.u(k), sampler.v(k)), sampler.speed(k) * (1.0 + 1e-12)) << "cell " << k;
+      moving += std::hypot(sampler.u(k), sampler.v(k)) > 0.0;
+    }
+  EXPECT_GT(moving, 1000u);
+}
+
 TEST_F(GridSamplerTest, EnvelopesFoldTheReachedCellsLikeEveryCell) {
   const auto g = test_grid();
   const auto bed = test_bed(g);
