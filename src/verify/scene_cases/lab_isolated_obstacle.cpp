@@ -12,6 +12,7 @@
 
 #include "../cases/case_support.hpp"
 #include "envelope_cases.hpp"
+#include "published_lab_models.hpp"
 #include "sphflood/core/error.hpp"
 #include "sphflood/run/forecast.hpp"
 #include "sphflood/verify/gauge_compare.hpp"
@@ -64,7 +65,8 @@ struct ScratchDir {
   ScratchDir& operator=(const ScratchDir&) = delete;
 };
 
-// The record of one spacing: the run, the scores as metrics, the issue's arrival target.
+// The record of one spacing: the run, the scores as metrics, the issue's targets (arrival within
+// 5 %, mean gauge RMS no worse than the best published model's).
 CaseRecord lab_case(double spacing) {
   const detail::Stopwatch clock;
   lab::LabOptions options;
@@ -90,6 +92,10 @@ CaseRecord lab_case(double spacing) {
     rec.metrics.emplace_back("dtpeak_" + g.name, g.peak_time_model - g.peak_time_measured);
     rec.metrics.emplace_back("arrival_" + g.name, g.arrival_model);
     rec.metrics.emplace_back("arrival_err_" + g.name, g.arrival_error);
+    // Against the published run: > 0 when this front comes later than that model's.
+    const std::size_t k = static_cast<std::size_t>(std::stoi(g.name.substr(1)) - 1);
+    const double published = lab::best_published_lab_model().arrival_s.at(k);
+    rec.metrics.emplace_back("arrival_vs_published_" + g.name, (g.arrival_model - published) / published);
   }
   const double n = static_cast<double>(run.gauges.size());
   rec.e1 = n > 0 ? sum / n : detail::kNaN;
@@ -102,6 +108,9 @@ CaseRecord lab_case(double spacing) {
   // Issue 27's target: the front at each gauge within 5 % of the measured arrival.
   for (const auto& g : run.gauges)
     if (g.name != "G6") c.at_most("arrival error at " + g.name + " (relative)", g.arrival_error, 0.05);
+  const auto& best = lab::best_published_lab_model();
+  rec.metrics.emplace_back("published_mean_rms", best.mean_rms_m);
+  c.at_most("mean gauge RMS (m) against " + std::string(best.name) + "'s", rec.e1, best.mean_rms_m);
   c.at_most("water balance residual", rec.mass_error, 1e-9);
   c.finish();
   return rec;
