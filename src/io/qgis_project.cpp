@@ -73,7 +73,7 @@ std::string raster_layer_xml(const QgisProject& p, const ProjectRaster& r, const
   return xml.str();
 }
 
-// Points as white triangles outlined in black, labelled with a field, on a white halo.
+// Points as markers outlined in black, labelled with a field, on a white halo.
 std::string points_layer_xml(const QgisProject& p, const ProjectPoints& points) {
   const std::string source = "./" + escaped(points.file) + "|layername=" + escaped(points.layer);
   std::ostringstream xml;
@@ -87,8 +87,9 @@ std::string points_layer_xml(const QgisProject& p, const ProjectPoints& points) 
       << "      <renderer-v2 type=\"singleSymbol\" symbollevels=\"0\" forceraster=\"0\" enableorderby=\"0\">\n"
       << "        <symbols><symbol type=\"marker\" name=\"0\" alpha=\"1\" clip_to_extent=\"1\" force_rhr=\"0\">\n"
       << "          <layer class=\"SimpleMarker\" pass=\"0\" enabled=\"1\" locked=\"0\">\n"
-      << "            <prop k=\"name\" v=\"triangle\"/><prop k=\"size\" v=\"3\"/>\n"
-      << "            <prop k=\"color\" v=\"255,255,255,255\"/><prop k=\"outline_color\" v=\"0,0,0,255\"/>\n"
+      << "            <prop k=\"name\" v=\"" << escaped(points.marker) << "\"/><prop k=\"size\" v=\"3\"/>\n"
+      << "            <prop k=\"color\" v=\"" << escaped(points.fill)
+      << "\"/><prop k=\"outline_color\" v=\"0,0,0,255\"/>\n"
       << "            <prop k=\"outline_width\" v=\"0.4\"/>\n"
       << "          </layer>\n"
       << "        </symbol></symbols>\n"
@@ -114,10 +115,9 @@ std::string tree_layer_xml(const std::string& id, const std::string& name, const
 // The layer tree: the points, then each group with its layers, top first.
 std::string layer_tree_xml(const QgisProject& p) {
   std::string xml = "  <layer-tree-group>\n";
-  if (p.points)
-    xml += tree_layer_xml(layer_id(p.points->file), p.points->layer,
-                          "./" + escaped(p.points->file) + "|layername=" + escaped(p.points->layer), "ogr", true,
-                          "    ");
+  for (const ProjectPoints& points : p.points)
+    xml += tree_layer_xml(layer_id(points.file), points.layer,
+                          "./" + escaped(points.file) + "|layername=" + escaped(points.layer), "ogr", true, "    ");
   for (const ProjectGroup& g : p.groups) {
     xml += "    <layer-tree-group name=\"" + escaped(g.name) + "\" checked=\"" +
            (g.visible ? "Qt::Checked" : "Qt::Unchecked") + "\" expanded=\"0\">\n";
@@ -163,7 +163,7 @@ std::string project_xml(const QgisProject& p, const fs::path& dir) {
       << "  <title>" << escaped(p.title) << "</title>\n"
       << "  <projectCrs>" << spatialrefsys(p.grid) << "</projectCrs>\n"
       << layer_tree_xml(p) << "  <projectlayers>\n";
-  if (p.points) xml << points_layer_xml(p, *p.points);
+  for (const ProjectPoints& points : p.points) xml << points_layer_xml(p, points);
   for (const ProjectGroup& g : p.groups)
     for (const ProjectRaster& r : g.layers) xml << raster_layer_xml(p, r, dir);
   // QGIS reads the project CRS only with ProjectionsEnabled; relative paths resolve from the

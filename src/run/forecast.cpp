@@ -34,6 +34,7 @@
 #include "sphflood/io/envelopes.hpp"
 #include "sphflood/io/field_sampler.hpp"
 #include "sphflood/io/hazard.hpp"
+#include "sphflood/io/receptor_geopackage.hpp"
 #include "sphflood/io/netcdf_stack.hpp"
 #include "sphflood/io/particle_snapshot.hpp"
 #include "sphflood/io/quicklook.hpp"
@@ -342,6 +343,7 @@ void Forecast::write_envelopes() {
   if (!receptors_->empty()) {
     receptors_->write_json(out_ / "receptors.json");
     receptors_->write_csv(out_ / "receptors.csv");
+    io::write_receptor_geopackage(out_ / "receptors.gpkg", in_.grid.crs_wkt, receptors_->points());
   }
   if (!gauges_->empty()) {
     gauges_->write_csv(out_ / "gauges.csv");
@@ -354,7 +356,7 @@ void Forecast::write_project() {
   if (!sc_.boolean("output.qgis_project")) return;
   const swe::PhaseTimer timer(phases_.outputs);
   detail::write_forecast_project(out_, {&in_.dem, in_.grid, &envelopes_->max_depth(), outputs_written_, time_tag_,
-                                        in_.every, in_.start_s, !gauges_->empty()});
+                                        in_.every, in_.start_s, !gauges_->empty(), !receptors_->empty()});
 }
 
 nlohmann::json Forecast::record() const {

@@ -75,7 +75,8 @@ void write_forecast_project(const fs::path& dir, const RunFiles& run) {
   const auto windows = io::snapshot_windows(run.output_times);
   p.range = {0, windows.empty() ? 0 : windows.back().end_ms + 1};
   p.step_s = run.every;
-  if (run.gauges) p.points = io::ProjectPoints{"gauges.gpkg", "gauges", "name"};
+  if (run.gauges) p.points.push_back({"gauges.gpkg", "gauges", "name"});
+  if (run.receptors) p.points.push_back({"receptors.gpkg", "receptors", "name", "square", "220,40,40,255"});
   p.groups = {series("concentration", true, run, windows), series("depth", true, run, windows),
               series("speed", false, run, windows), envelopes(),
               io::ProjectGroup{"terrain", true, {{"dem.tif", "DEM hillshade", std::nullopt}}}};

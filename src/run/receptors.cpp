@@ -221,6 +221,48 @@ void ReceptorMonitor::write_csv(const fs::path& path) const {
   detail::write_text_atomic(path, out.str());
 }
 
+namespace {
+// A polygon's area (m^2) and area centroid by the shoelace sums; the vertex mean if it has none.
+std::pair<double, Vec2> area_and_centroid(const std::vector<Vec2>& v) {
+  double twice_area = 0.0;
+  Vec2 weighted(0.0, 0.0), mean(0.0, 0.0);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const Vec2& a = v[i];
+    const Vec2& b = v[(i + 1) % v.size()];
+    const double cross = a.x() * b.y() - b.x() * a.y();
+    twice_area += cross;
+    weighted += (a + b) * cross;
+    mean += a / static_cast<double>(v.size());
+  }
+  if (std::abs(twice_area) <= 0.0) return {0.0, mean};
+  return {std::abs(twice_area) / 2.0, weighted / (3.0 * twice_area)};
+}
+}  // namespace
+
+std::vector<io::ReceptorPoint> ReceptorMonitor::points() const {
+  std::vector<io::ReceptorPoint> out;
+  for (std::size_t k = 0; k < receptors_.size(); ++k) {
+    const scene::ReceptorSpec& spec = receptors_[k].spec;
+    io::ReceptorPoint p;
+    p.name = spec.name;
+    p.shape = shape_name(spec.shape);
+    p.x = spec.centre.x(), p.y = spec.centre.y();
+    if (spec.shape == scene::ReceptorShape::kDisc) p.area = M_PI * spec.radius * spec.radius;
+    if (spec.shape == scene::ReceptorShape::kPolygon) {
+      const auto [area, centroid] = area_and_centroid(spec.polygon);
+      p.area = area;
+      p.x = centroid.x(), p.y = centroid.y();
+    }
+    for (std::size_t s = 0; s < species_.size(); ++s) {
+      const Exceedance& x = passages_[k][s];
+      p.results.push_back({species_[s], x.threshold(), x.reached(), x.first_above(), x.peak(), x.peak_time(),
+                           x.back_below(), x.duration(), x.dose()});
+    }
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
 std::vector<std::string> ReceptorMonitor::console_lines() const {
   std::vector<std::string> lines;
   for (std::size_t k = 0; k < receptors_.size(); ++k)

@@ -9,7 +9,7 @@ Checks, exiting 1 with a message on the first failure:
   - the project CRS is the input DEM's, and a map canvas (QGIS's main window) opens in it,
     showing the project's default view;
   - the layers: the DEM hillshade, the eight envelopes (hazard included), a depth, speed and concentration layer per
-    output time (summary.json outputs_s) and the gauges when the run had any;
+    output time (summary.json outputs_s) and the gauges and receptors when the run had any;
   - every raster is drawn as the .qml beside its file says (renderer type, classification
     range and colour stops);
   - the temporal controller's range starts at run.start_time and ends one output interval past
@@ -112,8 +112,9 @@ def main():
         if len(snapshots[s]) != len(times):
             fail(f"{len(snapshots[s])} {s} layers for {len(times)} output times")
         expected |= set(snapshots[s])
-    if os.path.exists(os.path.join(run_dir, "gauges.gpkg")):
-        expected.add("gauges.gpkg")
+    for points in ("gauges.gpkg", "receptors.gpkg"):
+        if os.path.exists(os.path.join(run_dir, points)):
+            expected.add(points)
     if set(layers) != expected:
         fail(f"layers {sorted(set(layers) ^ expected)} missing or unexpected")
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # ctest (label qgis): a short forecast on the sample reservoir (terrain on a UTM grid with a dam
-# break, a spill and a gauge; outputs 30 s apart) with a start time, its folder moved elsewhere,
+# break, a spill, a gauge and a receptor; outputs 30 s apart) with a start time, its folder moved elsewhere,
 # then headless QGIS opens its forecast.qgz and checks layers, styles, CRS, times and two
 # rendered frames (check_qgis_project.py); forecast.nc's time is counted from the same start.
 # usage: qgis_opens_project.sh SPHFLOOD SOURCE_DIR [SCREENSHOT.png]
@@ -13,6 +13,7 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 scene="$source_dir/data_samples/reservoir"
 "$exe" --quiet run --scene "$scene/scene.toml" --duration 120 --output-every 30 --gauge village,461450,4440750 \
+  --receptor intake,461450,4440750 \
   --set run.start_time=2026-12-25T15:30:00+01:00 --set output.quicklooks=false --set output.particles=false \
   --out "$out/run" >/dev/null
 # Relative paths: the project opens wherever the folder goes.

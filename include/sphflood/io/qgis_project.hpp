@@ -33,11 +33,13 @@ struct ProjectGroup {
   std::vector<ProjectRaster> layers;
 };
 
-// A GeoPackage point layer in the project's folder, drawn as labelled triangles.
+// A GeoPackage point layer in the project's folder, drawn as labelled markers.
 struct ProjectPoints {
   std::string file;   // "gauges.gpkg"
   std::string layer;  // the layer inside it, "gauges"
   std::string label_field;
+  std::string marker = "triangle";      // a QGIS simple-marker shape
+  std::string fill = "255,255,255,255";  // its fill colour, R,G,B,A
 };
 
 struct QgisProject {
@@ -47,7 +49,7 @@ struct QgisProject {
   std::int64_t start_s = 0;                // calendar time of t = 0, seconds since 1970 (UTC)
   TimeWindow range;                        // the temporal controller's range
   double step_s = 1.0;                     // the temporal controller's step
-  std::optional<ProjectPoints> points;     // drawn above every group
+  std::vector<ProjectPoints> points;       // drawn above every group, the first on top
   std::vector<ProjectGroup> groups;        // the top group first
 };
 

@@ -12,6 +12,7 @@
 
 #include "sphflood/core/state_record.hpp"
 #include "sphflood/io/field_sampler.hpp"
+#include "sphflood/io/receptor_geopackage.hpp"
 #include "sphflood/scene/receptors.hpp"
 #include "sphflood/terrain/bed.hpp"
 #include "sphflood/terrain/dem.hpp"
@@ -76,6 +77,9 @@ class ReceptorMonitor {
   // receptors.json and receptors.csv (a row per receptor and species; empty: never).
   void write_json(const std::filesystem::path& path) const;
   void write_csv(const std::filesystem::path& path) const;
+  // The receptors as points with their results (receptors.gpkg): a disc at its centre, a
+  // polygon at its area centroid, in map coordinates.
+  std::vector<io::ReceptorPoint> points() const;
   // One line per receptor for the console: reached when, or not reached.
   std::vector<std::string> console_lines() const;
 

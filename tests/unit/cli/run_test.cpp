@@ -307,6 +307,37 @@ TEST_F(Run, ReceptorsReportTheirPassageAndHazardEnvelopesAreWritten) {
   EXPECT_EQ(bank["duration_above_s"].get<double>(), 0.0);
   EXPECT_EQ(bank["threshold_kg_m3"].get<double>(), 0.5);
   EXPECT_EQ(summary(out_)["receptors"], j["receptors"]);
+  {  // receptors.gpkg: the points in the DEM's CRS, their results in the related table
+    GDALDataset* gpkg = static_cast<GDALDataset*>(
+        GDALOpenEx((out_ / "receptors.gpkg").c_str(), GDAL_OF_VECTOR, nullptr, nullptr, nullptr));
+    ASSERT_NE(gpkg, nullptr);
+    OGRLayer* points = gpkg->GetLayerByName("receptors");
+    OGRLayer* results = gpkg->GetLayerByName("receptor_results");
+    ASSERT_NE(points, nullptr);
+    ASSERT_NE(results, nullptr);
+    EXPECT_EQ(results->GetGeomType(), wkbNone);
+    ASSERT_EQ(points->GetFeatureCount(), 2);
+    std::unique_ptr<OGRFeature> first(points->GetNextFeature());
+    EXPECT_STREQ(first->GetFieldAsString("name"), "intake");
+    EXPECT_EQ(first->GetFieldAsInteger("reached"), 1);
+    EXPECT_FALSE(first->IsFieldSetAndNotNull(first->GetFieldIndex("area_m2")));  // a point
+    EXPECT_EQ(first->GetGeometryRef()->toPoint()->getX(), 500175.0);
+    EXPECT_EQ(first->GetGeometryRef()->toPoint()->getY(), 4400100.0);
+    std::vector<std::string> rows;
+    for (auto& row : *results) {
+      rows.push_back(row->GetFieldAsString("receptor"));
+      EXPECT_STREQ(row->GetFieldAsString("species"), "pollutant");
+      const bool reached = row->GetFieldAsInteger("reached") != 0;
+      EXPECT_EQ(reached, rows.back() == "intake");
+      // Times never reached are NULL; the intake's first time above is receptors.json's.
+      EXPECT_EQ(row->IsFieldSetAndNotNull(row->GetFieldIndex("first_above_s")), reached);
+      if (reached) {
+        EXPECT_EQ(row->GetFieldAsDouble("first_above_s"), up);
+      }
+    }
+    EXPECT_EQ(rows, (std::vector<std::string>{"intake", "bank"}));
+    GDALClose(gpkg);
+  }
   // The CSV: a header and a row per receptor, the never-reached one with empty times.
   std::ifstream csv(out_ / "receptors.csv");
   std::vector<std::string> rows;

@@ -50,7 +50,7 @@ io::QgisProject two_snapshots(const std::filesystem::path& dir) {
   const auto w = io::snapshot_windows({0.0, 60.0});
   p.range = {0, w.back().end_ms + 1};
   p.step_s = 60.0;
-  p.points = io::ProjectPoints{"gauges.gpkg", "gauges", "name"};
+  p.points = {io::ProjectPoints{"gauges.gpkg", "gauges", "name"}};
   p.groups = {{"depth", true, {{"depth_t000060.tif", "depth, t = 60 s", w[1]}, {"depth_t000000.tif", "depth, t = 0 s", w[0]}}},
               {"terrain", true, {{"dem.tif", "DEM hillshade", std::nullopt}}}};
   return p;
