@@ -15,6 +15,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
@@ -94,6 +95,7 @@ class Forecast {
   void write_outputs(double t);
   void write_particles(const std::string& tag, double t) const;
   void write_envelopes();
+  void restyle_snapshots();
   void write_project();
   void quicklook(const fs::path& png, const io::RasterGrid& field, const std::string& title,
                  const std::string& name, double c_top) const;
@@ -126,6 +128,13 @@ class Forecast {
   std::optional<ReceptorMonitor> receptors_;
   std::optional<io::NetcdfStack> netcdf_;  // forecast.nc, a record per output time (output.netcdf)
   std::vector<double> outputs_written_;
+  // Per snapshot series (concentration, depth, speed): its colour ramp and the largest top of
+  // its snapshots' ranges, so that every frame of the series is styled on one range at the end.
+  struct SeriesStyle {
+    io::ColourRamp ramp = io::ColourRamp::kDepth;
+    double top = 0.0;
+  };
+  std::map<std::string, SeriesStyle> series_style_;
   std::vector<double> refine_per_output_;  // splits, merges per output interval (pairs)
   long next_output_ = 0;  // index k of the next output time k * every
   double wall_before_ = 0.0;  // s spent in earlier sessions of a resumed run
@@ -147,6 +156,11 @@ io::ParticleFields Forecast::fields() const {
   const std::size_t n = sim_->fluid_count();
   const auto s = [n](const std::vector<double>& v) { return std::span<const double>(v.data(), n); };
   return {s(p.x), s(p.y), s(p.mass), s(p.rho), s(p.h), s(p.h0), s(p.u_full), s(p.v_full), s(p.conc), s(p.bed)};
+}
+
+// The colour ramp of a snapshot series: concentration's for C, the depth ramp for depth and speed.
+io::ColourRamp series_ramp(const std::string& name) {
+  return name.rfind("concentration", 0) == 0 ? io::ColourRamp::kConcentration : io::ColourRamp::kDepth;
 }
 
 // Every step: envelopes and hazard on the output grid, gauge maxima, receptors, extremes of C.
@@ -200,6 +214,11 @@ void Forecast::write_outputs(double t) {
   // The rasters and the quick look with GDAL side by side; then forecast.nc and the particle
   // snapshot on this thread (the HDF5 library under both is not built for threads).
   const auto depth_top = io::value_range(depth).second, speed_top = io::value_range(speed).second;
+  for (const auto& [name, top] : {std::pair{"concentration", c_top}, {"depth", depth_top}, {"speed", speed_top}}) {
+    SeriesStyle& style = series_style_[name];
+    style.ramp = series_ramp(name);
+    style.top = std::max(style.top, top);
+  }
   const bool particles = sc_.boolean("output.particles");
   std::vector<std::function<void()>> jobs = {
       [&] {
@@ -349,6 +368,17 @@ void Forecast::write_envelopes() {
     gauges_->write_csv(out_ / "gauges.csv");
     gauges_->write_geopackage(out_ / "gauges.gpkg", in_.grid.crs_wkt);
   }
+}
+
+// Every snapshot's .qml on its series' common range [0, largest top], so that a colour means
+// the same value in every frame the time slider plays (each was written with its own range).
+void Forecast::restyle_snapshots() {
+  const swe::PhaseTimer timer(phases_.outputs);
+  for (const auto& [name, style] : series_style_)
+    for (const double t : outputs_written_) {
+      const fs::path path = out_ / (name + "_" + time_tag_(t) + ".tif");
+      if (fs::exists(path)) io::write_qml(path, style.ramp, 0.0, style.top > 0.0 ? style.top : 1.0);
+    }
 }
 
 // forecast.qgz with dem.tif (output.qgis_project), once every file the project shows is written.
@@ -541,6 +571,7 @@ void Forecast::checkpoint() {
   r.scalars["run/dt_max"] = dt_max_;
   r.scalars["run/c_min"] = c_min_;
   r.scalars["run/c_max"] = c_max_;
+  for (const auto& [name, style] : series_style_) r.scalars["run/series_top/" + name] = style.top;
   r.scalars["run/initial_water"] = initial_water_;
   r.integers["run/initial_particles"] = {static_cast<std::int64_t>(initial_particles_)};
   const integrate::PhaseTimes solver = solver_phases();
@@ -566,6 +597,10 @@ void Forecast::restore() {
   dt_max_ = r.scalar("run/dt_max");
   c_min_ = r.scalar("run/c_min");
   c_max_ = r.scalar("run/c_max");
+  // The snapshot series' ranges so far (absent from checkpoints before 2026-12-25: restyled
+  // from the snapshots written after the resume).
+  for (const auto& [key, top] : r.scalars)
+    if (key.rfind("run/series_top/", 0) == 0) series_style_[key.substr(15)] = {series_ramp(key.substr(15)), top};
   initial_water_ = r.scalar("run/initial_water");
   initial_particles_ = static_cast<std::size_t>(r.integer("run/initial_particles"));
   sim_->reset_phase_times();
@@ -751,6 +786,7 @@ int Forecast::run(bool resume) {
   progress.finish();
   write_envelopes();
   finish_netcdf();
+  restyle_snapshots();
   write_project();
   write_summary("completed", "");
   std::error_code ec;

@@ -128,6 +128,20 @@ TEST_F(Run, WritesGeoreferencedBoundedOutputsWithClosedBalances) {
     }
     EXPECT_GT(wet, 100u) << t;
   }
+  // Each snapshot series is styled on one range, [0, the largest value of its snapshots], so a
+  // colour of the time slider means one depth (speed, C) in every frame.
+  for (const char* series : {"depth", "speed"}) {
+    float top = 0.0f;
+    for (const char* t : {"t000000", "t000020", "t000040"})
+      for (const float v : read(out_ / (std::string(series) + "_" + t + ".tif")).values) top = std::max(top, v);
+    for (const char* t : {"t000000", "t000020", "t000040"}) {
+      std::ifstream qml(out_ / (std::string(series) + "_" + t + ".qml"));
+      const std::string text((std::istreambuf_iterator<char>(qml)), std::istreambuf_iterator<char>());
+      const auto at = text.find("classificationMax=\"");
+      ASSERT_NE(at, std::string::npos) << series << t;
+      EXPECT_NEAR(std::stod(text.substr(at + 19)), top, 1e-5 * top) << series << " " << t;
+    }
+  }
   // Nothing wet on the building's nodata cells.
   const Raster dmax = read(out_ / "max_depth.tif");
   for (std::size_t k = 0; k < dem.values.size(); ++k) {
