@@ -96,7 +96,8 @@ class Forecast {
   void write_particles(const std::string& tag, double t) const;
   void write_envelopes();
   void restyle_snapshots();
-  void write_project();
+  void write_results_so_far(const std::string& note);
+  void write_project(const std::string& note);
   void quicklook(const fs::path& png, const io::RasterGrid& field, const std::string& title,
                  const std::string& name, double c_top) const;
   void write_summary(const std::string& status, const std::string& reason);
@@ -381,12 +382,22 @@ void Forecast::restyle_snapshots() {
     }
 }
 
-// forecast.qgz with dem.tif (output.qgis_project), once every file the project shows is written.
-void Forecast::write_project() {
+// A run that stops early (interrupted, or a numerical failure) keeps what it computed: the
+// envelopes up to its last good step, the snapshots on one range, and forecast.qgz titled with
+// `note`. A completed or resumed run writes them again at its end.
+void Forecast::write_results_so_far(const std::string& note) {
+  write_envelopes();
+  restyle_snapshots();
+  write_project(note);
+}
+
+// forecast.qgz with dem.tif (output.qgis_project), once every file the project shows is written;
+// `note` (empty for a completed run) goes into the project's title.
+void Forecast::write_project(const std::string& note) {
   if (!sc_.boolean("output.qgis_project")) return;
   const swe::PhaseTimer timer(phases_.outputs);
   detail::write_forecast_project(out_, {&in_.dem, in_.grid, &envelopes_->max_depth(), outputs_written_, time_tag_,
-                                        in_.every, in_.start_s, !gauges_->empty(), !receptors_->empty()});
+                                        in_.every, in_.start_s, !gauges_->empty(), !receptors_->empty(), note});
 }
 
 nlohmann::json Forecast::record() const {
@@ -754,6 +765,7 @@ int Forecast::run(bool resume) {
           }
           checkpoint();
           netcdf_.reset();  // closed under its temporary name, for --resume to extend
+          write_results_so_far("interrupted at t = " + format_number(sim_->time(), 8) + " s");
           write_summary("interrupted", "stopped by a signal after the step to t = " + format_number(sim_->time(), 10) +
                                            " s; continue with --resume " + out_.string());
           progress.finish();
@@ -770,6 +782,7 @@ int Forecast::run(bool resume) {
     const std::string snapshot = write_last_good();
     try {
       finish_netcdf();
+      write_results_so_far("failed after t = " + format_number(std::max(last_good_.t, 0.0), 8) + " s");
     } catch (const Error&) {  // the numerical failure is the one to report
     }
     write_summary("failed", std::string(e.what()) + snapshot);
@@ -787,7 +800,7 @@ int Forecast::run(bool resume) {
   write_envelopes();
   finish_netcdf();
   restyle_snapshots();
-  write_project();
+  write_project("");
   write_summary("completed", "");
   std::error_code ec;
   fs::remove(out_ / "checkpoint.h5", ec);

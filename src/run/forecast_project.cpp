@@ -68,7 +68,8 @@ io::ProjectGroup envelopes() {
 void write_forecast_project(const fs::path& dir, const RunFiles& run) {
   write_dem(dir, *run.dem);
   io::QgisProject p;
-  p.title = "sphflood forecast on " + fs::path(run.dem->source).filename().string();
+  p.title = "sphflood forecast on " + fs::path(run.dem->source).filename().string() +
+            (run.note.empty() ? "" : " (" + run.note + ")");
   p.grid = run.dem->geo;
   p.view = flooded_extent(run.grid, *run.max_depth);
   p.start_s = run.start_s;

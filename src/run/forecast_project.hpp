@@ -21,6 +21,7 @@ struct RunFiles {
   std::int64_t start_s = 0;           // calendar time of t = 0 (run.start_time)
   bool gauges = false;                // gauges.gpkg was written
   bool receptors = false;             // receptors.gpkg was written
+  std::string note;                   // in the title of a run that stopped early ("interrupted at t = 25 s")
 };
 
 // Writes dem.tif and dem.qml (the DEM drawn as a hillshade) and forecast.qgz into `dir`. QGIS

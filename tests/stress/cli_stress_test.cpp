@@ -150,6 +150,9 @@ TEST(StressCli, CflFiveStopsWithADiagnosis) {
   EXPECT_NE(reason.find("last good state"), std::string::npos) << reason;
   EXPECT_TRUE(fs::exists(out / "last_good_particles.h5"));
   EXPECT_TRUE(fs::exists(out / "last_good_particles.xdmf"));
+  // The envelopes up to the last good step and the project are kept for a look in QGIS.
+  EXPECT_TRUE(fs::exists(out / "max_depth.tif"));
+  EXPECT_TRUE(fs::exists(out / "forecast.qgz"));
   std::size_t rasters = 0;
   ASSERT_NO_FATAL_FAILURE(expect_finite_rasters(out, rasters));
   EXPECT_GE(rasters, 3u);  // at least the t = 0 maps

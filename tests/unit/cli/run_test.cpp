@@ -257,6 +257,11 @@ TEST_F(Run, InterruptedAndResumedRunEqualsTheUninterruptedOne) {
   EXPECT_FALSE(fs::exists(b / "concentration_t000040.tif"));
   EXPECT_FALSE(fs::exists(b / "forecast.nc"));  // under its temporary name until the run completes
   EXPECT_TRUE(fs::exists(b / ".forecast.nc.partial"));
+  // What it computed is kept: the envelopes up to 25 s and a project that says so.
+  EXPECT_TRUE(fs::exists(b / "max_depth.tif"));
+  EXPECT_TRUE(fs::exists(b / "forecast.qgz"));
+  const Raster early = read(b / "flood_arrival_time.tif");
+  for (const float v : early.values) ASSERT_TRUE(v == -9999.0f || v <= 25.0f + 1.0f) << v;  // no arrival after the stop
   const Result resumed = run("--resume " + b.string() + " --quiet");
   ASSERT_EQ(resumed.code, 0) << resumed.output;
   EXPECT_EQ(summary(b)["status"], "completed");
