@@ -38,6 +38,7 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
       diffusion_(diffusion_settings(config)) {
   config_.diffusivity.validate();
   config_.refinement.kappa = config_.swe.kappa;  // one kappa: the fluid's
+  set_up_species();
   spills_ = std::move(config_.spills);
   config_.spills.clear();
   bool inflow = false;
@@ -122,6 +123,7 @@ Simulation::Simulation(particles::FluidParticles particles, SimulationConfig con
   head_bound_ = initial_head_bound();
   initial_pollutant_ = pollutant_mass();
   for (const auto& s : spills_) initial_pollutant_ -= s.ledger().pollutant_in;  // counted as spilled
+  for (std::size_t s = 1; s < species_.size(); ++s) species_terms_[s].initial = pollutant_mass(s);
   for (auto& source : config_.sources) sources_.add(std::move(source));
   config_.sources.clear();
   if (!sources_.empty()) {
@@ -173,6 +175,14 @@ void Simulation::save(StateRecord& r) const {
                                            refine_total_.joined,   refine_pending_.splits, refine_pending_.merges,
                                            refine_pending_.refused, refine_pending_.joined};
   }
+  // Per species, the terms of its balance (only for a run with [[pollutant]] tables, so that a
+  // run without them writes the checkpoint it always wrote).
+  if (!config_.species.empty())
+    for (std::size_t s = 0; s < species_.size(); ++s) {
+      const SpeciesTerms& e = species_terms_[s];
+      r.arrays["simulation/species/" + species_[s].name] = {e.initial, e.removed, e.boundary_out,
+                                                            e.guard, e.decayed, e.produced};
+    }
   sources_.save(r, "sources/");
   for (std::size_t k = 0; k < spills_.size(); ++k) spills_[k].save(r, "simulation/spills/" + std::to_string(k) + "/");
   if (!zones_->empty()) {
@@ -201,6 +211,12 @@ Simulation::Simulation(RestoreTag, const StateRecord& r, SimulationConfig config
   for (std::size_t k = 0; k < spills_.size(); ++k) spills_[k].restore(r, "simulation/spills/" + std::to_string(k) + "/");
   if (r.arrays.contains("simulation/spills/" + std::to_string(spills_.size()) + "/ledger"))
     throw InputError("checkpoint: it has more spills than this run");
+  set_up_species();
+  if (!config_.species.empty())
+    for (std::size_t s = 0; s < species_.size(); ++s) {
+      const auto& e = r.array("simulation/species/" + species_[s].name, 6);
+      species_terms_[s] = {e[0], e[1], e[2], e[3], e[4], e[5]};
+    }
   const auto& x = r.array("simulation/particles/x");
   f_.resize(x.size());
   for (auto& [name, a] : f_.named_arrays()) {
@@ -261,31 +277,96 @@ Simulation::Simulation(RestoreTag, const StateRecord& r, SimulationConfig config
   solver_.refresh_ghosts(f_);
 }
 
-double Simulation::pollutant_mass() const {
+double Simulation::pollutant_mass(std::size_t s) const {
+  const std::vector<double>& c = f_.concentration(s);
   double m = 0.0;
-  for (std::size_t i = 0; i < solver_.fluid_count(); ++i) m += f_.mass[i] / kWaterDensity * f_.conc[i];
+  for (std::size_t i = 0; i < solver_.fluid_count(); ++i) m += f_.mass[i] / kWaterDensity * c[i];
   return m;
 }
 
-PollutantBalance Simulation::pollutant_balance() const {
+// kg the sources released of species s (the ledger's total when there is one species).
+double Simulation::injected(std::size_t s) const {
+  const auto& ledger = sources_.ledger();
+  if (species_.size() == 1) return ledger.injected_kg;
+  double kg = 0.0;
+  for (std::size_t k = 0; k < sources_.size(); ++k)
+    if (sources_.sources()[k].species == s) kg += ledger.per_source[k].injected_kg;
+  return kg;
+}
+
+PollutantBalance Simulation::pollutant_balance(std::size_t s) const {
   PollutantBalance b;
+  const SpeciesTerms& e = species_terms_[s];
+  b.injected = injected(s);
+  b.in_domain = pollutant_mass(s);
+  b.decayed = e.decayed;
+  b.produced = e.produced;
+  if (s > 0) {
+    // Open-boundary inflow and spills bring species 0 only.
+    b.initial = e.initial;
+    b.guard = e.guard;
+    b.removed = e.removed;
+    b.boundary_out = e.boundary_out;
+    return b;
+  }
   b.initial = initial_pollutant_;
-  b.injected = sources_.ledger().injected_kg;
   b.not_injected = sources_.ledger().not_injected_kg;
   b.guard = transport_totals_.clamp_mass;
-  b.in_domain = pollutant_mass();
   b.removed = removed_.pollutant;
   for (const auto& z : *zones_) {
     b.boundary_in += z.ledger().pollutant_in;
     b.boundary_out += z.ledger().pollutant_out;
   }
-  for (const auto& s : spills_) b.spilled += s.ledger().pollutant_in;
+  for (const auto& sp : spills_) b.spilled += sp.ledger().pollutant_in;
   return b;
 }
 
 double PollutantBalance::relative_residual() const {
-  const double scale = std::max(initial + injected + boundary_in + spilled, 1e-300);
-  return (in_domain + removed + boundary_out - initial - injected - boundary_in - spilled - guard) / scale;
+  const double scale = std::max(initial + injected + boundary_in + spilled + produced, 1e-300);
+  return (in_domain + removed + boundary_out + decayed - initial - injected - boundary_in - spilled - guard -
+          produced) /
+         scale;
+}
+
+// The species list (one conservative pollutant when the config names none), checked, and the
+// arrays of species 1, 2, ... on the particles.
+void Simulation::set_up_species() {
+  species_ = config_.species.empty() ? std::vector<transport::Species>{transport::Species{}} : config_.species;
+  const std::size_t count = species_.size();
+  for (std::size_t s = 0; s < count; ++s) {
+    const auto& sp = species_[s];
+    if (!(sp.decay_rate >= 0.0 && std::isfinite(sp.decay_rate)))
+      throw InputError("pollutant '" + sp.name + "': its decay rate must be a finite number >= 0 (1/s)");
+    if (sp.daughter >= 0 && !(static_cast<std::size_t>(sp.daughter) > s && static_cast<std::size_t>(sp.daughter) < count))
+      throw InputError("pollutant '" + sp.name + "': its daughter must be a later species of the run");
+    if (!(sp.yield >= 0.0 && std::isfinite(sp.yield)))
+      throw InputError("pollutant '" + sp.name + "': its yield must be a finite number >= 0");
+  }
+  for (const auto& src : config_.sources)
+    if (src.species >= count)
+      throw InputError("source '" + src.name + "' releases species " + std::to_string(src.species) + ", but the run has " +
+                       std::to_string(count));
+  if (f_.species_conc.empty() && count > 1) {
+    std::vector<std::string> keys;
+    for (std::size_t s = 1; s < count; ++s) keys.push_back("conc_" + species_[s].name);
+    f_.add_species(keys);
+  }
+  if (f_.species_conc.size() != count - 1)
+    throw InputError("the particles carry " + std::to_string(f_.species_conc.size() + 1) + " species, the run has " +
+                     std::to_string(count));
+  species_terms_.assign(count, SpeciesTerms{});
+  decays_ = transport::any_decay(species_);
+}
+
+// Exact first-order decay and ingrowth over the step (after diffusion: for a rate uniform in
+// space the two commute, so the splitting adds no error of its own).
+void Simulation::decay(double dt) {
+  transport::decay_species(f_, solver_.fluid_count(), species_, dt, decay_step_);
+  for (std::size_t s = 0; s < species_.size(); ++s) {
+    species_terms_[s].decayed += decay_step_.decayed[s];
+    species_terms_[s].produced += decay_step_.produced[s];
+  }
+  solver_.refresh_ghosts(f_);
 }
 
 double Simulation::water_mass() const {
@@ -355,6 +436,11 @@ void Simulation::exchange_open_boundaries() {
   const std::size_t n = f_.size();
   keep_.assign(n, 1);
   for (auto& z : *zones_) z.exchange(f_, keep_.size(), keep_);
+  // The zones count species 0 of what they took; the other species leave with it.
+  for (std::size_t i = 0; i < n && species_terms_.size() > 1; ++i)
+    if (!keep_[i])
+      for (std::size_t s = 1; s < species_terms_.size(); ++s)
+        species_terms_[s].boundary_out += f_.mass[i] / kWaterDensity * f_.species_conc[s - 1][i];
   if (!bed_ && !line_)
     for (std::size_t i = n; i < f_.size(); ++i) f_.manning[i] = config_.manning;
   f_.compact(keep_);
@@ -466,6 +552,7 @@ void Simulation::step(double t_end) {
   {
     const swe::PhaseTimer transport_timer(transport_seconds_);
     if (config_.diffusivity.active()) diffuse(dt);
+    if (decays_) decay(dt);
     // The ghosts carry C only where a source changed it (no injection, no change: a released
     // instantaneous source or a continuous one outside its window costs nothing).
     if (!sources_.empty() &&
@@ -497,6 +584,8 @@ void Simulation::diffuse(double dt) {
   t.limiter_rows += diffusion_stats_.limiter_rows;
   t.quiet_rows += diffusion_stats_.quiet_rows;
   t.clamp_mass += diffusion_stats_.clamp_mass;
+  for (std::size_t s = 0; s < diffusion_stats_.species_clamp_mass.size(); ++s)
+    species_terms_[s + 1].guard += diffusion_stats_.species_clamp_mass[s];
 }
 
 // The ghosts repel particles from a wall but cannot stop every particle of a violent impact
@@ -626,6 +715,8 @@ void Simulation::remove_particles() {
       if (keep_[i]) continue;
       removed_.mass += f_.mass[i];
       removed_.pollutant += f_.mass[i] / kWaterDensity * f_.conc[i];
+      for (std::size_t s = 1; s < species_terms_.size(); ++s)
+        species_terms_[s].removed += f_.mass[i] / kWaterDensity * f_.species_conc[s - 1][i];
       if (outside(i)) ++removed_.outside_domain;
       else if (off[i] != 0) ++removed_.outside_bed;
       else ++removed_.h_too_large;

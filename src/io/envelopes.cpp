@@ -69,16 +69,16 @@ void Envelopes::write(const std::filesystem::path& dir, const terrain::GeoRefere
   // Six independent GeoTIFFs, written side by side.
   run_jobs({
       [&] {
-        write_one(dir, "max_concentration", grid, max_conc_, {"maximum pollutant concentration", "kg m-3"},
+        write_one(dir, "max_concentration", grid, max_conc_, {"maximum " + pollutant_ + " concentration", "kg m-3"},
                   ColourRamp::kConcentration);
       },
       [&] {
         write_one(dir, "time_of_max_concentration", grid, time_max_conc_,
-                  {"time of the maximum concentration", "s"}, ColourRamp::kTime);
+                  {"time of the maximum " + (pollutant_ == "pollutant" ? std::string() : pollutant_ + " ") + "concentration", "s"}, ColourRamp::kTime);
       },
       [&] {
         write_one(dir, "arrival_time", grid, arrival_,
-                  {"pollutant arrival time (C >= " + std::to_string(th_.arrival_conc) + " kg m-3)", "s"},
+                  {pollutant_ + " arrival time (C >= " + std::to_string(th_.arrival_conc) + " kg m-3)", "s"},
                   ColourRamp::kTime);
       },
       [&] { write_one(dir, "max_depth", grid, max_depth_, {"maximum water depth", "m"}, ColourRamp::kDepth); },

@@ -144,6 +144,7 @@ void GridSampler::scatter_strip(std::size_t s) {
         if (stamp_[k] != sample_count_) {  // first reached in this sample
           stamp_[k] = sample_count_;
           depth_[k] = weight_[k] = surface_[k] = speed_[k] = u_[k] = v_[k] = conc_[k] = 0.0;
+          for (auto& c : species_conc_) c[k] = 0.0;
           reached.push_back(k);
         }
       }
@@ -160,6 +161,11 @@ void GridSampler::scatter_strip(std::size_t s) {
         v[i] += vw * sp.v;
         conc[i] += vw * sp.conc;
       }
+      for (std::size_t q = 0; q < species_.size(); ++q) {
+        double* sc = species_conc_[q].data() + first;
+        const double cj = species_[q][j];
+        for (int i = a; i <= b; ++i) sc[i] += sp.volume * kw[i] * cj;
+      }
     }
   }
   const bool shepard = estimate_ != SurfaceEstimate::kDepthSum;
@@ -173,8 +179,10 @@ void GridSampler::scatter_strip(std::size_t s) {
       u_[k] /= weight_[k];
       v_[k] /= weight_[k];
       conc_[k] /= weight_[k];
+      for (auto& c : species_conc_) c[k] /= weight_[k];
     } else {
       depth_[k] = speed_[k] = u_[k] = v_[k] = conc_[k] = 0.0;
+      for (auto& c : species_conc_) c[k] = 0.0;
     }
   }
 }
@@ -184,6 +192,9 @@ void GridSampler::sample(const ParticleFields& p, const StripVisitor& visit) {
     std::fill(stamp_.begin(), stamp_.end(), 0u);
     sample_count_ = 1;
   }
+  species_ = p.species;
+  species_conc_.resize(species_.size());
+  for (auto& c : species_conc_) c.resize(depth_.size());
   make_splats(p);
   cut_strips(static_cast<std::size_t>(kStripsPerThread * omp_get_max_threads()));
   const auto strips = static_cast<std::ptrdiff_t>(strip_particles_.size());

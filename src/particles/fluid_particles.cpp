@@ -42,13 +42,22 @@ void FluidParticles::compact(std::span<const std::uint8_t> keep) {
   });
 }
 
+void FluidParticles::add_species(const std::vector<std::string>& keys) {
+  for (const auto& key : keys) {
+    species_keys.push_back(key);
+    species_conc.emplace_back(size(), 0.0);
+  }
+}
+
 std::vector<std::pair<const char*, std::vector<double>*>> FluidParticles::named_arrays() {
-  return {{"x", &x},         {"y", &y},           {"u", &u},           {"v", &v},
+  std::vector<std::pair<const char*, std::vector<double>*>> arrays{{"x", &x},         {"y", &y},           {"u", &u},           {"v", &v},
           {"u_full", &u_full}, {"v_full", &v_full}, {"ax", &ax},         {"ay", &ay},
           {"mass", &mass},   {"rho", &rho},       {"h", &h},           {"h0", &h0},
           {"rho0", &rho0},   {"omega", &omega},   {"depth", &depth},   {"psi", &psi},
           {"bed", &bed},     {"manning", &manning}, {"bed_dx", &bed_dx}, {"bed_dy", &bed_dy},
           {"bed_kxx", &bed_kxx}, {"bed_kxy", &bed_kxy}, {"bed_kyy", &bed_kyy}, {"conc", &conc}};
+  for (std::size_t s = 0; s < species_conc.size(); ++s) arrays.emplace_back(species_keys[s].c_str(), &species_conc[s]);
+  return arrays;
 }
 
 }  // namespace sphflood::particles

@@ -35,6 +35,7 @@
 #include "sphflood/io/field_sampler.hpp"
 #include "sphflood/io/hazard.hpp"
 #include "sphflood/io/netcdf_stack.hpp"
+#include "sphflood/io/species_envelopes.hpp"
 #include "sphflood/io/particle_snapshot.hpp"
 #include "sphflood/io/quicklook.hpp"
 #include "sphflood/io/time_tag.hpp"
@@ -45,6 +46,7 @@
 #include "sphflood/run/progress.hpp"
 #include "sphflood/run/receptors.hpp"
 #include "sphflood/scene/open_boundaries.hpp"
+#include "sphflood/scene/pollutants.hpp"
 #include "sphflood/scene/refine_zones.hpp"
 #include "sphflood/scene/solver_settings.hpp"
 #include "sphflood/setup/depression.hpp"
@@ -66,6 +68,36 @@ using detail::write_text_atomic;
 
 std::atomic<bool> g_interrupt{false};
 
+// summary.json's "species": per [[pollutant]], its decay and its mass ledger (kg), which closes
+// with the decayed and produced terms: initial + injected + spilled + boundary in + produced +
+// guard = in domain + removed + boundary out + decayed.
+nlohmann::json species_json(const integrate::Simulation& sim) {
+  nlohmann::json all = nlohmann::json::array();
+  const auto& species = sim.species();
+  for (std::size_t k = 0; k < species.size(); ++k) {
+    const auto& sp = species[k];
+    const auto b = sim.pollutant_balance(k);
+    all.push_back({{"name", sp.name},
+                   {"unit", sp.unit},
+                   {"decay_rate_s", sp.decay_rate},
+                   {"daughter", sp.daughter >= 0 ? species[static_cast<std::size_t>(sp.daughter)].name : ""},
+                   {"yield", sp.yield},
+                   {"mass_kg",
+                    {{"initial", b.initial},
+                     {"injected", b.injected},
+                     {"spilled", b.spilled},
+                     {"boundary_in", b.boundary_in},
+                     {"produced_kg", b.produced},
+                     {"in_domain", b.in_domain},
+                     {"removed", b.removed},
+                     {"boundary_out", b.boundary_out},
+                     {"decayed_kg", b.decayed},
+                     {"implicit_guard", b.guard},
+                     {"relative_residual", b.relative_residual()}}}});
+  }
+  return all;
+}
+
 
 // ---------------------------------------------------------------------------------------------
 // The run itself.
@@ -78,7 +110,9 @@ class Forecast {
         in_(load_inputs(sc_, scene_file, rq)),
         time_tag_(in_.every, in_.duration) {
     // Placed here, with the inputs, so that a receptor off the DEM stops the run before anything is written.
-    receptors_.emplace(in_.receptor_specs, in_.dem, in_.grid, *in_.sampler, in_.dry_depth);
+    std::vector<std::string> species;
+    for (const auto& sp : in_.config.species) species.push_back(sp.name);
+    receptors_.emplace(in_.receptor_specs, in_.dem, in_.grid, *in_.sampler, in_.dry_depth, species);
   }
 
   int run(bool resume);
@@ -93,6 +127,11 @@ class Forecast {
   void write_outputs(double t);
   void write_particles(const std::string& tag, double t) const;
   void write_envelopes();
+  void write_species_envelopes();
+  // The first species' name in band descriptions: "pollutant" unless a [[pollutant]] names it.
+  std::string pollutant_label() const {
+    return in_.config.species.empty() ? std::string("pollutant") : in_.config.species.front().name;
+  }
   void write_project();
   void quicklook(const fs::path& png, const io::RasterGrid& field, const std::string& title,
                  const std::string& name, double c_top) const;
@@ -120,6 +159,8 @@ class Forecast {
   } last_good_;
   std::optional<io::GridSampler> grid_;
   std::optional<io::Envelopes> envelopes_;
+  std::optional<io::SpeciesEnvelopes> species_envelopes_;  // species 1, 2, ... (none for one pollutant)
+  std::vector<double> species_c_max_;                      // their largest C so far (legends)
   std::optional<GaugeRecorder> gauges_;
   std::optional<io::HazardEnvelopes> hazard_;
   std::optional<ReceptorMonitor> receptors_;
@@ -145,7 +186,9 @@ io::ParticleFields Forecast::fields() const {
   const auto& p = sim_->particles();
   const std::size_t n = sim_->fluid_count();
   const auto s = [n](const std::vector<double>& v) { return std::span<const double>(v.data(), n); };
-  return {s(p.x), s(p.y), s(p.mass), s(p.rho), s(p.h), s(p.h0), s(p.u_full), s(p.v_full), s(p.conc), s(p.bed)};
+  io::ParticleFields f{s(p.x), s(p.y), s(p.mass), s(p.rho), s(p.h), s(p.h0), s(p.u_full), s(p.v_full), s(p.conc), s(p.bed)};
+  for (const auto& c : p.species_conc) f.species.push_back(s(c));
+  return f;
 }
 
 // Every step: envelopes and hazard on the output grid, gauge maxima, receptors, extremes of C.
@@ -156,6 +199,7 @@ void Forecast::observe(double t) {
   grid_->sample(f, [&](std::span<const std::size_t> cells) {
     envelopes_->update(*grid_, cells, t);
     hazard_->update(*grid_, cells);
+    if (!species_envelopes_->empty()) species_envelopes_->update(*grid_, cells, t);
   });
   gauges_->track(f, t);
   receptors_->track(*grid_, f, t);
@@ -166,6 +210,8 @@ void Forecast::observe(double t) {
   for (std::ptrdiff_t i = 0; i < n; ++i) c_min = std::min(c_min, f.conc[i]), c_max = std::max(c_max, f.conc[i]);
   c_min_ = c_min;
   c_max_ = c_max;
+  for (std::size_t q = 0; q < f.species.size(); ++q)
+    for (const double c : f.species[q]) species_c_max_[q] = std::max(species_c_max_[q], c);
 }
 
 void Forecast::write_outputs(double t) {
@@ -197,8 +243,8 @@ void Forecast::write_outputs(double t) {
   const bool particles = sc_.boolean("output.particles");
   std::vector<std::function<void()>> jobs = {
       [&] {
-        write("concentration", conc, {"pollutant concentration", "kg m-3"}, io::ColourRamp::kConcentration, 0.0,
-              c_top);
+        write("concentration", conc, {pollutant_label() + " concentration", "kg m-3"}, io::ColourRamp::kConcentration,
+              0.0, c_top);
       },
       [&] { write("depth", depth, {"water depth", "m"}, io::ColourRamp::kDepth, 0.0, depth_top); },
       [&] { write("speed", speed, {"flow speed", "m s-1"}, io::ColourRamp::kDepth, 0.0, speed_top); }};
@@ -207,6 +253,25 @@ void Forecast::write_outputs(double t) {
       quicklook(out_ / ("concentration_" + tag + ".png"), conc, "concentration t = " + format_number(t, 8) + " s",
                 "concentration", c_top);
     });
+  // Species 1, 2, ...: their own snapshots and quick looks, the species name in file and band.
+  std::vector<io::RasterGrid> more(g.species_count());
+  for (std::size_t q = 0; q < more.size(); ++q) {
+    more[q].geo = in_.grid;
+    more[q].values.assign(g.size(), io::kNodata);
+    for (std::size_t k = 0; k < g.size(); ++k)
+      if (g.wet(k)) more[q].values[k] = static_cast<float>(g.species_conc(q, k));
+    const std::string name = in_.config.species[q + 1].name;
+    const double top = std::max(species_c_max_[q], 1e-12);
+    jobs.emplace_back([&, q, name, top] {
+      write("concentration_" + name, more[q], {name + " concentration", "kg m-3"}, io::ColourRamp::kConcentration,
+            0.0, top);
+    });
+    if (sc_.boolean("output.quicklooks"))
+      jobs.emplace_back([&, q, name, top] {
+        quicklook(out_ / ("concentration_" + name + "_" + tag + ".png"), more[q],
+                  name + " concentration t = " + format_number(t, 8) + " s", name + " concentration", top);
+      });
+  }
   run_jobs(jobs);
   // The record's index is the count of outputs before it, which a resumed run restores.
   if (netcdf_) netcdf_->write(outputs_written_.size(), t, {depth.values, speed.values, u.values, v.values, conc.values});
@@ -334,6 +399,7 @@ void Forecast::write_envelopes() {
                              "hazard class", "", io::ColourRamp::kHazard, std::pair(1.0, 6.0));
               }});
   }
+  write_species_envelopes();
   if (!receptors_->empty()) {
     receptors_->write_json(out_ / "receptors.json");
     receptors_->write_csv(out_ / "receptors.csv");
@@ -342,6 +408,28 @@ void Forecast::write_envelopes() {
     gauges_->write_csv(out_ / "gauges.csv");
     gauges_->write_geopackage(out_ / "gauges.gpkg", in_.grid.crs_wkt);
   }
+}
+
+// The envelopes of species 1, 2, ... and their maximum-concentration quick looks.
+void Forecast::write_species_envelopes() {
+  if (species_envelopes_->empty()) return;
+  species_envelopes_->write(out_, in_.grid);
+  if (!sc_.boolean("output.quicklooks")) return;
+  std::vector<std::function<void()>> jobs;
+  std::vector<io::RasterGrid> grids(species_envelopes_->names().size());
+  for (std::size_t q = 0; q < grids.size(); ++q) {
+    const auto& v = species_envelopes_->max_conc(q);
+    grids[q].geo = in_.grid;
+    grids[q].values.resize(v.size());
+    for (std::size_t k = 0; k < v.size(); ++k) grids[q].values[k] = std::isnan(v[k]) ? io::kNodata : static_cast<float>(v[k]);
+    const std::string name = species_envelopes_->names()[q];
+    jobs.emplace_back([&, q, name] {
+      quicklook(out_ / ("max_concentration_" + name + ".png"), grids[q],
+                "maximum " + name + " concentration over " + format_number(in_.duration, 8) + " s",
+                "maximum " + name + " concentration", std::max(species_c_max_[q], 1e-12));
+    });
+  }
+  run_jobs(jobs);
 }
 
 // forecast.qgz with dem.tif (output.qgis_project), once every file the project shows is written.
@@ -496,6 +584,7 @@ void Forecast::write_summary(const std::string& status, const std::string& reaso
                               {"not_injected", b.not_injected}, {"in_domain", b.in_domain},
                               {"removed", b.removed},     {"implicit_guard", b.guard},
                               {"relative_residual", b.relative_residual()}};
+    if (!in_.config.species.empty()) j["species"] = species_json(s);
     j["concentration_kg_m3"] = {{"min", std::isfinite(c_min_) ? c_min_ : 0.0}, {"max", c_max_}};
     j["diffusion"] = {{"flow_steps_with_diffusion", tt.calls},   {"explicit_substeps", tt.explicit_substeps},
                       {"max_substeps_per_step", tt.max_substeps}, {"implicit_steps", tt.implicit_steps},
@@ -523,6 +612,8 @@ void Forecast::checkpoint() {
   StateRecord r;
   sim_->save(r);
   envelopes_->save(r);
+  species_envelopes_->save(r);
+  if (!species_c_max_.empty()) r.arrays["run/species_c_max"] = species_c_max_;
   hazard_->save(r);
   gauges_->save(r);
   receptors_->save(r);
@@ -548,6 +639,8 @@ void Forecast::restore() {
   const StateRecord r = io::read_state(out_ / "checkpoint.h5");
   sim_.emplace(integrate::Simulation::restore(r, in_.config, &*in_.sampler));
   envelopes_->restore(r);
+  species_envelopes_->restore(r);
+  if (!species_c_max_.empty()) species_c_max_ = r.array("run/species_c_max", species_c_max_.size());
   hazard_->restore(r);
   gauges_->restore(r);
   receptors_->restore(r);
@@ -641,6 +734,11 @@ int Forecast::run(bool resume) {
                      io::EnvelopeThresholds{in_.arrival_threshold, in_.depth_threshold});
   gauges_.emplace(in_.gauges, *in_.sampler, in_.dry_depth, in_.arrival_threshold, in_.depth_threshold);
   hazard_.emplace(grid_->size(), in_.hazard);
+  std::vector<std::string> more_species;
+  for (std::size_t q = 1; q < in_.config.species.size(); ++q) more_species.push_back(in_.config.species[q].name);
+  if (!in_.config.species.empty()) envelopes_->name_pollutant(in_.config.species.front().name);
+  species_envelopes_.emplace(grid_->size(), more_species, in_.arrival_threshold);
+  species_c_max_.assign(more_species.size(), 0.0);
 
   double observers_before = 0.0, outputs_before = 0.0;
   open_netcdf(resume);
@@ -665,6 +763,7 @@ int Forecast::run(bool resume) {
       app << scene::open_boundaries_to_toml(in_.boundary_specs);
       app << scene::refine_zones_to_toml(in_.zone_specs);
       app << scene::receptors_to_toml(in_.receptor_specs);
+      app << scene::pollutants_to_toml(in_.pollutant_specs);
     }
     sim_.emplace(std::move(in_.water), in_.config, &*in_.sampler);
     sim_->reset_phase_times();  // the solver's phases count steps; its start-up is set-up

@@ -214,13 +214,23 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file, const For
   // Sources: the scene's [[source]] tables, then the --source flags.
   if (!scene_file.empty()) in.source_specs = scene::load_sources(scene_file);
   in.source_specs.insert(in.source_specs.end(), flag_sources.begin(), flag_sources.end());
+  // Species: the [[pollutant]] tables (none: one conservative pollutant, config.species empty).
+  if (!scene_file.empty()) in.pollutant_specs = scene::load_pollutants(scene_file);
   // A spill's pollutant comes with its liquid, so it is no pollutant source of its own.
   bool spill = false;
   {
     std::vector<transport::Source> all = io::resolve_sources(in.source_specs, geo);
-    for (std::size_t k = 0; k < all.size(); ++k)
-      if (in.source_specs[k].spills()) spill = true;
+    for (std::size_t k = 0; k < all.size(); ++k) {
+      const auto& spec = in.source_specs[k];
+      const std::size_t species = scene::species_index(in.pollutant_specs, spec.pollutant, spec.origin);
+      if (spec.spills() && species != 0)
+        throw InputError(spec.origin + ": a spill's liquid carries the first [[pollutant]] ('" +
+                         in.pollutant_specs.front().name + "'); put '" + spec.pollutant +
+                         "' first or release it with a [[source]] of its own");
+      all[k].species = species;
+      if (spec.spills()) spill = true;
       else in.sources.push_back(std::move(all[k]));
+    }
   }
   double c0_max = 0.0;
   for (std::size_t k = 0; k < in.source_specs.size(); ++k) {
@@ -342,7 +352,11 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file, const For
   in.gauges = parse_gauges(sc.string("output.gauges"), sc.string("output.gauges_file"), in.dem);
   if (!scene_file.empty()) in.receptor_specs = scene::load_receptors(scene_file);
   in.receptor_specs.insert(in.receptor_specs.end(), rq.flag_receptors.begin(), rq.flag_receptors.end());
-  scene::resolve_receptor_thresholds(in.receptor_specs, in.arrival_threshold);
+  {
+    std::vector<std::string> species;
+    for (const auto& p : in.pollutant_specs) species.push_back(p.name);
+    scene::resolve_receptor_thresholds(in.receptor_specs, in.arrival_threshold, species);
+  }
   in.hazard = hazard_curves(sc);
   in.grid = io::make_grid(geo, sc.number("output.resolution_m")).geo;
 
@@ -379,6 +393,7 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file, const For
   in.config.refinement = scene::refinement_settings(
       sc, geo, in.zone_specs, [&geo](const fs::path& file) { return io::read_source_mask(file, geo); });
   in.config.sources = in.sources;
+  in.config.species = scene::resolve_pollutants(in.pollutant_specs, sc.number("transport.water_temperature_c"));
   for (const auto& s : in.source_specs)
     if (s.spills()) in.config.spills.push_back(make_spill(s, in.dem, in.spacing, sc.number("fluid.kappa")));
   return in;

@@ -15,6 +15,7 @@
 #include "sphflood/run/forecast.hpp"
 #include "sphflood/run/gauges.hpp"
 #include "sphflood/scene/open_boundaries.hpp"
+#include "sphflood/scene/pollutants.hpp"
 #include "sphflood/scene/receptors.hpp"
 #include "sphflood/scene/refine_zones.hpp"
 #include "sphflood/scene/scene.hpp"
@@ -41,6 +42,7 @@ struct Inputs {
   std::optional<setup::DepressionWater> depression;  // set when the default fill chose the water (grid moved out)
   Vec2 depression_seed{0.0, 0.0};                     // map point the default fill started from
   std::vector<scene::SourceSpec> source_specs;
+  std::vector<scene::PollutantSpec> pollutant_specs;  // [[pollutant]] tables; none: one conservative pollutant
   std::vector<transport::Source> sources;
   std::vector<scene::OpenBoundarySpec> boundary_specs;
   std::vector<scene::RefineZoneSpec> zone_specs;

@@ -106,8 +106,10 @@ void Exceedance::set_state(const std::vector<double>& s) {
 
 // ---------------------------------------------------------------------------------------------
 ReceptorMonitor::ReceptorMonitor(std::vector<scene::ReceptorSpec> specs, const terrain::Dem& dem,
-                                 const terrain::GeoReference& grid, const terrain::BedSampler& bed, double dry_depth)
-    : species_{scene::kDefaultSpecies}, dry_depth_(dry_depth) {
+                                 const terrain::GeoReference& grid, const terrain::BedSampler& bed, double dry_depth,
+                                 std::vector<std::string> species)
+    : species_(species.empty() ? std::vector<std::string>{scene::kDefaultSpecies} : std::move(species)),
+      dry_depth_(dry_depth) {
   for (auto& spec : specs) {
     Placed p;
     const std::string where = spec.origin + ": receptor '" + spec.name + "'";
@@ -138,28 +140,38 @@ ReceptorMonitor::ReceptorMonitor(std::vector<scene::ReceptorSpec> specs, const t
         throw InputError(where + " covers no valid DEM cell of the output grid; give map coordinates in the DEM's CRS");
     }
     p.spec = std::move(spec);
-    passages_.push_back({Exceedance(p.spec.threshold)});
+    std::vector<Exceedance> per_species;
+    for (const auto& name : species_) {
+      const auto it = p.spec.species_thresholds.find(name);
+      per_species.emplace_back(it != p.spec.species_thresholds.end() ? it->second : p.spec.threshold);
+    }
+    passages_.push_back(std::move(per_species));
     receptors_.push_back(std::move(p));
   }
 }
 
-double ReceptorMonitor::concentration(std::size_t k, const io::GridSampler& grid, const io::ParticleFields& p) {
+double ReceptorMonitor::concentration(std::size_t k, std::size_t s, const io::GridSampler& grid,
+                                      const io::ParticleFields& p) {
   const Placed& r = receptors_[k];
   if (r.cells.empty()) {
     bins_.candidates(r.local, near_);
-    const io::PointSample s = io::sample_point(p, near_, r.local, r.bed, dry_depth_);
-    return s.wet ? s.conc : 0.0;
+    // Species s >= 1: the same sample with its C in place of species 0's.
+    io::ParticleFields q = p;
+    if (s > 0) q.conc = p.species[s - 1];
+    const io::PointSample sample = io::sample_point(q, near_, r.local, r.bed, dry_depth_);
+    return sample.wet ? sample.conc : 0.0;
   }
   double c = 0.0;
   for (const std::size_t cell : r.cells)
-    if (grid.wet(cell)) c = std::max(c, grid.conc(cell));
+    if (grid.wet(cell)) c = std::max(c, s == 0 ? grid.conc(cell) : grid.species_conc(s - 1, cell));
   return c;
 }
 
 void ReceptorMonitor::track(const io::GridSampler& grid, const io::ParticleFields& p, double t) {
   if (receptors_.empty()) return;
   if (any_point_) bins_.build(p);
-  for (std::size_t k = 0; k < receptors_.size(); ++k) passages_[k][0].add(concentration(k, grid, p), t);
+  for (std::size_t k = 0; k < receptors_.size(); ++k)
+    for (std::size_t s = 0; s < species_.size(); ++s) passages_[k][s].add(concentration(k, s, grid, p), t);
 }
 
 nlohmann::json ReceptorMonitor::results() const {

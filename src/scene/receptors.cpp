@@ -1,6 +1,7 @@
 // [[receptor]] tables and the --receptor flag: parsing, validation, the record.
 #include "sphflood/scene/receptors.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -15,8 +16,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::vector<std::string> kReceptorKeys{"name", "x", "y", "radius", "polygon", "threshold_kg_m3"};
-const char* const kReceptorHelp = "a [[receptor]] takes name, x, y (and radius) | polygon, threshold_kg_m3";
+const std::vector<std::string> kReceptorKeys{"name", "x", "y", "radius", "polygon", "threshold_kg_m3", "thresholds"};
+const char* const kReceptorHelp =
+    "a [[receptor]] takes name, x, y (and radius) | polygon, threshold_kg_m3, thresholds = {species = kg/m3}";
 
 ReceptorSpec read_receptor(const toml::table& table, const std::string& where) {
   const detail::TableReader r(table, where);
@@ -55,6 +57,18 @@ ReceptorSpec read_receptor(const toml::table& table, const std::string& where) {
     if (!(s.threshold > 0.0))
       r.fail_at("threshold_kg_m3", "= " + text::format_number(s.threshold) + " kg/m^3 must be > 0");
   }
+  if (r.has("thresholds")) {
+    const toml::table* per = table["thresholds"].as_table();
+    if (!per || per->empty())
+      r.fail_at("thresholds", "must be a table of [[pollutant]] names and concentrations, e.g. thresholds = "
+                              "{ammonia = 0.5, nitrate = 11.3} (kg/m^3)");
+    for (const auto& [key, value] : *per) {
+      const auto c = value.value<double>();
+      if (!c || !(*c > 0.0) || !std::isfinite(*c))
+        r.fail_at("thresholds", "'" + std::string(key.str()) + "' must be a number > 0 (kg/m^3)");
+      s.species_thresholds[std::string(key.str())] = *c;
+    }
+  }
   return s;
 }
 
@@ -91,12 +105,21 @@ ReceptorSpec parse_receptor_flag(const std::string& text_value) {
   return s;
 }
 
-void resolve_receptor_thresholds(std::vector<ReceptorSpec>& specs, double arrival_threshold) {
+void resolve_receptor_thresholds(std::vector<ReceptorSpec>& specs, double arrival_threshold,
+                                 const std::vector<std::string>& species) {
   std::set<std::string> names;
+  std::string known;
+  for (const auto& name : species) known += (known.empty() ? "" : ", ") + name;
   for (auto& s : specs) {
     if (!names.insert(s.name).second)
       throw InputError(s.origin + ": a second receptor is named '" + s.name + "'; give each receptor its own name");
     if (std::isnan(s.threshold)) s.threshold = arrival_threshold;
+    for (const auto& [name, c] : s.species_thresholds)
+      if (std::find(species.begin(), species.end(), name) == species.end())
+        throw InputError(s.origin + ": receptor '" + s.name + "' has a threshold for '" + name +
+                         "', which is no [[pollutant]] of the scene" +
+                         (known.empty() ? std::string("; add the [[pollutant]] table or use threshold_kg_m3")
+                                        : " (they are: " + known + ")"));
   }
 }
 
@@ -117,6 +140,15 @@ std::string receptors_to_toml(const std::vector<ReceptorSpec>& specs) {
       if (s.shape == ReceptorShape::kDisc) out << "radius = " << detail::number_literal(s.radius) << "\n";
     }
     if (!std::isnan(s.threshold)) out << "threshold_kg_m3 = " << detail::number_literal(s.threshold) << "\n";
+    if (!s.species_thresholds.empty()) {
+      out << "thresholds = {";
+      bool first = true;
+      for (const auto& [name, c] : s.species_thresholds) {
+        out << (first ? "" : ", ") << name << " = " << detail::number_literal(c);
+        first = false;
+      }
+      out << "}  # kg/m^3\n";
+    }
   }
   return out.str();
 }

@@ -184,11 +184,12 @@ void Scene::load_file(const fs::path& path) {
   // Walk the tables depth-first, joining keys with dots.
   const auto walk = [&](auto&& self, const toml::table& t, const std::string& prefix) -> void {
     for (const auto& [k, node] : t) {
-      // [[source]], [[open_boundary]], [[refine_zone]] and [[receptor]] tables are read by
-      // scene::load_sources, load_open_boundaries, load_refine_zones and load_receptors
-      // (src/scene/sources.cpp, open_boundaries.cpp, refine_zones.cpp, receptors.cpp).
+      // [[source]], [[open_boundary]], [[refine_zone]], [[receptor]] and [[pollutant]] tables are
+      // read by scene::load_sources, load_open_boundaries, load_refine_zones, load_receptors and
+      // load_pollutants (src/scene/sources.cpp, open_boundaries.cpp, refine_zones.cpp,
+      // receptors.cpp, pollutants.cpp).
       if (prefix.empty() && (k.str() == "source" || k.str() == "open_boundary" || k.str() == "refine_zone" ||
-                             k.str() == "receptor"))
+                             k.str() == "receptor" || k.str() == "pollutant"))
         continue;
       const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
       const std::string where =

@@ -172,6 +172,8 @@ std::vector<KeySpec> all_keys() {
        1.0, 1e9},
       {"transport.cg_tolerance", KeyType::kNumber, "-", 1e-12,
        "Implicit diffusion: relative residual of the conjugate-gradient solve.", {}, 0.0, 1e-3, true},
+      {"transport.water_temperature_c", KeyType::kNumber, "degC", 20.0,
+       "Water temperature of the [[pollutant]] decay rates: k = k20 theta^(T - 20).", {}, -5.0, 45.0},
       {"fluid.spacing_m", KeyType::kNumber, "m", 0.0,
        "Fluid particle spacing of the initial lattice; 0 uses the DEM resolution.", {}, 0.0},
       {"fluid.kappa", KeyType::kNumber, "-", 1.2,

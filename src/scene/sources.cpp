@@ -20,7 +20,7 @@ namespace {
 
 const std::vector<std::string> kSourceKeys{"name",  "x",   "y",   "radius",          "polygon",         "mask",
                                            "c0",    "rate", "start", "end", "spill_volume_m3", "spill_rate_m3_s",
-                                           "spill_duration_s"};
+                                           "spill_duration_s", "pollutant"};
 
 constexpr const char* kShapeHelp =
     "give x, y and radius (a disc), polygon = [[x1, y1], [x2, y2], [x3, y3]], or mask = "
@@ -81,11 +81,12 @@ SourceSpec read_source(const toml::table& table, const std::string& where,
   TableReader r(table, where);
   r.reject_unknown(kSourceKeys,
                    "a [[source]] takes x, y, radius | polygon | mask, c0 | rate, start, end, name, "
-                   "spill_volume_m3 | spill_rate_m3_s with spill_duration_s");
+                   "spill_volume_m3 | spill_rate_m3_s with spill_duration_s, pollutant");
 
   SourceSpec s;
   s.origin = where;
   s.name = r.has("name") ? r.string("name", "\"outfall\"") : default_name;
+  if (r.has("pollutant")) s.pollutant = r.string("pollutant", "\"ammonia\"");
 
   // The region: exactly one of disc, polygon, mask.
   const bool disc = r.has("x") || r.has("y") || r.has("radius");
@@ -338,6 +339,7 @@ std::string sources_to_toml(const std::vector<SourceSpec>& specs) {
   for (const SourceSpec& s : specs) {
     out << "\n[[source]]  # from " << s.origin << '\n';
     out << "name = " << string_literal(s.name) << '\n';
+    if (!s.pollutant.empty()) out << "pollutant = " << string_literal(s.pollutant) << '\n';
     switch (s.shape) {
       case SourceShape::kDisc:
         out << "x = " << number_literal(s.centre.x()) << "  # m, map\n";

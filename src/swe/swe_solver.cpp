@@ -364,6 +364,7 @@ void SweSolver::refresh_ghosts(particles::FluidParticles& f) {
     f.omega[g] = f.omega[i];
     f.depth[g] = f.depth[i];
     f.conc[g] = f.conc[i];
+    for (auto& c : f.species_conc) c[g] = c[i];
     f.bed[g] = f.bed[i];  // the bed is taken as mirror-symmetric about a wall, periodic across L
     const double sx = no_slip && mirrored ? -1.0 : ghost_sx_[k];
     const double sy = no_slip && mirrored ? -1.0 : ghost_sy_[k];

@@ -650,7 +650,44 @@ DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
     }
   }
   std::copy(c.begin(), c.end(), f.conc.begin());
+  if (!f.species_conc.empty()) {
+    // The other species see the same pairs and weights (one set per flow step), each in its own
+    // pass; the first sub-step's pair sums were formed with species 0, so their sub-steps all sum.
+    if (!(stats.implicit || steps > 1.0)) {
+      if (tensor)
+        store_weights<true>(n, offsets);
+      else
+        store_weights<false>(n, offsets);
+    }
+    stats.species_clamp_mass.assign(f.species_conc.size(), 0.0);
+    for (std::size_t s = 0; s < f.species_conc.size(); ++s)
+      stats.species_clamp_mass[s] = diffuse_species(f, f.species_conc[s], n, offsets, dt, tensor, stats);
+  }
   return stats;
+}
+
+double Diffusion::diffuse_species(const particles::FluidParticles& f, std::vector<double>& conc, std::size_t n,
+                                  std::span<const std::size_t> offsets, double dt, bool tensor,
+                                  const DiffusionStats& plan) {
+  // A species absent from the water stays absent: nothing to exchange.
+  if (std::all_of(conc.begin(), conc.begin() + static_cast<std::ptrdiff_t>(n), [](double v) { return v == 0.0; }))
+    return 0.0;
+  auto& c = conc_;
+  c.assign(conc.begin(), conc.begin() + static_cast<std::ptrdiff_t>(n));
+  DiffusionStats own;
+  if (plan.implicit) {
+    implicit_step(f, c, n, offsets, dt, own);
+  } else {
+    const double tau = dt / plan.substeps;
+    for (int k = 0; k < plan.substeps; ++k) {
+      if (tensor)
+        explicit_tensor_step<2>(f, c, n, offsets, tau, false);
+      else
+        explicit_isotropic_step(c, n, offsets, tau, false);
+    }
+  }
+  std::copy(c.begin(), c.end(), conc.begin());
+  return own.clamp_mass;
 }
 
 }  // namespace sphflood::transport

@@ -186,13 +186,14 @@ double SourceSet::collect_inside(const particles::FluidParticles& f, std::size_t
   return mass;
 }
 
-double SourceSet::add_concentration(particles::FluidParticles& f, double dc) const {
+double SourceSet::add_concentration(particles::FluidParticles& f, std::size_t s, double dc) const {
+  std::vector<double>& conc = f.concentration(s);
   double added = 0.0;
   for (const std::size_t i : inside_) {
-    const double before = f.conc[i];
-    f.conc[i] = before + dc;
+    const double before = conc[i];
+    conc[i] = before + dc;
     // What the array now holds, not dc: the ledger matches sum m C / rho_w to round-off.
-    added += f.mass[i] / kWaterDensity * (f.conc[i] - before);
+    added += f.mass[i] / kWaterDensity * (conc[i] - before);
   }
   return added;
 }
@@ -219,7 +220,7 @@ void SourceSet::release(particles::FluidParticles& f, std::size_t n_fluid, int d
     warn_dry(k, t);
     return;
   }
-  const double added = add_concentration(f, sources_[k].c0);
+  const double added = add_concentration(f, sources_[k].species, sources_[k].c0);
   record.injected_kg += added;
   ledger_.injected_kg += added;
   step.injected_kg += added;
@@ -264,7 +265,7 @@ SourceStep SourceSet::apply(particles::FluidParticles& f, std::size_t n_fluid, i
       continue;
     }
     // Equal dC for every particle inside: sum_i m_i / rho_w dC = dM.
-    const double added = add_concentration(f, dm * kWaterDensity / mass_inside);
+    const double added = add_concentration(f, sources_[k].species, dm * kWaterDensity / mass_inside);
     record.injected_kg += added;
     ledger_.injected_kg += added;
     step.injected_kg += added;

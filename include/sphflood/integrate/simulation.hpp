@@ -16,6 +16,7 @@
 #include "sphflood/particles/fluid_particles.hpp"
 #include "sphflood/refine/refinement.hpp"
 #include "sphflood/swe/swe_solver.hpp"
+#include "sphflood/transport/decay.hpp"
 #include "sphflood/transport/diffusion.hpp"
 #include "sphflood/transport/sources.hpp"
 
@@ -49,6 +50,11 @@ struct SimulationConfig {
   transport::DiffusionSettings diffusion;
   // Pollutant sources (instantaneous and continuous), in local coordinates.
   std::vector<transport::Source> sources;
+  // The pollutant species ([[pollutant]] tables) with their decay; empty: one conservative
+  // pollutant in `conc`, exactly as without species. Species s >= 1 get their own arrays
+  // (added by the Simulation unless the particles already carry them); sources name theirs by
+  // index; open-boundary inflow and spills carry species 0.
+  std::vector<transport::Species> species;
   // Open boundaries (inflow/outflow lines with buffer zones, formulation §4.2); none by
   // default, and then no buffer work at all. Their buffer particles have the fluid's spacing:
   // `open_boundary_spacing` (m), or 0 to take the median h0 / 1.2 of the initial particles.
@@ -76,8 +82,11 @@ struct PollutantBalance {
   double boundary_in = 0.0;   // carried in through open boundaries
   double boundary_out = 0.0;  // carried out through open boundaries
   double spilled = 0.0;       // carried in by the liquid of spills
-  // (in + out - initial - injected - guard), boundary and spill terms included, over
-  // max(initial + injected + boundary_in + spilled, tiny): closes to round-off.
+  double decayed = 0.0;       // lost by the species' own first-order decay
+  double produced = 0.0;      // formed by the decay of its parent species
+  // (in + out + decayed - initial - injected - guard - produced), boundary and spill terms
+  // included, over max(initial + injected + boundary_in + spilled + produced, tiny): closes to
+  // round-off.
   double relative_residual() const;
 };
 
@@ -142,7 +151,10 @@ class Simulation {
   // Fluid particles are entries [0, fluid_count()); later entries are wall ghosts.
   const particles::FluidParticles& particles() const { return f_; }
   double water_mass() const;      // kg, fluid particles in the domain
-  double pollutant_mass() const;  // kg, sum_i (m_i / rho_w) C_i over the fluid particles
+  // kg, sum_i (m_i / rho_w) C_i over the fluid particles, of species s.
+  double pollutant_mass(std::size_t s = 0) const;
+  // The run's species (one "pollutant" without decay when the config named none).
+  const std::vector<transport::Species>& species() const { return species_; }
   const transport::DiffusionStats& last_diffusion_stats() const { return diffusion_stats_; }
   const TransportTotals& transport_totals() const { return transport_totals_; }
   // The closed-domain energy-head bound of the stability watch: the largest energy head
@@ -154,7 +166,8 @@ class Simulation {
   };
   const HeadBound& head_bound() const { return head_bound_; }
   double largest_head_excess() const { return head_excess_; }
-  PollutantBalance pollutant_balance() const;
+  // The balance of species s (0: the pollutant of a run without species).
+  PollutantBalance pollutant_balance(std::size_t s = 0) const;
   const transport::SourceLedger& source_ledger() const { return sources_.ledger(); }
   const Removals& removals() const { return removed_; }
   const swe::DensityStats& last_density_stats() const { return density_stats_; }
@@ -177,6 +190,9 @@ class Simulation {
              const terrain::BedSampler* bed, const terrain::BedLine* line);
   void step(double t_end);
   void diffuse(double dt);
+  void decay(double dt);
+  void set_up_species();
+  double injected(std::size_t s) const;
   void remove_particles();
   void exchange_open_boundaries();
   bool release_spills(bool settle);
@@ -213,6 +229,15 @@ class Simulation {
   TransportTotals transport_totals_;
   transport::SourceSet sources_;
   double initial_pollutant_ = 0.0;
+  // Species: the list (one conservative "pollutant" by default) and, per species, the terms of
+  // its balance that species 0 keeps elsewhere (index 0 unused there except decayed/produced).
+  std::vector<transport::Species> species_;
+  bool decays_ = false;  // some species decays: the decay step runs
+  struct SpeciesTerms {
+    double initial = 0.0, removed = 0.0, boundary_out = 0.0, guard = 0.0, decayed = 0.0, produced = 0.0;
+  };
+  std::vector<SpeciesTerms> species_terms_;
+  transport::DecayStep decay_step_;
   HeadBound head_bound_;
   // The largest b + d - H0 - 2 max(h, h0) |grad b| of any particle so far (the head bound's
   // margin before its 25 % allowance); -inf until a step is checked.

@@ -30,6 +30,8 @@ class Envelopes {
   // max_concentration, time_of_max_concentration, arrival_time, max_depth, flood_arrival_time,
   // max_level as GeoTIFFs (nodata where never wet / never reached) with .qml styles.
   void write(const std::filesystem::path& dir, const terrain::GeoReference& grid) const;
+  // The pollutant's name in the band descriptions ("pollutant" unless a [[pollutant]] names it).
+  void name_pollutant(std::string name) { pollutant_ = std::move(name); }
 
   // Checkpoint state under "envelopes/".
   void save(StateRecord& r) const;
@@ -43,6 +45,7 @@ class Envelopes {
  private:
   std::vector<double> bed_;
   EnvelopeThresholds th_;
+  std::string pollutant_ = "pollutant";
   // NaN where never wet / never reached.
   std::vector<double> max_conc_, time_max_conc_, arrival_, max_depth_, flood_arrival_, max_level_;
 };

@@ -16,6 +16,8 @@ namespace sphflood::io {
 // The fluid particles as the samplers need them (local coordinates of the grid's origin).
 struct ParticleFields {
   std::span<const double> x, y, mass, rho, h, h0, u, v, conc, bed;
+  // Species 1, 2, ... of a run with several pollutants (conc is species 0); empty for one.
+  std::vector<std::span<const double>> species = {};
 };
 
 // At a point p with bed elevation b(p) (from the DEM grid):
@@ -86,6 +88,9 @@ class GridSampler {
   double depth(std::size_t k) const { return current(k) ? depth_[k] : 0.0; }
   double speed(std::size_t k) const { return current(k) ? speed_[k] : 0.0; }
   double conc(std::size_t k) const { return current(k) ? conc_[k] : 0.0; }
+  // C of species s + 1 (ParticleFields::species[s]), the same Shepard average as conc.
+  double species_conc(std::size_t s, std::size_t k) const { return current(k) ? species_conc_[s][k] : 0.0; }
+  std::size_t species_count() const { return species_conc_.size(); }
   // The velocity components (m/s along the grid's x and y), Shepard averages like the speed.
   double u(std::size_t k) const { return current(k) ? u_[k] : 0.0; }
   double v(std::size_t k) const { return current(k) ? v_[k] : 0.0; }
@@ -111,6 +116,8 @@ class GridSampler {
   double dry_depth_;
   SurfaceEstimate estimate_;
   std::vector<double> depth_, weight_, surface_, speed_, u_, v_, conc_;
+  std::vector<std::vector<double>> species_conc_;  // per species 1, 2, ..., like conc_
+  std::vector<std::span<const double>> species_;   // the particles' species C of this sample
   std::vector<std::uint8_t> wet_;
   std::vector<std::uint32_t> stamp_;  // the sample that last reached the cell (0: none)
   std::uint32_t sample_count_ = 0;

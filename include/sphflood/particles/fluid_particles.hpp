@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -28,9 +29,19 @@ struct FluidParticles {
   std::vector<double> bed, manning;    // m, s m^-1/3 at the particle
   std::vector<double> bed_dx, bed_dy;  // grad b
   std::vector<double> bed_kxx, bed_kxy, bed_kyy;  // grad grad b, 1/m
-  std::vector<double> conc;            // kg/m^3, pollutant concentration
+  std::vector<double> conc;            // kg/m^3, pollutant concentration (species 0)
+  // Species 1, 2, ... of a run with several pollutants, one array each, and their checkpoint
+  // names ("conc_<species>"); both empty for one pollutant, which then costs nothing extra.
+  std::vector<std::vector<double>> species_conc;
+  std::vector<std::string> species_keys;
 
   std::size_t size() const { return x.size(); }
+  std::size_t species_count() const { return 1 + species_conc.size(); }
+  // The concentration array of species s (0: conc).
+  std::vector<double>& concentration(std::size_t s) { return s == 0 ? conc : species_conc[s - 1]; }
+  const std::vector<double>& concentration(std::size_t s) const { return s == 0 ? conc : species_conc[s - 1]; }
+  // Adds the arrays of species 1, 2, ... named `keys`, sized like the others and zero.
+  void add_species(const std::vector<std::string>& keys);
 
   void resize(std::size_t n);
   // Appends one particle at rest with the given mass, reference density and smoothing length.

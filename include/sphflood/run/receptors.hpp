@@ -62,9 +62,10 @@ class Exceedance {
 class ReceptorMonitor {
  public:
   // InputError naming the receptor when a point lies outside the DEM or on nodata, or an area
-  // covers no valid cell of the output grid.
+  // covers no valid cell of the output grid. `species`: the run's species names in order
+  // (species 0 is ParticleFields::conc, s >= 1 its species[s - 1]); empty: the one pollutant.
   ReceptorMonitor(std::vector<scene::ReceptorSpec> specs, const terrain::Dem& dem, const terrain::GeoReference& grid,
-                  const terrain::BedSampler& bed, double dry_depth);
+                  const terrain::BedSampler& bed, double dry_depth, std::vector<std::string> species = {});
 
   bool empty() const { return receptors_.empty(); }
   // Every step, once `grid` holds the step's sample of the particles `p`.
@@ -93,8 +94,8 @@ class ReceptorMonitor {
     double bed = 0.0;                // point: bed elevation (m)
     std::vector<std::size_t> cells;  // disc, polygon: output cells inside
   };
-  // Receptor k's concentration now (kg/m^3).
-  double concentration(std::size_t k, const io::GridSampler& grid, const io::ParticleFields& p);
+  // Receptor k's concentration of species s now (kg/m^3).
+  double concentration(std::size_t k, std::size_t s, const io::GridSampler& grid, const io::ParticleFields& p);
 
   std::vector<Placed> receptors_;
   std::vector<std::string> species_;                // names; index s of passages_[k][s]

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -27,12 +28,15 @@ struct ReceptorSpec {
   // Concentration threshold of the pollutant (kg/m^3, > 0); NaN: the run's arrival threshold
   // (output.arrival_threshold), filled in by resolve_receptor_thresholds.
   double threshold = std::numeric_limits<double>::quiet_NaN();
+  // Per-species thresholds (kg/m^3, > 0) by [[pollutant]] name, from `thresholds = {name = C}`;
+  // a species not named here has `threshold`.
+  std::map<std::string, double> species_thresholds;
   std::string origin;  // where it was declared, for messages: "scene 'f' line 12: [[receptor]] #1"
 };
 
 // Reads every [[receptor]] table of a scene file. Keys: name (required), x, y (a point), with
 // radius (a disc) | polygon = [[x, y], ...]; threshold_kg_m3 (> 0, default the run's arrival
-// threshold). Unknown keys, a missing name, both or neither region, radius <= 0, fewer than 3
+// threshold); thresholds = {species = kg/m^3, ...} per [[pollutant]]. Unknown keys, a missing name, both or neither region, radius <= 0, fewer than 3
 // vertices, a threshold <= 0 are InputErrors naming the file, the receptor, its line and the fix.
 // No [[receptor]] table: an empty vector.
 std::vector<ReceptorSpec> load_receptors(const std::filesystem::path& scene_file);
@@ -42,8 +46,10 @@ std::vector<ReceptorSpec> load_receptors(const std::filesystem::path& scene_file
 ReceptorSpec parse_receptor_flag(const std::string& text);
 
 // Gives every receptor without a threshold the run's arrival threshold; InputError for two
-// receptors with one name.
-void resolve_receptor_thresholds(std::vector<ReceptorSpec>& specs, double arrival_threshold);
+// receptors with one name, or a per-species threshold naming none of `species` (the run's
+// [[pollutant]] names; empty: the one default pollutant, which takes no per-species threshold).
+void resolve_receptor_thresholds(std::vector<ReceptorSpec>& specs, double arrival_threshold,
+                                 const std::vector<std::string>& species = {});
 
 // The specs as [[receptor]] tables (map coordinates, numbers that read back bit for bit) for the
 // resolved scene; "" for none.

@@ -36,6 +36,9 @@ struct SourceSpec {
   double spill_rate = 0.0;      // m^3/s
   double spill_duration = 0.0;  // s
   bool spills() const { return spill_volume > 0.0 || spill_rate > 0.0; }
+  // The [[pollutant]] it releases, by name; empty: the first (the one pollutant of a run
+  // without [[pollutant]] tables).
+  std::string pollutant;
   std::string origin;  // where it was declared, for messages: "scene 'f' line 12"
 };
 
@@ -43,7 +46,7 @@ struct SourceSpec {
 // load_file skips the top-level `source` array). Keys: x, y, radius (disc) | polygon = [[x, y],
 // ...] | mask = "file.tif"; c0 (kg/m^3, instantaneous, default 1.0) | rate (kg/s, continuous);
 // start, end (s); name; spill_volume_m3 | spill_rate_m3_s with spill_duration_s (a disc's own
-// liquid). Unknown keys, a missing radius, two regions, both c0 and rate, end <
+// liquid); pollutant (a [[pollutant]] name). Unknown keys, a missing radius, two regions, both c0 and rate, end <
 // start, radius <= 0, fewer than 3 polygon vertices and the like are InputErrors naming the
 // file, the source number, its line and the fix. No [[source]] table: an empty vector.
 std::vector<SourceSpec> load_sources(const std::filesystem::path& scene_file);

@@ -71,6 +71,8 @@ struct DiffusionStats {
   // kg of pollutant added by the round-off guard of the implicit update (values beyond the old
   // extrema by the solver tolerance are clamped back); part of the run's mass balance.
   double clamp_mass = 0.0;
+  // The same for species 1, 2, ... (FluidParticles::species_conc); empty for one pollutant.
+  std::vector<double> species_clamp_mass;
   // Flux-corrected sub-steps: particle sub-steps (fluid particles times sub-steps) and those of
   // them whose limiter pair loops were skipped (C uniform over the particle and its partners'
   // partners: the update is then exactly C_i, see explicit_tensor_step).
@@ -124,6 +126,10 @@ class Diffusion {
                                    std::span<const std::size_t> offsets, double tau, bool first);
   void implicit_step(const particles::FluidParticles& f, std::vector<double>& c, std::size_t n,
                      std::span<const std::size_t> offsets, double tau, DiffusionStats& stats);
+  // One more species over dt with the weights and the stepping `plan` chose for species 0;
+  // returns the implicit guard's kg.
+  double diffuse_species(const particles::FluidParticles& f, std::vector<double>& conc, std::size_t n,
+                         std::span<const std::size_t> offsets, double dt, bool tensor, const DiffusionStats& plan);
 
   using RowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor>;
   DiffusionSettings s_;

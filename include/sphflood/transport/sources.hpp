@@ -82,6 +82,7 @@ struct Source {
   double rate = 0.0;  // kg/s, continuous
   double t0 = 0.0;    // s, release time (instantaneous) or start (continuous)
   double t1 = 0.0;    // s, end (continuous; may be +inf: until the run ends)
+  std::size_t species = 0;  // the pollutant species it releases (FluidParticles::concentration)
 
   // c0 >= 0, t0 >= 0, both finite; InputError naming the source otherwise.
   static Source instantaneous(std::string name, Region region, double c0, double t0 = 0.0);
@@ -150,8 +151,8 @@ class SourceSet {
   void restore(const StateRecord& r, const std::string& prefix);
 
  private:
-  // Adds dC to every particle in inside_; returns the mass actually added (kg).
-  double add_concentration(particles::FluidParticles& f, double dc) const;
+  // Adds dC of species s to every particle in inside_; returns the mass actually added (kg).
+  double add_concentration(particles::FluidParticles& f, std::size_t s, double dc) const;
   // Fills inside_ with the fluid rows inside source k; returns sum of their masses.
   double collect_inside(const particles::FluidParticles& f, std::size_t n_fluid, int dim,
                         std::size_t k);

@@ -76,6 +76,16 @@ Setup cylindrical_dam_break(double half, double radius, double dx);
 terrain::Dem thacker_dem(const ThackerPlanar& exact, double dx);
 particles::FluidParticles thacker_particles(const ThackerPlanar& exact, const terrain::Dem& dem, double dx);
 
+// The 1-D box source of formulation §9.1 as the box-1d cases run it: u = 2 m/s, depth 1 m, flat
+// frictionless bed, periodic domain [0, kBoxL), C = 1 on [kBoxA, kBoxB]; the exact periodic
+// solution (erf solution summed over images), the particles at spacing dx and the config with
+// constant isotropic D (CFL 0.4).
+constexpr double kBoxL = 4000.0, kBoxA = 1000.0, kBoxB = 2000.0, kBoxU = 2.0;
+double box_exact(double x, double t, double D);
+particles::FluidParticles box_particles(double dx);
+integrate::SimulationConfig box_config(double D);
+integrate::Simulation box_simulation(double D, double dx);
+
 // %g-style short text of a number for messages.
 std::string num(double value);
 
@@ -87,5 +97,6 @@ void add_transport_cases(std::vector<CaseInfo>& out);
 void add_open_boundary_cases(std::vector<CaseInfo>& out);
 void add_wall_cases(std::vector<CaseInfo>& out);
 void add_splitting_cases(std::vector<CaseInfo>& out);
+void add_decay_cases(std::vector<CaseInfo>& out);
 
 }  // namespace sphflood::verify::detail

@@ -41,6 +41,7 @@ const std::vector<CaseInfo>& cases() {
     detail::add_still_water_cases(v);
     detail::add_thacker_cases(v);
     detail::add_transport_cases(v);
+    detail::add_decay_cases(v);
     detail::add_open_boundary_cases(v);
     detail::add_wall_cases(v);
     detail::add_splitting_cases(v);

@@ -42,12 +42,12 @@ struct StepWatch {
   }
 };
 
+}  // namespace
+
 // ---------------------------------------------------------------------------------------------
 // 1-D box source [formulation §9.1]: u = 2 m/s, depth 1 m, flat frictionless bed, periodic
 // domain [0, 4000) m, C = 1 on [1000, 2000] m. The exact periodic solution is the free-space
 // erf solution summed over the images x + k L (|k| <= 3 is far more than enough).
-constexpr double kBoxL = 4000.0, kBoxA = 1000.0, kBoxB = 2000.0, kBoxU = 2.0;
-
 double box_exact(double x, double t, double D) {
   const BoxSource1D box{kBoxA, kBoxB, 1.0, kBoxU, D};
   double c = 0.0;
@@ -55,13 +55,17 @@ double box_exact(double x, double t, double D) {
   return c;
 }
 
-integrate::Simulation box_simulation(double D, double dx) {
+particles::FluidParticles box_particles(double dx) {
   particles::FluidParticles f;
   const double s = kernels::lattice_sum<1>(1.2);
   for (double x = 0.5 * dx; x < kBoxL; x += dx) {
     f.add(x, 0.0, kWaterDensity * dx / s, kWaterDensity, 1.2 * dx, x >= kBoxA && x <= kBoxB ? 1.0 : 0.0);
     f.u.back() = kBoxU;
   }
+  return f;
+}
+
+integrate::SimulationConfig box_config(double D) {
   integrate::SimulationConfig config;
   config.swe.dim = 1;
   config.periodic.x = true;
@@ -71,8 +75,12 @@ integrate::Simulation box_simulation(double D, double dx) {
   // Uniform flow over a flat bed: CFL 0.4 (the upper end of formulation §5's range) keeps it
   // exactly uniform and halves the run time; the diffusion sub-steps are set by their own bound.
   config.cfl = 0.4;
-  return integrate::Simulation(std::move(f), config);
+  return config;
 }
+
+integrate::Simulation box_simulation(double D, double dx) { return integrate::Simulation(box_particles(dx), box_config(D)); }
+
+namespace {
 
 ErrorNorms box_norms(const integrate::Simulation& sim, double D) {
   std::vector<double> num, ex;
