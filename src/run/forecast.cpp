@@ -584,7 +584,12 @@ void Forecast::write_summary(const std::string& status, const std::string& reaso
                               {"not_injected", b.not_injected}, {"in_domain", b.in_domain},
                               {"removed", b.removed},     {"implicit_guard", b.guard},
                               {"relative_residual", b.relative_residual()}};
-    if (!in_.config.species.empty()) j["species"] = species_json(s);
+    if (!in_.config.species.empty()) {
+      // The first species' decay and ingrowth close its ledger above; a run without species has none.
+      j["pollutant_mass_kg"]["decayed_kg"] = b.decayed;
+      j["pollutant_mass_kg"]["produced_kg"] = b.produced;
+      j["species"] = species_json(s);
+    }
     j["concentration_kg_m3"] = {{"min", std::isfinite(c_min_) ? c_min_ : 0.0}, {"max", c_max_}};
     j["diffusion"] = {{"flow_steps_with_diffusion", tt.calls},   {"explicit_substeps", tt.explicit_substeps},
                       {"max_substeps_per_step", tt.max_substeps}, {"implicit_steps", tt.implicit_steps},

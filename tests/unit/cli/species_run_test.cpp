@@ -1,0 +1,167 @@
+// `sphflood run` with [[pollutant]] tables: a decaying spill forming a product, each species with
+// its own files (name in file and band), ledger and receptor thresholds, and an interrupted and
+// resumed run equal to the uninterrupted one.
+#include <gdal_priv.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "../io/test_rasters.hpp"
+#include "cli_run.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using sphflood::testing::fresh_dir;
+using sphflood::testing::RasterSpec;
+using sphflood::testing::write_raster;
+
+using Result = sphflood::testing::CliResult;
+Result run(const std::string& args) { return sphflood::testing::run_cli(args); }
+
+std::string band_description(const fs::path& tif) {
+  GDALAllRegister();
+  GDALDataset* ds = static_cast<GDALDataset*>(GDALOpen(tif.c_str(), GA_ReadOnly));
+  if (!ds) return "";
+  const std::string d = ds->GetRasterBand(1)->GetDescription();
+  GDALClose(ds);
+  return d;
+}
+
+// The valley of run_test.cpp (5 m cells falling east, a reservoir behind a dam at x = 500150 m)
+// with a spill of half-life 20 s forming "product" (yield 0.5, conservative), and a second,
+// continuous source of product in the reservoir.
+class SpeciesRun : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fresh_dir(std::string("species_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    RasterSpec spec;
+    spec.width = 80;
+    spec.height = 40;
+    spec.gt = {500000.0, 5.0, 0.0, 4400200.0, 0.0, -5.0};
+    write_raster(dir_ / "dem.tif", spec, [](int c, int r) {
+      const double x = (c + 0.5) * 5.0, y = 200.0 - (r + 0.5) * 5.0;
+      return 100.0 - 0.01 * x + 0.002 * (y - 100.0) * (y - 100.0);
+    });
+    std::ofstream(dir_ / "scene.toml") << R"(
+[[pollutant]]
+name = "spill"
+half_life_s = 20.0
+daughter = "product"
+yield = 0.5
+
+[[pollutant]]
+name = "product"
+
+[[source]]
+name = "tank"
+x = 500120.0
+y = 4400100.0
+radius = 20.0
+c0 = 2.0
+
+[[source]]
+name = "drain"
+pollutant = "product"
+x = 500080.0
+y = 4400100.0
+radius = 10.0
+rate = 0.05
+start = 5.0
+end = 15.0
+
+[[receptor]]
+name = "intake"
+x = 500175.0
+y = 4400100.0
+thresholds = {product = 0.005}
+)";
+  }
+  std::string args(const fs::path& out) const {
+    return "--scene " + (dir_ / "scene.toml").string() + " --dem " + (dir_ / "dem.tif").string() +
+           " --water-level 100.5 --water-seed 500100,4400100 --dam 500150,4400000,500150,4400200"
+           " --duration 40 --output-every 20 --quiet --out " + out.string();
+  }
+  fs::path dir_;
+};
+
+TEST_F(SpeciesRun, EachSpeciesHasItsFilesLedgerAndReceptorPassage) {
+  const fs::path out = dir_ / "out";
+  const Result r = run(args(out));
+  ASSERT_EQ(r.code, 0) << r.output;
+  // The first species keeps the file names of a one-pollutant run, its name in the bands; the
+  // second has its own files.
+  EXPECT_EQ(band_description(out / "max_concentration.tif"), "maximum spill concentration");
+  EXPECT_EQ(band_description(out / "concentration_t000040.tif"), "spill concentration");
+  for (const char* name : {"max_concentration_product.tif", "time_of_max_concentration_product.tif",
+                           "arrival_time_product.tif", "concentration_product_t000000.tif",
+                           "concentration_product_t000040.tif", "concentration_product_t000040.png",
+                           "max_concentration_product.png"})
+    EXPECT_TRUE(fs::exists(out / name)) << name;
+  EXPECT_EQ(band_description(out / "max_concentration_product.tif"), "maximum product concentration");
+  EXPECT_EQ(band_description(out / "concentration_product_t000040.tif"), "product concentration");
+  const auto product = sphflood::testing::read_raster(out / "max_concentration_product.tif");
+  float top = 0.0f;
+  for (const float v : product.values)
+    if (v != static_cast<float>(product.nodata)) top = std::max(top, v);
+  EXPECT_GT(top, 0.0f);
+
+  // summary.json: per species, a ledger that closes with the decayed and produced mass.
+  const auto j = sphflood::testing::read_summary(out);
+  ASSERT_EQ(j["species"].size(), 2u) << j.dump(2);
+  const auto& spill = j["species"][0]["mass_kg"];
+  const auto& made = j["species"][1]["mass_kg"];
+  EXPECT_EQ(j["species"][0]["daughter"], "product");
+  EXPECT_NEAR(j["species"][0]["decay_rate_s"].get<double>(), std::log(2.0) / 20.0, 1e-15);
+  EXPECT_GT(spill["decayed_kg"].get<double>(), 0.0);
+  EXPECT_GT(made["produced_kg"].get<double>(), 0.0);
+  EXPECT_NEAR(made["injected"].get<double>(), 0.05 * 10.0, 1e-12);  // the drain's 0.05 kg/s for 10 s
+  EXPECT_LT(std::abs(spill["relative_residual"].get<double>()), 1e-12);
+  EXPECT_LT(std::abs(made["relative_residual"].get<double>()), 1e-12);
+  // Two half-lives: the spill has lost about three quarters, of which half became product.
+  EXPECT_NEAR(spill["decayed_kg"].get<double>() / spill["injected"].get<double>(), 0.75, 0.01);
+
+  // receptors.json: the intake per species, the product with its own threshold.
+  std::ifstream in(out / "receptors.json");
+  const auto rj = nlohmann::json::parse(in);
+  const auto& species = rj["receptors"][0]["species"];
+  ASSERT_TRUE(species.contains("spill") && species.contains("product")) << rj.dump(2);
+  EXPECT_EQ(species["product"]["threshold_kg_m3"].get<double>(), 0.005);
+  EXPECT_EQ(species["spill"]["threshold_kg_m3"].get<double>(), 0.02);  // the arrival threshold, 1 % of C0
+  EXPECT_TRUE(species["spill"]["reached"].get<bool>());
+}
+
+TEST_F(SpeciesRun, InterruptedAndResumedRunEqualsTheUninterruptedOne) {
+  const fs::path a = dir_ / "a", b = dir_ / "b";
+  ASSERT_EQ(run(args(a)).code, 0);
+  const Result stopped = run(args(b) + " --set run.interrupt_after_s=25");
+  ASSERT_EQ(stopped.code, 130) << stopped.output;
+  const Result resumed = run("--resume " + b.string() + " --quiet");
+  ASSERT_EQ(resumed.code, 0) << resumed.output;
+  const auto ja = sphflood::testing::read_summary(a), jb = sphflood::testing::read_summary(b);
+  EXPECT_EQ(ja["species"], jb["species"]);
+  for (const auto& e : fs::directory_iterator(a)) {
+    if (e.path().extension() != ".tif") continue;
+    const auto ra = sphflood::testing::read_raster(e.path()), rb = sphflood::testing::read_raster(b / e.path().filename());
+    ASSERT_EQ(ra.values, rb.values) << e.path().filename();
+  }
+  std::ifstream ia(a / "receptors.json"), ib(b / "receptors.json");
+  EXPECT_EQ(nlohmann::json::parse(ia), nlohmann::json::parse(ib));
+}
+
+TEST_F(SpeciesRun, BadSpeciesInputStopsBeforeAnythingIsWritten) {
+  std::ofstream(dir_ / "bad.toml") << "[[pollutant]]\nname = \"a\"\n[[source]]\nx = 500120.0\ny = 4400100.0\n"
+                                      "radius = 20.0\npollutant = \"b\"\n";
+  const fs::path out = dir_ / "bad";
+  std::string a = args(out);
+  a.replace(a.find((dir_ / "scene.toml").string()), (dir_ / "scene.toml").string().size(), (dir_ / "bad.toml").string());
+  const Result r = run(a);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("pollutant = \"b\" is no [[pollutant]] of the scene (they are: a)"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
