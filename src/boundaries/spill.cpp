@@ -115,6 +115,8 @@ void Spill::grow_inside(particles::FluidParticles& f, double volume) {
     const double dm = kWaterDensity * volume * f.mass[i] / mass;
     const double m = f.mass[i] + dm;
     f.conc[i] = (f.mass[i] * f.conc[i] + dm * r_.c0) / m;
+    // The other species are diluted by the clean liquid, their mass unchanged.
+    for (auto& c : f.species_conc) c[i] = f.mass[i] * c[i] / m;
     f.rho0[i] *= m / f.mass[i];
     f.mass[i] = m;
     ledger_.volume_in += dm / kWaterDensity;

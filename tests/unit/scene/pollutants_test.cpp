@@ -3,11 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <numbers>
+#include <sstream>
 
 #include "scene_files.hpp"
 #include "sphflood/scene/pollutants.hpp"
 #include "sphflood/scene/receptors.hpp"
+#include "sphflood/scene/sources.hpp"
 
 namespace {
 
@@ -112,6 +115,28 @@ thresholds = {nitrate = 0.0113}
               scene::load_receptors(scene_with("bad.toml", "[[receptor]]\nname = \"a\"\nx = 1\ny = 2\nthresholds = {n = -1}\n"));
             }).find("must be a number > 0"),
             std::string::npos);
+}
+
+// The example of docs/scene_format.md reads as documented.
+TEST(Pollutants, TheDocumentedExampleReads) {
+  std::ifstream in(std::filesystem::path(SPHFLOOD_SOURCE_DIR) / "docs" / "scene_format.md");
+  ASSERT_TRUE(in);
+  std::stringstream doc;
+  doc << in.rdbuf();
+  const std::string text = doc.str();
+  const auto section = text.find("## Pollutant species");
+  ASSERT_NE(section, std::string::npos) << "docs/scene_format.md lost its [[pollutant]] section";
+  const auto begin = text.find("```toml\n", section), end = text.find("```", begin + 8);
+  ASSERT_NE(end, std::string::npos);
+  const auto file = scene_with("doc_example.toml", text.substr(begin + 8, end - begin - 8));
+  const auto specs = scene::load_pollutants(file);
+  const auto species = scene::resolve_pollutants(specs, 12.0);
+  ASSERT_EQ(species.size(), 2u);
+  EXPECT_EQ(species[0].daughter, 1);
+  EXPECT_NEAR(species[0].decay_rate, 2.3e-6 * std::pow(1.08, -8.0), 1e-20);
+  const auto sources = scene::load_sources(file);
+  ASSERT_EQ(sources.size(), 1u);
+  EXPECT_EQ(scene::species_index(specs, sources[0].pollutant, sources[0].origin), 0u);
 }
 
 }  // namespace
