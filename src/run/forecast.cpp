@@ -437,7 +437,7 @@ void Forecast::write_project() {
   if (!sc_.boolean("output.qgis_project")) return;
   const swe::PhaseTimer timer(phases_.outputs);
   detail::write_forecast_project(out_, {&in_.dem, in_.grid, &envelopes_->max_depth(), outputs_written_, time_tag_,
-                                        in_.every, in_.start_s, !gauges_->empty()});
+                                        in_.every, in_.start_s, !gauges_->empty(), species_envelopes_->names()});
 }
 
 nlohmann::json Forecast::record() const {

@@ -55,11 +55,16 @@ std::array<double, 4> flooded_extent(const terrain::GeoReference& grid, const st
   return {x0, y0, x1, y1};
 }
 
-io::ProjectGroup envelopes() {
+io::ProjectGroup envelopes(const std::vector<std::string>& species) {
   io::ProjectGroup g{"envelopes", false, {}};
   for (const char* name : {"max_depth", "max_level", "flood_arrival_time", "max_concentration", "arrival_time",
                            "time_of_max_concentration", "max_depth_velocity", "hazard_class"})
     g.layers.push_back({std::string(name) + ".tif", name, std::nullopt});
+  for (const auto& sp : species)
+    for (const char* field : {"max_concentration", "arrival_time", "time_of_max_concentration"}) {
+      const std::string name = std::string(field) + "_" + sp;
+      g.layers.push_back({name + ".tif", name, std::nullopt});
+    }
   return g;
 }
 
@@ -77,8 +82,10 @@ void write_forecast_project(const fs::path& dir, const RunFiles& run) {
   p.step_s = run.every;
   if (run.gauges) p.points = io::ProjectPoints{"gauges.gpkg", "gauges", "name"};
   p.groups = {series("concentration", true, run, windows), series("depth", true, run, windows),
-              series("speed", false, run, windows), envelopes(),
-              io::ProjectGroup{"terrain", true, {{"dem.tif", "DEM hillshade", std::nullopt}}}};
+              series("speed", false, run, windows)};
+  for (const auto& sp : run.species) p.groups.push_back(series("concentration_" + sp, false, run, windows));
+  p.groups.push_back(envelopes(run.species));
+  p.groups.push_back(io::ProjectGroup{"terrain", true, {{"dem.tif", "DEM hillshade", std::nullopt}}});
   io::write_qgz(dir / "forecast.qgz", io::project_xml(p, dir));
 }
 

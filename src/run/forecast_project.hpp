@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "sphflood/io/time_tag.hpp"
@@ -20,11 +21,13 @@ struct RunFiles {
   double every = 1.0;                 // s, the output interval: the time slider's step
   std::int64_t start_s = 0;           // calendar time of t = 0 (run.start_time)
   bool gauges = false;                // gauges.gpkg was written
+  std::vector<std::string> species;   // species 1, 2, ...: their <field>_<name> files were written
 };
 
 // Writes dem.tif and dem.qml (the DEM drawn as a hillshade) and forecast.qgz into `dir`. QGIS
 // opens it at the flooded area (with a margin), or the whole DEM if nothing was wet. From the top, the gauges, the concentration, depth and speed snapshots as temporal layers (one
-// window per output time; speed hidden), the envelopes (hidden) and the terrain. The temporal
+// window per output time; speed hidden), the further species' concentrations (hidden), the
+// envelopes (hidden, with the further species' own) and the terrain. The temporal
 // controller steps from output time to output time over [0, last output + one interval]:
 // QGIS 3.22 has no frame that starts at the end of the range, so the range runs one interval
 // past the last output to reach it.
