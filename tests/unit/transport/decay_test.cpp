@@ -153,4 +153,34 @@ TEST(DecaySpecies, RunBalancesCloseWithDiffusionAndSources) {
   }
 }
 
+// Particles leaving the domain box carry every species out: the removed mass of each species
+// closes its balance (the sheet of PollutantBalance.ClosesWithSourcesDiffusionAndOutflow).
+TEST(DecaySpecies, RemovedParticlesCarryEverySpeciesOut) {
+  const double dx = 2.0, s = kernels::lattice_sum<2>(1.2);
+  particles::FluidParticles f;
+  for (double x = 0.5 * dx; x < 80.0; x += dx)
+    for (double y = 0.5 * dx; y < 20.0; y += dx) {
+      f.add(x, y, kWaterDensity * dx * dx / s, kWaterDensity, 1.2 * dx, x > 50.0 && x < 70.0 ? 0.4 : 0.0);
+      f.u.back() = 1.0;
+    }
+  integrate::SimulationConfig config;
+  config.walls.y_min = 0.0;
+  config.walls.y_max = 20.0;
+  config.x_hi = 80.0;
+  config.diffusivity = transport::DiffusivityParameters::isotropic_constant(1.0);
+  config.species = {{"parent", "kg/m3", 0.05, 1, 1.0}, {"daughter", "kg/m3", 0.0, -1, 0.0}};
+  integrate::Simulation sim(std::move(f), config);
+  sim.advance(15.0);
+  const auto parent = sim.pollutant_balance(0), daughter = sim.pollutant_balance(1);
+  EXPECT_GT(sim.removals().count(), 50u);
+  EXPECT_GT(parent.removed, 0.0);
+  EXPECT_GT(daughter.removed, 0.0);
+  // Measured ~1e-16; the issue asks 1e-12.
+  EXPECT_LT(std::abs(parent.relative_residual()), 1e-12);
+  EXPECT_LT(std::abs(daughter.relative_residual()), 1e-12);
+  // A stable daughter with yield 1: parent and daughter together keep the initial mass.
+  EXPECT_NEAR(parent.in_domain + parent.removed + daughter.in_domain + daughter.removed, parent.initial,
+              1e-12 * parent.initial);
+}
+
 }  // namespace
