@@ -164,4 +164,45 @@ TEST_F(SpeciesRun, BadSpeciesInputStopsBeforeAnythingIsWritten) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// The river reach of run_test.cpp (600 m of 10 m cells, an inflow of 50 m^3/s with C = 1 on the
+// west edge, an outflow at the normal depth on the east edge), its tracer decaying (half-life
+// 300 s) into a stable product: the inflow brings the first species, the outflow carries both
+// away (the front, at about 0.8 m/s, reaches the outlet after some 750 s), and both ledgers close
+// with their boundary terms.
+TEST(SpeciesRiver, OpenBoundariesCarryEverySpeciesWithClosedLedgers) {
+  const fs::path dir = fresh_dir("species_river");
+  RasterSpec spec;
+  spec.width = 60;
+  spec.height = 14;
+  spec.gt = {500000.0, 10.0, 0.0, 4400140.0, 0.0, -10.0};
+  spec.has_nodata = true;
+  const auto bank = [](int r) { return r < 2 || r >= 12; };
+  write_raster(dir / "dem.tif", spec, [&](int c, int r) { return bank(r) ? -9999.0 : 100.0 - 0.001 * (c + 0.5) * 10.0; });
+  write_raster(dir / "depth.tif", spec, [&](int, int r) { return bank(r) ? 0.0 : 0.639230; });
+  std::ofstream(dir / "scene.toml") << "[[pollutant]]\nname = \"tracer\"\nhalf_life_s = 300.0\ndaughter = \"product\"\n"
+                                       "[[pollutant]]\nname = \"product\"\n";
+  const fs::path out = dir / "out";
+  const Result r = run("--scene " + (dir / "scene.toml").string() + " --dem " + (dir / "dem.tif").string() +
+                       " --initial-depth " + (dir / "depth.tif").string() +
+                       " --roughness 0.03 --diffusion none --inflow 500000,4400020,500000,4400120,50,1"
+                       " --outflow 500600,4400120,500600,4400020,0.63923 --duration 1000 --output-every 500 --quiet"
+                       " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = sphflood::testing::read_summary(out);
+  const auto& tracer = j["species"][0]["mass_kg"];
+  const auto& product = j["species"][1]["mass_kg"];
+  EXPECT_GT(tracer["boundary_in"].get<double>(), 0.0);
+  EXPECT_GT(tracer["boundary_out"].get<double>(), 0.0);
+  EXPECT_GT(product["boundary_out"].get<double>(), 0.0);
+  EXPECT_EQ(product["boundary_in"].get<double>(), 0.0);
+  // The one-species river test's bound (its measured residual is at round-off).
+  EXPECT_LT(std::abs(tracer["relative_residual"].get<double>()), 1e-10);
+  EXPECT_LT(std::abs(product["relative_residual"].get<double>()), 1e-10);
+  std::printf("[ measured ] species river: tracer in %.1f out %.1f decayed %.1f kg, residual %.1e; product out %.1f "
+              "kg, residual %.1e\n",
+              tracer["boundary_in"].get<double>(), tracer["boundary_out"].get<double>(),
+              tracer["decayed_kg"].get<double>(), tracer["relative_residual"].get<double>(),
+              product["boundary_out"].get<double>(), product["relative_residual"].get<double>());
+}
+
 }  // namespace
