@@ -743,6 +743,7 @@ int Forecast::run(bool resume) {
   for (std::size_t q = 1; q < in_.config.species.size(); ++q) more_species.push_back(in_.config.species[q].name);
   if (!in_.config.species.empty()) envelopes_->name_pollutant(in_.config.species.front().name);
   species_envelopes_.emplace(grid_->size(), more_species, in_.arrival_threshold);
+  gauges_->set_species(more_species);
   species_c_max_.assign(more_species.size(), 0.0);
 
   double observers_before = 0.0, outputs_before = 0.0;

@@ -98,6 +98,13 @@ GaugeRecorder::GaugeRecorder(std::vector<Gauge> gauges, const terrain::BedSample
   }
 }
 
+void GaugeRecorder::set_species(std::vector<std::string> names) {
+  species_ = std::move(names);
+  species_samples_.assign(gauges_.size() * species_.size(), 0.0);
+  species_max_.assign(gauges_.size() * species_.size(), kNaN);
+  species_rows_.assign(gauges_.size(), {});
+}
+
 // Every gauge from the particles in the bins around it (built once per call), in parallel: a
 // gauge's sums run over its particles in ascending index, so the bits are those of a sweep
 // over all particles, for any thread count.
@@ -113,6 +120,14 @@ void GaugeRecorder::sample_all(const io::ParticleFields& p) {
     for (std::ptrdiff_t k = 0; k < count; ++k) {
       bins_.candidates(gauges_[k].local, near);
       samples_[k] = io::sample_point(p, near, gauges_[k].local, bed_[k], dry_depth_);
+      // Species 1, 2, ...: the same sample with their C (the same particles, the same weights).
+      if (species_.empty()) continue;
+      io::ParticleFields q = p;
+      for (std::size_t s = 0; s < species_.size(); ++s) {
+        q.conc = p.species[s];
+        const io::PointSample c = io::sample_point(q, near, gauges_[k].local, bed_[k], dry_depth_);
+        species_samples_[static_cast<std::size_t>(k) * species_.size() + s] = c.wet ? c.conc : 0.0;
+      }
     }
   }
 }
@@ -126,6 +141,8 @@ void GaugeRecorder::track(const io::ParticleFields& p, double t) {
     if (!(s.conc <= max_conc_[k])) max_conc_[k] = s.conc;
     if (std::isnan(arrival_[k]) && s.conc >= arrival_conc_) arrival_[k] = t;
     if (std::isnan(flood_arrival_[k]) && s.depth >= flood_depth_) flood_arrival_[k] = t;
+    for (std::size_t q = k * species_.size(); q < (k + 1) * species_.size(); ++q)
+      if (!(species_samples_[q] <= species_max_[q])) species_max_[q] = species_samples_[q];
   }
 }
 
@@ -134,6 +151,8 @@ void GaugeRecorder::record(const io::ParticleFields& p, double t) {
   for (std::size_t k = 0; k < gauges_.size(); ++k) {
     const io::PointSample& s = samples_[k];
     rows_[k].push_back({t, s.wet ? s.depth : 0.0, s.speed, s.conc, s.wet});
+    for (std::size_t q = k * species_.size(); q < (k + 1) * species_.size(); ++q)
+      species_rows_[k].push_back(species_samples_[q]);
   }
 }
 
@@ -144,18 +163,30 @@ void GaugeRecorder::write_csv(const std::filesystem::path& path) const {
     if (!out) throw Error(ExitCode::kBadInput, "cannot write " + tmp.string());
     const auto num = [](double v) { return std::isnan(v) ? std::string() : text::format_number(v, 10); };
     out << "# time series: depth m, speed m/s, concentration kg/m3 (empty when dry)\n";
-    out << "time_s,gauge,x,y,depth_m,speed_m_s,concentration_kg_m3\n";
+    const std::size_t ns = species_.size();
+    out << "time_s,gauge,x,y,depth_m,speed_m_s,concentration_kg_m3";
+    for (const auto& name : species_) out << ",concentration_" << name << "_kg_m3";
+    out << '\n';
     for (std::size_t k = 0; k < gauges_.size(); ++k)
-      for (const auto& r : rows_[k])
+      for (std::size_t i = 0; i < rows_[k].size(); ++i) {
+        const Row& r = rows_[k][i];
         out << num(r.t) << ',' << gauges_[k].name << ',' << num(gauges_[k].map.x()) << ','
             << num(gauges_[k].map.y()) << ',' << num(r.depth) << ',' << (r.wet ? num(r.speed) : "") << ','
-            << (r.wet ? num(r.conc) : "") << '\n';
+            << (r.wet ? num(r.conc) : "");
+        for (std::size_t q = 0; q < ns; ++q) out << ',' << (r.wet ? num(species_rows_[k][i * ns + q]) : "");
+        out << '\n';
+      }
     out << "\n# summary per gauge (empty: never reached)\n";
-    out << "gauge,x,y,bed_m,max_level_m,max_concentration_kg_m3,arrival_time_s,flood_arrival_time_s\n";
-    for (std::size_t k = 0; k < gauges_.size(); ++k)
+    out << "gauge,x,y,bed_m,max_level_m,max_concentration_kg_m3,arrival_time_s,flood_arrival_time_s";
+    for (const auto& name : species_) out << ",max_concentration_" << name << "_kg_m3";
+    out << '\n';
+    for (std::size_t k = 0; k < gauges_.size(); ++k) {
       out << gauges_[k].name << ',' << num(gauges_[k].map.x()) << ',' << num(gauges_[k].map.y()) << ','
           << num(bed_[k]) << ',' << num(max_level_[k]) << ',' << num(max_conc_[k]) << ',' << num(arrival_[k])
-          << ',' << num(flood_arrival_[k]) << '\n';
+          << ',' << num(flood_arrival_[k]);
+      for (std::size_t q = 0; q < ns; ++q) out << ',' << num(species_max_[k * ns + q]);
+      out << '\n';
+    }
   }
   std::filesystem::rename(tmp, path);
 }
@@ -180,7 +211,9 @@ void GaugeRecorder::save(StateRecord& r) const {
     std::vector<double> flat;
     for (const auto& row : rows_[k]) flat.insert(flat.end(), {row.t, row.depth, row.speed, row.conc, row.wet ? 1.0 : 0.0});
     r.arrays["gauges/rows/" + std::to_string(k)] = flat;
+    if (!species_.empty()) r.arrays["gauges/species_rows/" + std::to_string(k)] = species_rows_[k];
   }
+  if (!species_.empty()) r.arrays["gauges/species_max"] = species_max_;
 }
 
 void GaugeRecorder::restore(const StateRecord& r) {
@@ -199,7 +232,9 @@ void GaugeRecorder::restore(const StateRecord& r) {
     rows_[k].clear();
     for (std::size_t i = 0; i + 4 < flat.size(); i += 5)
       rows_[k].push_back({flat[i], flat[i + 1], flat[i + 2], flat[i + 3], flat[i + 4] != 0.0});
+    if (!species_.empty()) species_rows_[k] = r.array("gauges/species_rows/" + std::to_string(k), rows_[k].size() * species_.size());
   }
+  if (!species_.empty()) species_max_ = r.array("gauges/species_max", species_max_.size());
 }
 
 }  // namespace sphflood::run

@@ -30,6 +30,10 @@ class GaugeRecorder {
                 double arrival_conc, double flood_depth);
 
   bool empty() const { return gauges_.empty(); }
+  // The names of species 1, 2, ... (ParticleFields::species): each gets its own columns in
+  // gauges.csv (concentration and maximum); gauges.gpkg keeps the first species. Call before
+  // the first track(); none by default.
+  void set_species(std::vector<std::string> names);
   // Every step: maxima and arrivals.
   void track(const io::ParticleFields& p, double t);
   // At output times: one row per gauge.
@@ -57,6 +61,11 @@ class GaugeRecorder {
   std::vector<double> max_level_, max_conc_, arrival_, flood_arrival_;  // NaN: never
   io::ParticleBins bins_;                  // the particles of the last sample_all
   std::vector<io::PointSample> samples_;  // each gauge's sample from them
+  // Species 1, 2, ...: per gauge k and species q at [k * species + q], the last sample's C (0
+  // when dry), its maximum while wet (NaN: never), and the C of every output row, row-major.
+  std::vector<std::string> species_;
+  std::vector<double> species_samples_, species_max_;
+  std::vector<std::vector<double>> species_rows_;
 };
 
 }  // namespace sphflood::run

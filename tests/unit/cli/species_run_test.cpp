@@ -82,7 +82,7 @@ thresholds = {product = 0.005}
   std::string args(const fs::path& out) const {
     return "--scene " + (dir_ / "scene.toml").string() + " --dem " + (dir_ / "dem.tif").string() +
            " --water-level 100.5 --water-seed 500100,4400100 --dam 500150,4400000,500150,4400200"
-           " --duration 40 --output-every 20 --quiet --out " + out.string();
+           " --duration 40 --output-every 20 --gauge G1,500250,4400100 --quiet --out " + out.string();
   }
   fs::path dir_;
 };
@@ -123,6 +123,16 @@ TEST_F(SpeciesRun, EachSpeciesHasItsFilesLedgerAndReceptorPassage) {
   // Two half-lives: the spill has lost about three quarters, of which half became product.
   EXPECT_NEAR(spill["decayed_kg"].get<double>() / spill["injected"].get<double>(), 0.75, 0.01);
 
+  // gauges.csv: a column per further species, in the series and in the summary.
+  std::ifstream csv(out / "gauges.csv");
+  std::string header, line, summary_header;
+  while (std::getline(csv, line)) {
+    if (line.rfind("time_s,", 0) == 0) header = line;
+    if (line.rfind("gauge,", 0) == 0) summary_header = line;
+  }
+  EXPECT_EQ(header, "time_s,gauge,x,y,depth_m,speed_m_s,concentration_kg_m3,concentration_product_kg_m3");
+  EXPECT_NE(summary_header.find(",max_concentration_product_kg_m3"), std::string::npos) << summary_header;
+
   // receptors.json: the intake per species, the product with its own threshold.
   std::ifstream in(out / "receptors.json");
   const auto rj = nlohmann::json::parse(in);
@@ -149,6 +159,13 @@ TEST_F(SpeciesRun, InterruptedAndResumedRunEqualsTheUninterruptedOne) {
   }
   std::ifstream ia(a / "receptors.json"), ib(b / "receptors.json");
   EXPECT_EQ(nlohmann::json::parse(ia), nlohmann::json::parse(ib));
+  // The gauges' species columns were in the checkpoint too: the same gauges.csv, byte for byte.
+  const auto text_of = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  EXPECT_NE(text_of(a / "gauges.csv").find("concentration_product_kg_m3"), std::string::npos);
+  EXPECT_EQ(text_of(a / "gauges.csv"), text_of(b / "gauges.csv"));
 }
 
 TEST_F(SpeciesRun, BadSpeciesInputStopsBeforeAnythingIsWritten) {
