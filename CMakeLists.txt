@@ -81,7 +81,9 @@ target_link_libraries(sphflood_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
 
 # sphflood_io: GDAL rasters in and out, HDF5 snapshots.
 # src/verify/scene_cases: verify cases that run a scene through the forecast (they need GDAL).
-file(GLOB IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp src/run/*.cpp src/bench/*.cpp src/verify/scene_cases/*.cpp)
+# src/ensemble: `sphflood ensemble` (members through the forecast, the reduction of their rasters).
+file(GLOB IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp src/run/*.cpp src/bench/*.cpp src/verify/scene_cases/*.cpp
+  src/ensemble/*.cpp)
 add_library(sphflood_io STATIC ${IO_SOURCES})
 # Where lab-isolated-obstacle finds its scene and measurements ($SPHFLOOD_LAB_DATA overrides).
 set_source_files_properties(src/verify/scene_cases/lab_isolated_obstacle.cpp PROPERTIES
@@ -93,6 +95,23 @@ set_source_files_properties(src/io/field_sampler.cpp PROPERTIES COMPILE_OPTIONS 
 # PUBLIC so that the io tests can read snapshots back through the HDF5 API.
 target_include_directories(sphflood_io PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(sphflood_io PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_C_LIBRARIES} PkgConfig::NETCDF PkgConfig::LIBZIP)
+# MPI (Debian libopenmpi-dev): `mpirun sphflood ensemble` farms members out over ranks. On by
+# default when an MPI is found; without it the ensemble runs its members one after another.
+find_package(MPI COMPONENTS C QUIET)
+if(MPI_C_FOUND)
+  option(SPHFLOOD_WITH_MPI "Farm ensemble members out over MPI ranks" ON)
+else()
+  option(SPHFLOOD_WITH_MPI "Farm ensemble members out over MPI ranks" OFF)
+endif()
+if(SPHFLOOD_WITH_MPI)
+  if(NOT MPI_C_FOUND)
+    message(FATAL_ERROR "SPHFLOOD_WITH_MPI=ON but no MPI was found: install libopenmpi-dev (scripts/install_deps.sh)")
+  endif()
+  target_link_libraries(sphflood_io PRIVATE MPI::MPI_C)
+  set_source_files_properties(src/ensemble/member_farm.cpp PROPERTIES COMPILE_DEFINITIONS SPHFLOOD_WITH_MPI)
+  find_program(SPHFLOOD_MPIEXEC NAMES mpirun mpiexec HINTS ${MPIEXEC_EXECUTABLE})
+endif()
+message(STATUS "sphflood: MPI ensembles ${SPHFLOOD_WITH_MPI}")
 
 # The command-line tool.
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)

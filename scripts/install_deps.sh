@@ -14,6 +14,7 @@ PACKAGES=(
   python3-qgis qgis-providers   # headless QGIS: the test that outputs open in QGIS as they are
   python3-matplotlib            # the work-precision plot of `sphflood verify`
   python3-gdal python3-numpy    # scripts/make_lab_isolated_obstacle.py (the laboratory flume's rasters)
+  libopenmpi-dev openmpi-bin    # `mpirun sphflood ensemble`: members farmed out over MPI ranks
 )
 
 missing=()

@@ -96,6 +96,21 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--quiet,-q", quiet, "Only print errors");
   run_cmd->footer(kExitCodes);
 
+  cli::EnsembleOptions ensemble;
+  CLI::App* ensemble_cmd = app.add_subcommand(
+      "ensemble", "Run an ensemble of forecasts drawn from the scene's [ensemble] keys and map the probability "
+                  "of exceeding depth and concentration thresholds (mpirun farms members out over ranks)");
+  ensemble_cmd->add_option("--scene", ensemble.scene, "Base TOML scene file with its [ensemble] keys");
+  ensemble_cmd->add_option("--members", ensemble.members, "Members M (ensemble.members)")->check(CLI::PositiveNumber);
+  ensemble_cmd->add_option("--seed", ensemble.seed, "Seed of the draws (ensemble.seed)")->check(CLI::NonNegativeNumber);
+  ensemble_cmd->add_option("--out", ensemble.out, "Ensemble folder (default output.dir)");
+  ensemble_cmd->add_option("--set", ensemble.assignments, "Override any scene key: --set key=value");
+  ensemble_cmd->add_option("--threads", ensemble.threads, "OpenMP threads of each member (default all cores)");
+  ensemble_cmd->add_option("--resume", ensemble.resume, "Run the members still missing in this ensemble folder");
+  ensemble_cmd->add_flag("--overwrite", ensemble.overwrite, "Replace an ensemble already in the folder");
+  ensemble_cmd->add_flag("--quiet,-q", quiet, "Only print errors");
+  ensemble_cmd->footer(kExitCodes);
+
   cli::BenchOptions bench;
   CLI::App* bench_cmd = app.add_subcommand(
       "bench", "Time the solver: a 2-D dam break of N particles (or a scene) for K steps");
@@ -166,6 +181,10 @@ int main(int argc, char** argv) {
     if (schema_cmd->parsed()) return cli::run_schema();
     if (bench_cmd->parsed()) return cli::run_bench(bench);
     if (verify_cmd->parsed()) return cli::run_verify(verify);
+    if (ensemble_cmd->parsed()) {
+      ensemble.quiet = quiet;
+      return cli::run_ensemble(ensemble);
+    }
     if (run_cmd->parsed()) {
       run.quiet = quiet;
       return cli::run_run(run);

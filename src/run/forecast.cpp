@@ -195,7 +195,9 @@ void Forecast::write_outputs(double t) {
   // snapshot on this thread (the HDF5 library under both is not built for threads).
   const auto depth_top = io::value_range(depth).second, speed_top = io::value_range(speed).second;
   const bool particles = sc_.boolean("output.particles");
-  std::vector<std::function<void()>> jobs = {
+  std::vector<std::function<void()>> jobs;
+  if (sc_.boolean("output.snapshots"))
+    jobs = {
       [&] {
         write("concentration", conc, {"pollutant concentration", "kg m-3"}, io::ColourRamp::kConcentration, 0.0,
               c_top);
@@ -348,7 +350,9 @@ void Forecast::write_envelopes() {
 void Forecast::write_project() {
   if (!sc_.boolean("output.qgis_project")) return;
   const swe::PhaseTimer timer(phases_.outputs);
-  detail::write_forecast_project(out_, {&in_.dem, in_.grid, &envelopes_->max_depth(), outputs_written_, time_tag_,
+  // Without snapshot rasters (output.snapshots = false) the project has no time series to show.
+  const std::vector<double> series = sc_.boolean("output.snapshots") ? outputs_written_ : std::vector<double>{};
+  detail::write_forecast_project(out_, {&in_.dem, in_.grid, &envelopes_->max_depth(), series, time_tag_,
                                         in_.every, in_.start_s, !gauges_->empty()});
 }
 

@@ -212,8 +212,12 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file, const For
                                            : io::read_roughness(sc.string("roughness"), in.dem);
 
   // Sources: the scene's [[source]] tables, then the --source flags.
-  if (!scene_file.empty()) in.source_specs = scene::load_sources(scene_file);
-  in.source_specs.insert(in.source_specs.end(), flag_sources.begin(), flag_sources.end());
+  if (rq.sources) {
+    in.source_specs = *rq.sources;
+  } else {
+    if (!scene_file.empty()) in.source_specs = scene::load_sources(scene_file);
+    in.source_specs.insert(in.source_specs.end(), flag_sources.begin(), flag_sources.end());
+  }
   // A spill's pollutant comes with its liquid, so it is no pollutant source of its own.
   bool spill = false;
   {

@@ -213,6 +213,9 @@ std::vector<KeySpec> all_keys() {
        "Gauges as \"NAME,X,Y;NAME,X,Y\" in DEM map units (the --gauge flags)."},
       {"output.gauges_file", KeyType::kPath, "", std::string{},
        "CSV of gauges with columns name,x,y (header line optional)."},
+      {"output.snapshots", KeyType::kBoolean, "", true,
+       "Write the concentration, depth and speed rasters of every output time "
+       "(concentration_tNNNNNN.tif, ...)."},
       {"output.particles", KeyType::kBoolean, "", true,
        "Write particles_tNNNNNN.h5 with an .xdmf (ParaView) at every output time."},
       {"output.quicklooks", KeyType::kBoolean, "", true,
@@ -229,6 +232,33 @@ std::vector<KeySpec> all_keys() {
        "Cell size of output rasters; 0 uses the DEM grid, otherwise a grid with the DEM's "
        "upper-left corner and CRS.",
        {}, 0.0},
+      {"ensemble.members", KeyType::kInteger, "-", std::int64_t{20},
+       "`sphflood ensemble`: number of members M (--members).", {}, 1.0, 1e7},
+      {"ensemble.seed", KeyType::kInteger, "-", std::int64_t{1},
+       "`sphflood ensemble`: seed of the member draws (std::mt19937_64, explicit transforms: the "
+       "same seed gives the same members.csv on any machine) (--seed).",
+       {}, 0.0, 9.2e18},
+      {"ensemble.sampling", KeyType::kWord, "", std::string{"latin_hypercube"},
+       "`sphflood ensemble`: `latin_hypercube` (each key's range cut into M equal-probability "
+       "strata, one member in each) or `monte_carlo` (independent draws).",
+       {"latin_hypercube", "monte_carlo"}},
+      {"ensemble.vary", KeyType::kText, "", std::string{},
+       "`sphflood ensemble`: the varied numeric scene keys, \"KEY=DIST(a,b); ...\" with DIST "
+       "`uniform(lo,hi)`, `normal(mean,sd)`, `lognormal(median,sigma)` (ln X normal) or "
+       "`choice(v1,v2,...)`, e.g. \"roughness=lognormal(0.035,0.3); transport.alpha_trans=uniform(0.3,0.9)\"."},
+      {"ensemble.source_disc", KeyType::kText, "", std::string{},
+       "`sphflood ensemble`: \"X,Y,R\" in DEM map units: each member moves the first source "
+       "(its centre; a polygon's vertex mean) to a point drawn uniformly from this disc. Empty: "
+       "the source stays."},
+      {"ensemble.depth_thresholds_m", KeyType::kText, "m", std::string{"0.1"},
+       "`sphflood ensemble`: depths d* of the maps p_depth_gt_<d*>.tif (share of members whose "
+       "max depth exceeds d*), comma-separated."},
+      {"ensemble.concentration_thresholds", KeyType::kText, "kg/m^3", std::string{"0.01"},
+       "`sphflood ensemble`: concentrations C* of the maps p_concentration_gt_<C*>.tif, "
+       "comma-separated."},
+      {"ensemble.member_snapshots", KeyType::kBoolean, "", false,
+       "`sphflood ensemble`: members also write their per-output-time rasters, forecast.nc, "
+       "particle snapshots, quick looks and forecast.qgz (off: only envelopes, gauges, summary)."},
   };
   append_hazard_keys(keys);
   return keys;

@@ -64,6 +64,18 @@ int run_verify(const VerifyOptions& options);
 // `sphflood run` (the default): the forecast. Returns the exit code.
 int run_run(const RunOptions& options);
 
+struct EnsembleOptions {
+  std::string scene, out, resume, threads;
+  std::vector<std::string> assignments;  // --set key=value
+  long long members = -1, seed = -1;     // < 0: the scene's ensemble.members / ensemble.seed
+  bool overwrite = false;
+  bool quiet = false;
+};
+
+// `sphflood ensemble`: members drawn from the scene's [ensemble] keys, each a forecast, reduced
+// to probability and quantile maps. Returns the exit code.
+int run_ensemble(const EnsembleOptions& options);
+
 // `sphflood info`: describes a DEM (and roughness) as the solver will see it. Returns 0.
 int run_info(const InfoOptions& options);
 

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,9 @@ struct ForecastRequest {
   scene::Scene scene;                           // resolved: defaults < file < flags < --set
   std::filesystem::path scene_file;             // for its [[source]] tables; empty: none
   std::vector<scene::SourceSpec> flag_sources;  // --source flags
+  // Set: these sources instead of the scene file's [[source]] tables and the flags (an ensemble
+  // member's moved source).
+  std::optional<std::vector<scene::SourceSpec>> sources;
   std::vector<scene::OpenBoundarySpec> flag_boundaries;  // --inflow / --outflow flags
   std::vector<scene::ReceptorSpec> flag_receptors;       // --receptor flags
   bool overwrite = false;   // replace a run already in the output folder

@@ -1,0 +1,143 @@
+// `sphflood ensemble` end to end on a small valley: members through the forecast, the maps on the
+// DEM's grid, members.csv reproducible from the seed, a failing member recorded and excluded,
+// --resume running only the missing members and giving the same maps.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "../cli/cli_run.hpp"
+#include "ensemble_scene.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using sphflood::testing::CliResult;
+using sphflood::testing::read_raster;
+using sphflood::testing::run_cli;
+
+const std::string kEnsemble =
+    "[ensemble]\nmembers = 4\nseed = 11\nvary = \"roughness=lognormal(0.03,0.3); transport.alpha_trans=uniform(0.3,0.9)\"\n"
+    "source_disc = \"500110,4400100,10\"\ndepth_thresholds_m = \"0.05,0.3\"\nconcentration_thresholds = \"0.02\"\n";
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// members.csv less its last column (the members' wall times differ between runs).
+std::string without_wall_times(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string line, out;
+  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+nlohmann::json read_json(const fs::path& p) { return nlohmann::json::parse(read_text(p)); }
+
+TEST(EnsembleCli, MembersMapsAndResume) {
+  const fs::path dir = sphflood::testing::fresh_dir("ensemble_cli"), out = dir / "ens";
+  const fs::path scene = sphflood::testing::write_ensemble_scene(dir, kEnsemble);
+  const CliResult r = run_cli("ensemble --scene " + scene.string() + " --out " + out.string() + " --threads 1", 300);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto summary = read_json(out / "ensemble_summary.json");
+  EXPECT_EQ(summary["status"], "completed");
+  EXPECT_EQ(summary["members_done"], 4);
+  EXPECT_TRUE(summary["members_failed"].empty());
+  ASSERT_EQ(summary["probability_maps"].size(), 3u);
+  for (const auto& m : summary["probability_maps"]) {
+    const double p = m["max_probability"];
+    EXPECT_NEAR(m["standard_error"].get<double>(), std::sqrt(p * (1 - p) / 4), 1e-12);
+  }
+  // The maps on the members' grid and CRS; probabilities are multiples of 1/4.
+  const auto member = read_raster(out / "members" / "m000000" / "max_depth.tif");
+  for (const char* name : {"p_depth_gt_0.05.tif", "p_depth_gt_0.3.tif", "p_concentration_gt_0.02.tif",
+                           "mean_max_concentration.tif", "max_concentration_p50.tif", "arrival_time_p90.tif"}) {
+    const auto map = read_raster(out / name);
+    ASSERT_EQ(map.values.size(), member.values.size()) << name;
+    EXPECT_EQ(map.gt, member.gt) << name;
+    EXPECT_EQ(map.epsg, member.epsg) << name;
+    EXPECT_TRUE(fs::exists(out / (fs::path(name).stem().string() + ".qml"))) << name;
+  }
+  const auto p05 = read_raster(out / "p_depth_gt_0.05.tif");
+  int wet = 0;
+  for (float v : p05.values) {
+    if (v == -9999.0f) continue;
+    ++wet;
+    EXPECT_EQ(v * 4, std::round(v * 4));
+  }
+  EXPECT_GT(wet, 50);
+  // Snapshots off in the members: envelopes only.
+  EXPECT_FALSE(fs::exists(out / "members" / "m000000" / "depth_t000005.tif"));
+  EXPECT_FALSE(fs::exists(out / "members" / "m000000" / "forecast.nc"));
+  EXPECT_TRUE(fs::exists(out / "gauges_quantiles.csv"));
+  EXPECT_NE(read_text(out / "gauges_quantiles.csv").find("dam,10,4,"), std::string::npos);
+
+  // members.csv: one row per member with the drawn values, the same for the same seed.
+  const std::string csv = read_text(out / "members.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "member,roughness,transport.alpha_trans,source_x,source_y,status,exit_code,"
+                                          "wall_time_s");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);
+
+  // --resume after losing two members reruns those two only and gives the same maps.
+  const auto before = read_raster(out / "p_concentration_gt_0.02.tif").values;
+  const auto mean_before = read_raster(out / "mean_max_concentration.tif").values;
+  for (const char* m : {"m000001", "m000003"}) {
+    fs::remove_all(out / "members" / m);
+    fs::remove(out / "members" / (std::string(m) + ".json"));
+  }
+  const CliResult again = run_cli("ensemble --resume " + out.string(), 300);
+  ASSERT_EQ(again.code, 0) << again.output;
+  EXPECT_NE(again.output.find("2 to run"), std::string::npos) << again.output;
+  EXPECT_EQ(read_raster(out / "p_concentration_gt_0.02.tif").values, before);
+  EXPECT_EQ(read_raster(out / "mean_max_concentration.tif").values, mean_before);
+  EXPECT_EQ(without_wall_times(read_text(out / "members.csv")), without_wall_times(csv));
+
+  // A second ensemble into the same folder is refused (exit 2) without --overwrite.
+  const CliResult refused = run_cli("ensemble --scene " + scene.string() + " --out " + out.string(), 60);
+  EXPECT_EQ(refused.code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("already holds an ensemble"), std::string::npos) << refused.output;
+}
+
+TEST(EnsembleCli, FailedMembersAreRecordedAndExcluded) {
+  // CFL 5 blows the valley up (tests/stress: exit 3); a choice of 0.2 or 5 under the Latin
+  // hypercube gives exactly two of four members each.
+  const fs::path dir = sphflood::testing::fresh_dir("ensemble_cli_fail"), out = dir / "ens";
+  const fs::path scene = sphflood::testing::write_ensemble_scene(dir, "[ensemble]\nmembers = 4\nvary = \"time.cfl=choice(0.2,5)\"\n");
+  // 30 s: CFL 5 breaks down at t = 25 s.
+  const CliResult r = run_cli("ensemble --scene " + scene.string() + " --out " + out.string() +
+                                  " --threads 1 --set run.duration_s=30",
+                              300);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto summary = read_json(out / "ensemble_summary.json");
+  EXPECT_EQ(summary["members_done"], 2);
+  ASSERT_EQ(summary["members_failed"].size(), 2u);
+  for (const auto& f : summary["members_failed"]) {
+    EXPECT_EQ(f["exit_code"], 3);
+    EXPECT_FALSE(f["reason"].get<std::string>().empty());
+  }
+  const std::string csv = read_text(out / "members.csv");
+  EXPECT_NE(csv.find(",5,failed,3,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",0.20000000000000001,completed,0,"), std::string::npos) << csv;
+  // Probabilities over the two completed members: multiples of 1/2.
+  for (float v : read_raster(out / "p_depth_gt_0.1.tif").values)
+    if (v != -9999.0f) {
+      EXPECT_EQ(v * 2, std::round(v * 2));
+    }
+}
+
+TEST(EnsembleCli, BadPlanIsRefusedBeforeAnythingRuns) {
+  const fs::path dir = sphflood::testing::fresh_dir("ensemble_cli_bad"), out = dir / "ens";
+  const fs::path scene = sphflood::testing::write_ensemble_scene(dir, "[ensemble]\nmembers = 50\nvary = \"roughness=normal(0.03,0.02)\"\n");
+  const CliResult r = run_cli("ensemble --scene " + scene.string() + " --out " + out.string(), 60);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("drew roughness = "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("narrow its distribution"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
