@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <numeric>
 
 #include "../cli/cli_run.hpp"
@@ -177,6 +178,74 @@ TEST(EnsembleValidation, BoxAdvectionMatchesTheExactCoveredFraction) {
   std::printf("box advection, Monte Carlo M = %lld: largest |p - p_exact| = %.2f standard errors over %d cells; "
               "max p %.3f +- %.3f\n",
               static_cast<long long>(m), worst, inside, r.maps[0].max_p, r.maps[0].standard_error);
+}
+
+// The Gaussian puff: mass m released at a point at t = 0 in still water of unit depth spreads
+// as C(r, t) = m / (4 pi D t) exp(-r^2 / (4 D t)); with D lognormal(D0, sigma), C(r, T) > C* for
+// D in (D1, D2), the roots on either side of the maximum at D = r^2 / (4 T), so
+// P = Phi((ln D2 - ln D0) / sigma) - Phi((ln D1 - ln D0) / sigma).
+struct Puff {
+  double mass = 50.0, t = 100.0, d0 = 0.5, sigma = 0.6, c_star = 0.02;
+  double conc(double r, double d) const {
+    return mass / (4.0 * std::numbers::pi * d * t) * std::exp(-r * r / (4.0 * d * t));
+  }
+  // The root of C(r, D) = C* in ln D between lo and hi (C - C* changes sign there).
+  double root(double r, double lo, double hi) const {
+    const double s_lo = conc(r, std::exp(lo)) - c_star;
+    for (int k = 0; k < 200; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      ((conc(r, std::exp(mid)) - c_star > 0) == (s_lo > 0) ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  }
+  double exact(double r) const {
+    const double peak = std::log(r * r / (4.0 * t));
+    if (conc(r, std::exp(peak)) <= c_star) return 0.0;
+    const auto phi = [](double z) { return 0.5 * std::erfc(-z / std::numbers::sqrt2); };
+    const double l1 = root(r, std::log(1e-12), peak), l2 = root(r, peak, std::log(1e12));
+    return phi((l2 - std::log(d0)) / sigma) - phi((l1 - std::log(d0)) / sigma);
+  }
+};
+
+TEST(EnsembleValidation, GaussianPuffWithLognormalDiffusivityMatchesItsClosedForm) {
+  const Puff puff;
+  const std::int64_t m = 200;
+  const int cells = 60;
+  const double dx = 1.0;  // cell k at r = (k + 0.5) dx from the release
+  const fs::path dir = sphflood::testing::fresh_dir("ensemble_puff_exact");
+  const RasterSpec s = spec(cells, 1);
+  VariedKey d;
+  d.key = "transport.diffusivity";
+  d.distribution = Distribution::kLognormal;
+  d.params = {puff.d0, puff.sigma};
+  const auto u = unit_samples(Sampling::kMonteCarlo, m, 1, 77);
+  std::vector<std::int64_t> done;
+  for (std::int64_t i = 0; i < m; ++i) {
+    const double di = transform(d, u[i]);
+    write_member(
+        dir, i, s, [](int, int) { return 1.0; }, [&](int col, int) { return puff.conc((col + 0.5) * dx, di); },
+        [](int, int) { return std::nan(""); });
+    done.push_back(i);
+  }
+  reduce_members(dir, done, thresholds({}, {puff.c_star}));
+  const auto p = values(dir / "p_concentration_gt_0.02.tif");
+  ASSERT_EQ(p.size(), static_cast<std::size_t>(cells));
+  double worst = 0.0;
+  int uncertain = 0;
+  for (int col = 0; col < cells; ++col) {
+    const double exact = puff.exact((col + 0.5) * dx), se = std::sqrt(exact * (1.0 - exact) / m);
+    if (exact < 1e-4 || exact > 1.0 - 1e-4) {
+      EXPECT_LE(std::abs(p[col] - exact), 0.02) << "col " << col;  // at most a few of 200 by chance
+      continue;
+    }
+    ++uncertain;
+    worst = std::max(worst, std::abs(p[col] - exact) / se);
+    EXPECT_LE(std::abs(p[col] - exact), 3.0 * se) << "col " << col << " exact " << exact;
+  }
+  EXPECT_GT(uncertain, 15);
+  std::printf("Gaussian puff, lognormal D, Monte Carlo M = %lld: largest |p - p_exact| = %.2f standard errors over "
+              "%d cells\n",
+              static_cast<long long>(m), worst, uncertain);
 }
 
 // RMS error of the probability over the uncertain cells, averaged over seeds, for M members.
