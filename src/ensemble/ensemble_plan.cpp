@@ -127,6 +127,20 @@ EnsemblePlan parse_plan(const scene::Scene& sc) {
     plan.disc_radius = number(parts[2], "ensemble.source_disc R");
     if (!(plan.disc_radius > 0.0)) throw InputError("ensemble.source_disc: the radius R must be above 0");
   }
+  const std::string polygon = sc.string("ensemble.source_polygon");
+  if (!trim(polygon).empty()) {
+    if (plan.source_disc)
+      throw InputError("ensemble.source_disc and ensemble.source_polygon are both set; keep one region to draw from");
+    for (const auto& vertex : split(polygon, ';')) {
+      if (vertex.empty()) continue;
+      const auto xy = split(vertex, ',');
+      if (xy.size() != 2)
+        throw InputError("ensemble.source_polygon vertex '" + vertex + "': write \"X1,Y1; X2,Y2; X3,Y3; ...\"");
+      plan.source_polygon.emplace_back(number(xy[0], "ensemble.source_polygon X"),
+                                       number(xy[1], "ensemble.source_polygon Y"));
+    }
+    (void)triangulate(plan.source_polygon);  // refuses a degenerate or self-crossing outline now
+  }
   plan.depth_thresholds = number_list(sc.string("ensemble.depth_thresholds_m"), "ensemble.depth_thresholds_m");
   plan.concentration_thresholds =
       number_list(sc.string("ensemble.concentration_thresholds"), "ensemble.concentration_thresholds");

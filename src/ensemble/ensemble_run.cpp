@@ -106,13 +106,13 @@ std::string members_csv(const EnsembleInputs& in) {
   std::ostringstream out;
   out << "member";
   for (const auto& v : in.plan.varied) out << ',' << v.key;
-  if (in.plan.source_disc) out << ",source_x,source_y";
+  if (in.plan.moves_source()) out << ",source_x,source_y";
   out << ",status,exit_code,wall_time_s\n";
   for (std::int64_t i = 0; i < in.plan.members; ++i) {
     const MemberValues& mv = in.values[static_cast<std::size_t>(i)];
     out << i;
     for (std::size_t k = 0; k < in.plan.varied.size(); ++k) out << ',' << value_text(in.plan.varied[k], mv.values[k]);
-    if (in.plan.source_disc) out << ',' << exact(mv.source.x()) << ',' << exact(mv.source.y());
+    if (in.plan.moves_source()) out << ',' << exact(mv.source.x()) << ',' << exact(mv.source.y());
     const auto st = read_member_status(in.dir, i);
     if (st)
       out << ',' << st->status << ',' << st->exit_code << ',' << text::format_number(st->wall_s, 6) << '\n';
@@ -153,6 +153,11 @@ json plan_record(const EnsemblePlan& plan) {
             {"concentration_thresholds_kg_m3", plan.concentration_thresholds}};
   if (plan.source_disc)
     j["source_disc"] = {{"x", plan.disc_centre.x()}, {"y", plan.disc_centre.y()}, {"radius", plan.disc_radius}};
+  if (!plan.source_polygon.empty()) {
+    json vertices = json::array();
+    for (const Vec2& v : plan.source_polygon) vertices.push_back({v.x(), v.y()});
+    j["source_polygon"] = vertices;
+  }
   return j;
 }
 

@@ -52,9 +52,9 @@ scene::Scene member_scene(const EnsembleInputs& in, std::int64_t member) {
 }
 
 std::optional<std::vector<scene::SourceSpec>> member_sources(const EnsembleInputs& in, std::int64_t member) {
-  if (!in.plan.source_disc) return std::nullopt;
+  if (!in.plan.moves_source()) return std::nullopt;
   if (in.sources.empty())
-    throw InputError("ensemble.source_disc moves the first [[source]] of the scene, and the scene has none; add one");
+    throw InputError("ensemble.source_disc or source_polygon moves the first [[source]] of the scene, and the scene has none; add one");
   std::vector<scene::SourceSpec> sources = in.sources;
   scene::SourceSpec& s = sources.front();
   const Vec2 to = in.values.at(static_cast<std::size_t>(member)).source;
@@ -66,7 +66,7 @@ std::optional<std::vector<scene::SourceSpec>> member_sources(const EnsembleInput
     mean /= static_cast<double>(s.polygon.size());
     for (Vec2& p : s.polygon) p += to - mean;
   } else {
-    throw InputError("ensemble.source_disc: the first source (" + s.name + ") is a raster mask, which cannot be "
+    throw InputError("ensemble.source_disc or source_polygon: the first source (" + s.name + ") is a raster mask, which cannot be "
                      "moved; make it a disc or a polygon");
   }
   return sources;
@@ -90,6 +90,11 @@ std::optional<MemberStatus> run_member(const EnsembleInputs& in, std::int64_t me
     st.status = "failed";
     st.exit_code = static_cast<int>(e.code());
     st.reason = e.what();
+  } catch (const std::exception& e) {
+    // A bug in one member must not stop the other ranks' members (or hang rank 0's dispatcher).
+    st.status = "failed";
+    st.exit_code = 1;
+    st.reason = std::string("internal error: ") + e.what() + " (please report this with the member's resolved scene)";
   }
   st.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   nlohmann::json j = {{"member", st.member}, {"status", st.status}, {"exit_code", st.exit_code},

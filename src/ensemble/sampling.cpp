@@ -85,10 +85,14 @@ std::vector<MemberValues> sample_members(const EnsemblePlan& plan) {
   const std::size_t dims = plan.dimensions();
   const std::vector<double> u = unit_samples(plan.sampling, plan.members, dims, plan.seed);
   std::vector<MemberValues> out(static_cast<std::size_t>(plan.members));
+  const auto triangles = plan.source_polygon.empty() ? std::vector<std::array<Vec2, 3>>{}
+                                                     : triangulate(plan.source_polygon);
   for (std::size_t i = 0; i < out.size(); ++i) {
     const double* row = u.data() + i * dims;
     for (std::size_t k = 0; k < plan.varied.size(); ++k) out[i].values.push_back(transform(plan.varied[k], row[k]));
-    if (plan.source_disc) {
+    if (!plan.source_polygon.empty()) {
+      out[i].source = polygon_point(triangles, row[plan.varied.size()], row[plan.varied.size() + 1]);
+    } else if (plan.source_disc) {
       // Uniform over the disc's area: the radius by the square root of its CDF r^2 / R^2.
       const double r = plan.disc_radius * std::sqrt(row[plan.varied.size()]);
       const double theta = 2.0 * std::numbers::pi * row[plan.varied.size() + 1];

@@ -250,6 +250,9 @@ std::vector<KeySpec> all_keys() {
        "`sphflood ensemble`: \"X,Y,R\" in DEM map units: each member moves the first source "
        "(its centre; a polygon's vertex mean) to a point drawn uniformly from this disc. Empty: "
        "the source stays."},
+      {"ensemble.source_polygon", KeyType::kText, "", std::string{},
+       "`sphflood ensemble`: \"X1,Y1; X2,Y2; X3,Y3; ...\" in DEM map units, a simple polygon: as "
+       "ensemble.source_disc, the point drawn uniformly from its area (not with source_disc)."},
       {"ensemble.depth_thresholds_m", KeyType::kText, "m", std::string{"0.1"},
        "`sphflood ensemble`: depths d* of the maps p_depth_gt_<d*>.tif (share of members whose "
        "max depth exceeds d*), comma-separated."},

@@ -46,8 +46,9 @@ scene::Scene member_scene(const EnsembleInputs& in, std::int64_t member);
 // polygon's vertex mean); empty optional when the source position is not varied.
 std::optional<std::vector<scene::SourceSpec>> member_sources(const EnsembleInputs& in, std::int64_t member);
 
-// Runs the member and writes its status file. A numerical failure (exit 3) or an input the
-// member's values made bad (exit 2) is a "failed" status, not an exception; an interrupted
+// Runs the member and writes its status file. A numerical failure (exit 3), an input the
+// member's values made bad (exit 2) or an internal error (1) is a "failed" status, not an
+// exception; an interrupted
 // member (SIGINT) writes no status and returns nullopt (rerun it whole on --resume).
 std::optional<MemberStatus> run_member(const EnsembleInputs& in, std::int64_t member);
 

@@ -2,6 +2,7 @@
 // points in the unit cube, and the inverse-CDF transforms that turn them into scene values.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -33,11 +34,13 @@ struct EnsemblePlan {
   bool source_disc = false;    // the first source's centre drawn uniformly from this disc
   Vec2 disc_centre{0.0, 0.0};  // map coordinates (m)
   double disc_radius = 0.0;    // m
+  std::vector<Vec2> source_polygon;  // or from this polygon (map coordinates, >= 3 vertices)
   std::vector<double> depth_thresholds;          // m
   std::vector<double> concentration_thresholds;  // kg/m^3
   bool member_snapshots = false;
-  // Unit-cube dimensions: one per varied key, then two (radius, angle) for the source disc.
-  std::size_t dimensions() const { return varied.size() + (source_disc ? 2 : 0); }
+  bool moves_source() const { return source_disc || !source_polygon.empty(); }
+  // Unit-cube dimensions: one per varied key, then two for the source point.
+  std::size_t dimensions() const { return varied.size() + (moves_source() ? 2 : 0); }
 };
 
 // Reads the ensemble.* keys of a resolved scene. InputError naming the key, the entry and the
@@ -58,8 +61,18 @@ struct MemberValues {
 std::vector<double> unit_samples(Sampling sampling, std::int64_t members, std::size_t dims, std::uint64_t seed);
 
 // Every member's values: unit_samples mapped through each key's inverse CDF, the disc point by
-// r = R sqrt(u1), theta = 2 pi u2 (uniform over the disc's area).
+// r = R sqrt(u1), theta = 2 pi u2 (uniform over the disc's area), the polygon point by
+// polygon_point.
 std::vector<MemberValues> sample_members(const EnsemblePlan& plan);
+
+// A simple polygon cut into triangles by ear clipping (either orientation); InputError for
+// fewer than 3 vertices, zero area or a self-intersecting outline.
+std::vector<std::array<Vec2, 3>> triangulate(const std::vector<Vec2>& polygon);
+
+// The point of (u1, u2) in (0, 1)^2 uniform over the triangles' area, measure-preserving so
+// that a Latin hypercube stays stratified: u1 picks the triangle by cumulative area and, rescaled
+// within it to v, with u2 gives (1 - sqrt v) A + sqrt v (1 - u2) B + sqrt v u2 C.
+Vec2 polygon_point(const std::vector<std::array<Vec2, 3>>& triangles, double u1, double u2);
 
 // Standard normal quantile Phi^-1(u), u in (0, 1): bisection on Phi(x) = erfc(-x / sqrt 2) / 2
 // to the last bit (deterministic; erfc is correctly rounded to within an ulp in glibc).

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <cstdio>
 #include <random>
 
 #include "sphflood/core/error.hpp"
@@ -155,6 +156,57 @@ TEST(EnsembleQuantile, TypeSevenWithNeverAsInfinity) {
   EXPECT_DOUBLE_EQ(quantile_sorted({5}, 0.9), 5.0);
   EXPECT_EQ(quantile_sorted({1, 2, inf, inf}, 0.5), inf);
   EXPECT_DOUBLE_EQ(quantile_sorted({1, 2, inf, inf}, 0.1), 1.3);
+}
+
+}  // namespace
+
+namespace {
+
+// Even-odd point in polygon.
+bool in_polygon(const std::vector<sphflood::Vec2>& poly, const sphflood::Vec2& p) {
+  bool in = false;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
+    if ((poly[i].y() > p.y()) != (poly[j].y() > p.y()) &&
+        p.x() < (poly[j].x() - poly[i].x()) * (p.y() - poly[i].y()) / (poly[j].y() - poly[i].y()) + poly[i].x())
+      in = !in;
+  return in;
+}
+
+TEST(EnsembleSampling, SourcePolygonIsUniformOverItsArea) {
+  // An L of three unit squares (clockwise, concave): each square holds a third of the members.
+  sphflood::scene::Scene sc;
+  sc.set("ensemble.source_polygon", "0,0; 0,2; 1,2; 1,1; 2,1; 2,0", "test");
+  sc.set("ensemble.members", "3000", "test");
+  const auto plan = sphflood::ensemble::parse_plan(sc);
+  ASSERT_EQ(plan.dimensions(), 2u);
+  const auto members = sphflood::ensemble::sample_members(plan);
+  int upper = 0, right = 0;
+  for (const auto& mv : members) {
+    ASSERT_TRUE(in_polygon(plan.source_polygon, mv.source)) << mv.source.transpose();
+    upper += mv.source.y() > 1.0;
+    right += mv.source.x() > 1.0;
+  }
+  // The triangles straddle the squares' edges, so the squares are not strata: the bound is three
+  // binomial standard errors, sqrt(3000 / 3 * 2 / 3) = 25.8 (measured 984 and 992; 600 000 Monte
+  // Carlo points gave shares 0.3339 and 0.3332, standard error 0.0006).
+  std::printf("source polygon: %d of 3000 in the upper square, %d in the right one (1000 each exact)\n", upper, right);
+  EXPECT_NEAR(upper, 1000, 78);
+  EXPECT_NEAR(right, 1000, 78);
+}
+
+TEST(EnsembleSampling, SelfCrossingPolygonIsRefused) {
+  sphflood::scene::Scene sc;
+  sc.set("ensemble.source_polygon", "0,0; 2,2; 2,0; 0,2", "test");
+  try {
+    sphflood::ensemble::parse_plan(sc);
+    FAIL() << "a bowtie was accepted";
+  } catch (const sphflood::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("crosses itself"), std::string::npos) << e.what();
+  }
+  sc.set("ensemble.source_polygon", "", "test");
+  sc.set("ensemble.source_disc", "0,0,1", "test");
+  sc.set("ensemble.source_polygon", "0,0; 1,0; 0,1", "test");
+  EXPECT_THROW(sphflood::ensemble::parse_plan(sc), sphflood::InputError);  // both regions
 }
 
 }  // namespace
