@@ -251,7 +251,9 @@ int run_ensemble(const EnsembleRequest& request) {
     throw NumericalError("no ensemble member completed (" + std::to_string(failed.size()) +
                          " failed; members.csv and ensemble_summary.json say why)");
   }
+  const auto reduce_start = std::chrono::steady_clock::now();
   const ReductionResult red = reduce_members(in.dir, done, in.plan);
+  summary["reduction_wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - reduce_start).count();
   json maps = json::array();
   for (const auto& m : red.maps)
     maps.push_back({{"file", m.file},
