@@ -38,7 +38,7 @@ struct Maps {
   std::vector<std::vector<std::uint32_t>> depth_counts, conc_counts;  // per threshold
   std::vector<std::uint8_t> wet_any;
   std::vector<double> sum_max_conc;
-  std::vector<float> conc_q[3], arrival_q[3];
+  std::vector<float> conc_q[3], arrival_q[3], flood_q[3];
 };
 
 float to_cell(double v) { return std::isfinite(v) ? static_cast<float>(v) : io::kNodata; }
@@ -48,14 +48,15 @@ void reduce_block(const fs::path& dir, const std::vector<std::int64_t>& done, co
                   const terrain::GeoReference& grid, int row0, int rows, Maps& maps) {
   const std::size_t m = done.size(), cells = static_cast<std::size_t>(grid.width) * static_cast<std::size_t>(rows);
   const std::size_t offset = static_cast<std::size_t>(grid.width) * static_cast<std::size_t>(row0);
-  std::vector<std::vector<float>> depth(m), conc(m), arrival(m);
+  std::vector<std::vector<float>> depth(m), conc(m), arrival(m), flood(m);
   for (std::size_t i = 0; i < m; ++i) {
     const fs::path md = member_dir(dir, done[i]);
     depth[i] = io::read_raster_rows(md / "max_depth.tif", grid, row0, rows);
     conc[i] = io::read_raster_rows(md / "max_concentration.tif", grid, row0, rows);
     arrival[i] = io::read_raster_rows(md / "arrival_time.tif", grid, row0, rows);
+    flood[i] = io::read_raster_rows(md / "flood_arrival_time.tif", grid, row0, rows);
   }
-  std::vector<double> c(m), a(m);
+  std::vector<double> c(m), a(m), f(m);
   for (std::size_t k = 0; k < cells; ++k) {
     const std::size_t g = offset + k;
     bool wet = false;
@@ -66,6 +67,7 @@ void reduce_block(const fs::path& dir, const std::vector<std::int64_t>& done, co
       wet = wet || member_wet;
       c[i] = conc[i][k] != io::kNodata ? conc[i][k] : 0.0;
       a[i] = arrival[i][k] != io::kNodata ? arrival[i][k] : kInf;
+      f[i] = flood[i][k] != io::kNodata ? flood[i][k] : kInf;
       sum += c[i];
       for (std::size_t t = 0; t < plan.depth_thresholds.size(); ++t)
         maps.depth_counts[t][g] += member_wet && d > plan.depth_thresholds[t];
@@ -77,9 +79,11 @@ void reduce_block(const fs::path& dir, const std::vector<std::int64_t>& done, co
     if (!wet) continue;
     std::sort(c.begin(), c.end());
     std::sort(a.begin(), a.end());
+    std::sort(f.begin(), f.end());
     for (int q = 0; q < 3; ++q) {
       maps.conc_q[q][g] = to_cell(quantile_sorted(c, kQuantiles[q]));
       maps.arrival_q[q][g] = to_cell(quantile_sorted(a, kQuantiles[q]));
+      maps.flood_q[q][g] = to_cell(quantile_sorted(f, kQuantiles[q]));
     }
   }
 }
@@ -139,9 +143,10 @@ ReductionResult reduce_members(const fs::path& dir, const std::vector<std::int64
   for (int q = 0; q < 3; ++q) {
     maps.conc_q[q].assign(cells, io::kNodata);
     maps.arrival_q[q].assign(cells, io::kNodata);
+    maps.flood_q[q].assign(cells, io::kNodata);
   }
-  // Three float envelopes of every member per row of a block.
-  const std::size_t row_bytes = static_cast<std::size_t>(grid.width) * done.size() * 3 * sizeof(float);
+  // Four float envelopes of every member per row of a block.
+  const std::size_t row_bytes = static_cast<std::size_t>(grid.width) * done.size() * 4 * sizeof(float);
   const int rows_per_block =
       static_cast<int>(std::clamp<std::size_t>(memory_bytes / std::max<std::size_t>(row_bytes, 1), 1,
                                                static_cast<std::size_t>(grid.height)));
@@ -180,6 +185,9 @@ ReductionResult reduce_members(const fs::path& dir, const std::vector<std::int64
               io::ColourRamp::kConcentration, 0.0, -1.0, result);
     write_map(dir, std::string("arrival_time_") + kQuantileNames[q], grid, maps.arrival_q[q],
               {std::string("ensemble ") + kQuantileNames[q] + " of the pollutant arrival time", "s"},
+              io::ColourRamp::kTime, 0.0, -1.0, result);
+    write_map(dir, std::string("flood_arrival_time_") + kQuantileNames[q], grid, maps.flood_q[q],
+              {std::string("ensemble ") + kQuantileNames[q] + " of the flood arrival time", "s"},
               io::ColourRamp::kTime, 0.0, -1.0, result);
   }
   if (reduce_gauges(dir, done)) result.files.push_back("gauges_quantiles.csv");

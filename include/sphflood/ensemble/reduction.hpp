@@ -40,9 +40,10 @@ struct ReductionResult {
 // Reduces the members `done` (completed, ascending) of the ensemble in `dir` into its maps:
 // p_depth_gt_<d>.tif, p_concentration_gt_<C>.tif (share of members whose max exceeds the
 // threshold, strictly; nodata where no member was wet), mean_max_concentration.tif,
-// max_concentration_p10/p50/p90.tif and arrival_time_p10/p50/p90.tif (type 7 quantiles; a dry
-// member counts as C = 0, one never reached as arrival +inf, nodata where the quantile is
-// inf), and gauges_quantiles.csv when the members have gauges. `memory_bytes` bounds a block.
+// max_concentration_p10/p50/p90.tif, arrival_time_p10/p50/p90.tif and
+// flood_arrival_time_p10/p50/p90.tif (type 7 quantiles; a dry member counts as C = 0, one never
+// reached as arrival +inf, nodata where the quantile is inf), and gauges_quantiles.csv when the
+// members have gauges. `memory_bytes` bounds a block.
 ReductionResult reduce_members(const std::filesystem::path& dir, const std::vector<std::int64_t>& done,
                                const EnsemblePlan& plan, std::size_t memory_bytes = std::size_t{256} << 20);
 

@@ -56,7 +56,8 @@ TEST(EnsembleCli, MembersMapsAndResume) {
   // The maps on the members' grid and CRS; probabilities are multiples of 1/4.
   const auto member = read_raster(out / "members" / "m000000" / "max_depth.tif");
   for (const char* name : {"p_depth_gt_0.05.tif", "p_depth_gt_0.3.tif", "p_concentration_gt_0.02.tif",
-                           "mean_max_concentration.tif", "max_concentration_p50.tif", "arrival_time_p90.tif"}) {
+                           "mean_max_concentration.tif", "max_concentration_p50.tif", "arrival_time_p90.tif",
+                           "flood_arrival_time_p50.tif"}) {
     const auto map = read_raster(out / name);
     ASSERT_EQ(map.values.size(), member.values.size()) << name;
     EXPECT_EQ(map.gt, member.gt) << name;

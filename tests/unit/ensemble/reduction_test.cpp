@@ -46,6 +46,8 @@ void write_member(const fs::path& dir, std::int64_t member, const RasterSpec& s,
   sphflood::testing::write_raster(md / "max_depth.tif", s, nd(depth));
   sphflood::testing::write_raster(md / "max_concentration.tif", s, nd(conc));
   sphflood::testing::write_raster(md / "arrival_time.tif", s, nd(arrival));
+  // The flood arrives where the pollutant does, 1 s before it (for the flood quantiles).
+  sphflood::testing::write_raster(md / "flood_arrival_time.tif", s, nd([arrival](int c, int r) { return arrival(c, r) - 1.0; }));
 }
 
 std::vector<float> values(const fs::path& path) {
@@ -81,6 +83,7 @@ TEST(EnsembleReduction, CountsQuantilesAndMeanCellByCell) {
   const auto mean = values(dir / "mean_max_concentration.tif");
   const auto c50 = values(dir / "max_concentration_p50.tif");
   const auto a10 = values(dir / "arrival_time_p10.tif"), a90 = values(dir / "arrival_time_p90.tif");
+  const auto f10 = values(dir / "flood_arrival_time_p10.tif");
   ASSERT_EQ(pd.size(), 12u);
   for (int row = 0; row < 3; ++row)
     for (int col = 0; col < 4; ++col) {
@@ -97,6 +100,7 @@ TEST(EnsembleReduction, CountsQuantilesAndMeanCellByCell) {
       EXPECT_FLOAT_EQ(c50[k], row == 0 ? 2.0f : 0.0f);
       // Arrivals {10, 20, 30, 40, inf}: P10 = 14 (type 7), P90 between 40 and inf: never (nodata).
       EXPECT_FLOAT_EQ(a10[k], row == 0 ? 14.0f : float(kNodata));
+      EXPECT_FLOAT_EQ(f10[k], row == 0 ? 13.0f : float(kNodata));
       EXPECT_EQ(a90[k], kNodata);
     }
   // The largest cell and its standard error sqrt(p (1 - p) / M).
@@ -116,6 +120,7 @@ TEST(EnsembleReduction, CountsQuantilesAndMeanCellByCell) {
   const ReductionResult rb = reduce_members(again, done, plan, 1);
   EXPECT_EQ(rb.rows_per_block, 1);
   EXPECT_EQ(r.rows_per_block, 3);
+  EXPECT_EQ(r.files.size(), 12u);  // 2 probabilities, the mean, 3 x 3 quantiles; no gauges here
   for (const auto& f : r.files) EXPECT_EQ(values(dir / f), values(again / f)) << f;
 }
 
