@@ -131,6 +131,43 @@ TEST(EnsembleCli, FailedMembersAreRecordedAndExcluded) {
     }
 }
 
+TEST(EnsembleCli, IdenticalMembersGiveTheirOwnMaps) {
+  // Three members drawing the one value of a choice are the same forecast: every probability is
+  // 0 or 1 as that forecast's envelope exceeds the threshold, and the mean and quantiles of max C
+  // are its max C (3 x / 3 is exact in double for a float x).
+  const fs::path dir = sphflood::testing::fresh_dir("ensemble_cli_same"), out = dir / "ens";
+  const fs::path scene = sphflood::testing::write_ensemble_scene(
+      dir, "[ensemble]\nmembers = 3\nvary = \"roughness=choice(0.03)\"\ndepth_thresholds_m = \"0.5\"\n"
+           "concentration_thresholds = \"0.1\"\n");
+  const CliResult r = run_cli("ensemble --scene " + scene.string() + " --out " + out.string() + " --threads 1", 300);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const fs::path m0 = out / "members" / "m000000";
+  const auto depth = read_raster(m0 / "max_depth.tif").values, conc = read_raster(m0 / "max_concentration.tif").values;
+  const auto arrival = read_raster(m0 / "arrival_time.tif").values;
+  const auto pd = read_raster(out / "p_depth_gt_0.5.tif").values, pc = read_raster(out / "p_concentration_gt_0.1.tif").values;
+  const auto mean = read_raster(out / "mean_max_concentration.tif").values;
+  const auto c10 = read_raster(out / "max_concentration_p10.tif").values;
+  const auto a90 = read_raster(out / "arrival_time_p90.tif").values;
+  ASSERT_EQ(pd.size(), depth.size());
+  int deep = 0, polluted = 0;
+  for (std::size_t k = 0; k < depth.size(); ++k) {
+    if (depth[k] == -9999.0f) {
+      EXPECT_EQ(pd[k], -9999.0f) << k;
+      continue;
+    }
+    const float c = conc[k] == -9999.0f ? 0.0f : conc[k];
+    EXPECT_EQ(pd[k], depth[k] > 0.5f ? 1.0f : 0.0f) << k;
+    EXPECT_EQ(pc[k], c > 0.1f ? 1.0f : 0.0f) << k;
+    EXPECT_EQ(mean[k], c) << k;
+    EXPECT_EQ(c10[k], c) << k;
+    EXPECT_EQ(a90[k], arrival[k]) << k;
+    deep += pd[k] == 1.0f;
+    polluted += pc[k] == 1.0f;
+  }
+  EXPECT_GT(deep, 10);
+  EXPECT_GT(polluted, 10);
+}
+
 TEST(EnsembleCli, BadPlanIsRefusedBeforeAnythingRuns) {
   const fs::path dir = sphflood::testing::fresh_dir("ensemble_cli_bad"), out = dir / "ens";
   const fs::path scene = sphflood::testing::write_ensemble_scene(dir, "[ensemble]\nmembers = 50\nvary = \"roughness=normal(0.03,0.02)\"\n");
