@@ -15,6 +15,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
@@ -34,6 +35,7 @@
 #include "sphflood/io/envelopes.hpp"
 #include "sphflood/io/field_sampler.hpp"
 #include "sphflood/io/hazard.hpp"
+#include "sphflood/io/receptor_geopackage.hpp"
 #include "sphflood/io/netcdf_stack.hpp"
 #include "sphflood/io/particle_snapshot.hpp"
 #include "sphflood/io/quicklook.hpp"
@@ -93,7 +95,9 @@ class Forecast {
   void write_outputs(double t);
   void write_particles(const std::string& tag, double t) const;
   void write_envelopes();
-  void write_project();
+  void restyle_snapshots();
+  void write_results_so_far(const std::string& note);
+  void write_project(const std::string& note);
   void quicklook(const fs::path& png, const io::RasterGrid& field, const std::string& title,
                  const std::string& name, double c_top) const;
   void write_summary(const std::string& status, const std::string& reason);
@@ -125,6 +129,13 @@ class Forecast {
   std::optional<ReceptorMonitor> receptors_;
   std::optional<io::NetcdfStack> netcdf_;  // forecast.nc, a record per output time (output.netcdf)
   std::vector<double> outputs_written_;
+  // Per snapshot series (concentration, depth, speed): its colour ramp and the largest top of
+  // its snapshots' ranges, so that every frame of the series is styled on one range at the end.
+  struct SeriesStyle {
+    io::ColourRamp ramp = io::ColourRamp::kDepth;
+    double top = 0.0;
+  };
+  std::map<std::string, SeriesStyle> series_style_;
   std::vector<double> refine_per_output_;  // splits, merges per output interval (pairs)
   long next_output_ = 0;  // index k of the next output time k * every
   double wall_before_ = 0.0;  // s spent in earlier sessions of a resumed run
@@ -148,15 +159,23 @@ io::ParticleFields Forecast::fields() const {
   return {s(p.x), s(p.y), s(p.mass), s(p.rho), s(p.h), s(p.h0), s(p.u_full), s(p.v_full), s(p.conc), s(p.bed)};
 }
 
+// The colour ramp of a snapshot series: concentration's for C, the depth ramp for depth and speed.
+io::ColourRamp series_ramp(const std::string& name) {
+  return name.rfind("concentration", 0) == 0 ? io::ColourRamp::kConcentration : io::ColourRamp::kDepth;
+}
+
 // Every step: envelopes and hazard on the output grid, gauge maxima, receptors, extremes of C.
 void Forecast::observe(double t) {
   const swe::PhaseTimer timer(phases_.observers);
   const auto f = fields();
   // The envelopes fold in each strip of the grid as soon as it is sampled, in the same team.
-  grid_->sample(f, [&](std::span<const std::size_t> cells) {
-    envelopes_->update(*grid_, cells, t);
-    hazard_->update(*grid_, cells);
-  });
+  grid_->sample(
+      f,
+      [&](std::span<const std::size_t> cells) {
+        envelopes_->update(*grid_, cells, t);
+        hazard_->update(*grid_, cells);
+      },
+      io::GridSampler::Fields::kEnvelopes);
   gauges_->track(f, t);
   receptors_->track(*grid_, f, t);
   // min and max are exact, so the reduction gives the same extremes for any thread count.
@@ -171,6 +190,8 @@ void Forecast::observe(double t) {
 void Forecast::write_outputs(double t) {
   const swe::PhaseTimer timer(phases_.outputs);
   const std::string tag = time_tag_(t);
+  // The step's sample again, with the velocity the rasters need (same particles, same sums).
+  grid_->sample(fields(), {}, io::GridSampler::Fields::kWithVelocity);
   const auto& g = *grid_;
   io::RasterGrid depth, speed, u, v, conc;
   depth.geo = speed.geo = u.geo = v.geo = conc.geo = in_.grid;
@@ -194,6 +215,11 @@ void Forecast::write_outputs(double t) {
   // The rasters and the quick look with GDAL side by side; then forecast.nc and the particle
   // snapshot on this thread (the HDF5 library under both is not built for threads).
   const auto depth_top = io::value_range(depth).second, speed_top = io::value_range(speed).second;
+  for (const auto& [name, top] : {std::pair{"concentration", c_top}, {"depth", depth_top}, {"speed", speed_top}}) {
+    SeriesStyle& style = series_style_[name];
+    style.ramp = series_ramp(name);
+    style.top = std::max(style.top, top);
+  }
   const bool particles = sc_.boolean("output.particles");
   std::vector<std::function<void()>> jobs;
   if (sc_.boolean("output.snapshots"))
@@ -339,6 +365,7 @@ void Forecast::write_envelopes() {
   if (!receptors_->empty()) {
     receptors_->write_json(out_ / "receptors.json");
     receptors_->write_csv(out_ / "receptors.csv");
+    io::write_receptor_geopackage(out_ / "receptors.gpkg", in_.grid.crs_wkt, receptors_->points());
   }
   if (!gauges_->empty()) {
     gauges_->write_csv(out_ / "gauges.csv");
@@ -346,14 +373,35 @@ void Forecast::write_envelopes() {
   }
 }
 
-// forecast.qgz with dem.tif (output.qgis_project), once every file the project shows is written.
-void Forecast::write_project() {
+// Every snapshot's .qml on its series' common range [0, largest top], so that a colour means
+// the same value in every frame the time slider plays (each was written with its own range).
+void Forecast::restyle_snapshots() {
+  const swe::PhaseTimer timer(phases_.outputs);
+  for (const auto& [name, style] : series_style_)
+    for (const double t : outputs_written_) {
+      const fs::path path = out_ / (name + "_" + time_tag_(t) + ".tif");
+      if (fs::exists(path)) io::write_qml(path, style.ramp, 0.0, style.top > 0.0 ? style.top : 1.0);
+    }
+}
+
+// A run that stops early (interrupted, or a numerical failure) keeps what it computed: the
+// envelopes up to its last good step, the snapshots on one range, and forecast.qgz titled with
+// `note`. A completed or resumed run writes them again at its end.
+void Forecast::write_results_so_far(const std::string& note) {
+  write_envelopes();
+  restyle_snapshots();
+  write_project(note);
+}
+
+// forecast.qgz with dem.tif (output.qgis_project), once every file the project shows is written;
+// `note` (empty for a completed run) goes into the project's title.
+void Forecast::write_project(const std::string& note) {
   if (!sc_.boolean("output.qgis_project")) return;
   const swe::PhaseTimer timer(phases_.outputs);
   // Without snapshot rasters (output.snapshots = false) the project has no time series to show.
   const std::vector<double> series = sc_.boolean("output.snapshots") ? outputs_written_ : std::vector<double>{};
   detail::write_forecast_project(out_, {&in_.dem, in_.grid, &envelopes_->max_depth(), series, time_tag_,
-                                        in_.every, in_.start_s, !gauges_->empty()});
+                                        in_.every, in_.start_s, !gauges_->empty(), !receptors_->empty(), note});
 }
 
 nlohmann::json Forecast::record() const {
@@ -538,6 +586,7 @@ void Forecast::checkpoint() {
   r.scalars["run/dt_max"] = dt_max_;
   r.scalars["run/c_min"] = c_min_;
   r.scalars["run/c_max"] = c_max_;
+  for (const auto& [name, style] : series_style_) r.scalars["run/series_top/" + name] = style.top;
   r.scalars["run/initial_water"] = initial_water_;
   r.integers["run/initial_particles"] = {static_cast<std::int64_t>(initial_particles_)};
   const integrate::PhaseTimes solver = solver_phases();
@@ -563,6 +612,10 @@ void Forecast::restore() {
   dt_max_ = r.scalar("run/dt_max");
   c_min_ = r.scalar("run/c_min");
   c_max_ = r.scalar("run/c_max");
+  // The snapshot series' ranges so far (absent from checkpoints before 2026-12-25: restyled
+  // from the snapshots written after the resume).
+  for (const auto& [key, top] : r.scalars)
+    if (key.rfind("run/series_top/", 0) == 0) series_style_[key.substr(15)] = {series_ramp(key.substr(15)), top};
   initial_water_ = r.scalar("run/initial_water");
   initial_particles_ = static_cast<std::size_t>(r.integer("run/initial_particles"));
   sim_->reset_phase_times();
@@ -716,6 +769,7 @@ int Forecast::run(bool resume) {
           }
           checkpoint();
           netcdf_.reset();  // closed under its temporary name, for --resume to extend
+          write_results_so_far("interrupted at t = " + format_number(sim_->time(), 8) + " s");
           write_summary("interrupted", "stopped by a signal after the step to t = " + format_number(sim_->time(), 10) +
                                            " s; continue with --resume " + out_.string());
           progress.finish();
@@ -732,6 +786,7 @@ int Forecast::run(bool resume) {
     const std::string snapshot = write_last_good();
     try {
       finish_netcdf();
+      write_results_so_far("failed after t = " + format_number(std::max(last_good_.t, 0.0), 8) + " s");
     } catch (const Error&) {  // the numerical failure is the one to report
     }
     write_summary("failed", std::string(e.what()) + snapshot);
@@ -748,7 +803,8 @@ int Forecast::run(bool resume) {
   progress.finish();
   write_envelopes();
   finish_netcdf();
-  write_project();
+  restyle_snapshots();
+  write_project("");
   write_summary("completed", "");
   std::error_code ec;
   fs::remove(out_ / "checkpoint.h5", ec);

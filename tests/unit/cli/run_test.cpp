@@ -128,6 +128,20 @@ TEST_F(Run, WritesGeoreferencedBoundedOutputsWithClosedBalances) {
     }
     EXPECT_GT(wet, 100u) << t;
   }
+  // Each snapshot series is styled on one range, [0, the largest value of its snapshots], so a
+  // colour of the time slider means one depth (speed, C) in every frame.
+  for (const char* series : {"depth", "speed"}) {
+    float top = 0.0f;
+    for (const char* t : {"t000000", "t000020", "t000040"})
+      for (const float v : read(out_ / (std::string(series) + "_" + t + ".tif")).values) top = std::max(top, v);
+    for (const char* t : {"t000000", "t000020", "t000040"}) {
+      std::ifstream qml(out_ / (std::string(series) + "_" + t + ".qml"));
+      const std::string text((std::istreambuf_iterator<char>(qml)), std::istreambuf_iterator<char>());
+      const auto at = text.find("classificationMax=\"");
+      ASSERT_NE(at, std::string::npos) << series << t;
+      EXPECT_NEAR(std::stod(text.substr(at + 19)), top, 1e-5 * top) << series << " " << t;
+    }
+  }
   // Nothing wet on the building's nodata cells.
   const Raster dmax = read(out_ / "max_depth.tif");
   for (std::size_t k = 0; k < dem.values.size(); ++k) {
@@ -243,6 +257,11 @@ TEST_F(Run, InterruptedAndResumedRunEqualsTheUninterruptedOne) {
   EXPECT_FALSE(fs::exists(b / "concentration_t000040.tif"));
   EXPECT_FALSE(fs::exists(b / "forecast.nc"));  // under its temporary name until the run completes
   EXPECT_TRUE(fs::exists(b / ".forecast.nc.partial"));
+  // What it computed is kept: the envelopes up to 25 s and a project that says so.
+  EXPECT_TRUE(fs::exists(b / "max_depth.tif"));
+  EXPECT_TRUE(fs::exists(b / "forecast.qgz"));
+  const Raster early = read(b / "flood_arrival_time.tif");
+  for (const float v : early.values) ASSERT_TRUE(v == -9999.0f || v <= 25.0f + 1.0f) << v;  // no arrival after the stop
   const Result resumed = run("--resume " + b.string() + " --quiet");
   ASSERT_EQ(resumed.code, 0) << resumed.output;
   EXPECT_EQ(summary(b)["status"], "completed");
@@ -307,6 +326,37 @@ TEST_F(Run, ReceptorsReportTheirPassageAndHazardEnvelopesAreWritten) {
   EXPECT_EQ(bank["duration_above_s"].get<double>(), 0.0);
   EXPECT_EQ(bank["threshold_kg_m3"].get<double>(), 0.5);
   EXPECT_EQ(summary(out_)["receptors"], j["receptors"]);
+  {  // receptors.gpkg: the points in the DEM's CRS, their results in the related table
+    GDALDataset* gpkg = static_cast<GDALDataset*>(
+        GDALOpenEx((out_ / "receptors.gpkg").c_str(), GDAL_OF_VECTOR, nullptr, nullptr, nullptr));
+    ASSERT_NE(gpkg, nullptr);
+    OGRLayer* points = gpkg->GetLayerByName("receptors");
+    OGRLayer* results = gpkg->GetLayerByName("receptor_results");
+    ASSERT_NE(points, nullptr);
+    ASSERT_NE(results, nullptr);
+    EXPECT_EQ(results->GetGeomType(), wkbNone);
+    ASSERT_EQ(points->GetFeatureCount(), 2);
+    std::unique_ptr<OGRFeature> first(points->GetNextFeature());
+    EXPECT_STREQ(first->GetFieldAsString("name"), "intake");
+    EXPECT_EQ(first->GetFieldAsInteger("reached"), 1);
+    EXPECT_FALSE(first->IsFieldSetAndNotNull(first->GetFieldIndex("area_m2")));  // a point
+    EXPECT_EQ(first->GetGeometryRef()->toPoint()->getX(), 500175.0);
+    EXPECT_EQ(first->GetGeometryRef()->toPoint()->getY(), 4400100.0);
+    std::vector<std::string> rows;
+    for (auto& row : *results) {
+      rows.push_back(row->GetFieldAsString("receptor"));
+      EXPECT_STREQ(row->GetFieldAsString("species"), "pollutant");
+      const bool reached = row->GetFieldAsInteger("reached") != 0;
+      EXPECT_EQ(reached, rows.back() == "intake");
+      // Times never reached are NULL; the intake's first time above is receptors.json's.
+      EXPECT_EQ(row->IsFieldSetAndNotNull(row->GetFieldIndex("first_above_s")), reached);
+      if (reached) {
+        EXPECT_EQ(row->GetFieldAsDouble("first_above_s"), up);
+      }
+    }
+    EXPECT_EQ(rows, (std::vector<std::string>{"intake", "bank"}));
+    GDALClose(gpkg);
+  }
   // The CSV: a header and a row per receptor, the never-reached one with empty times.
   std::ifstream csv(out_ / "receptors.csv");
   std::vector<std::string> rows;
