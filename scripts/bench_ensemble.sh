@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # Members per hour of `sphflood ensemble` on the real-valley scene (data_samples/lefthand_valley,
-# 17 m, 6 100 particles, DURATION s simulated), 1 rank x 2 threads against 2 ranks x 1 thread
+# SPACING m, 6 100 particles at 17 m, DURATION s simulated), 1 rank x 2 threads against 2 ranks x 1 thread
 # (mpirun); the maps of the two runs are compared bit for bit. Usage: bench_ensemble.sh [M] [DURATION]
+# [SPACING]: SPACING 5.5 with DURATION 8 is the real-valley bench scene of scripts/run_bench.sh
+# (55 000 particles).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 M=${1:-4}
 DURATION=${2:-60}
+SPACING=${3:-17}
 EXE=build/release/sphflood
 OUT=${BENCH_OUT:-$(mktemp -d)}
 mkdir -p "$OUT"
@@ -13,7 +16,7 @@ export OMP_WAIT_POLICY=PASSIVE
 # Open MPI refuses root unless told (CI containers run as root).
 if [ "$(id -u)" -eq 0 ]; then export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1; fi
 ARGS=(ensemble --scene data_samples/lefthand_valley/scene.toml --members "$M" --seed 1
-      --set "run.duration_s=$DURATION" --set "run.output_every_s=$DURATION"
+      --set "run.duration_s=$DURATION" --set "run.output_every_s=$DURATION" --set "fluid.spacing_m=$SPACING"
       --set "ensemble.vary=roughness=lognormal(0.035,0.2); transport.alpha_trans=uniform(0.3,0.9)"
       --set "ensemble.source_disc=464300,4447020,100" --quiet)
 # Members per hour of wall time, and per hour of CPU time (user + system of every process, from

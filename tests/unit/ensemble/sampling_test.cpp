@@ -90,14 +90,16 @@ TEST(EnsembleSampling, DistributionsHaveTheirMoments) {
     return std::sqrt(s / (v.size() - 1));
   };
   // Latin hypercube strata make the sample moments far tighter than Monte Carlo's 1/sqrt(M)
-  // (measured at M = 3000: mean errors below 1e-4 relative); the bounds leave a factor 10.
+  // (sd / sqrt(3000) = 0.027 for the normal mean). Measured at M = 3000: ln X mean off by 9e-6
+  // and sd by 1.6e-5, the normal mean by 2.4e-4 and sd by 1.9e-3, the uniform mean by 1e-6; the
+  // bounds leave a factor of about 10.
   std::vector<double> logs;
   for (double x : col[0]) logs.push_back(std::log(x));
-  EXPECT_NEAR(mean(logs), std::log(0.035), 2e-3);
-  EXPECT_NEAR(sd(logs), 0.3, 3e-3);
-  EXPECT_NEAR(mean(col[1]), 6.0, 1e-2);
-  EXPECT_NEAR(sd(col[1]), 1.5, 1.5e-2);
-  EXPECT_NEAR(mean(col[2]), 0.6, 1e-3);
+  EXPECT_NEAR(mean(logs), std::log(0.035), 1e-4);
+  EXPECT_NEAR(sd(logs), 0.3, 2e-4);
+  EXPECT_NEAR(mean(col[1]), 6.0, 2.5e-3);
+  EXPECT_NEAR(sd(col[1]), 1.5, 2e-2);
+  EXPECT_NEAR(mean(col[2]), 0.6, 1e-5);
   for (double x : col[2]) ASSERT_TRUE(x > 0.3 && x < 0.9);
   // choice: every value exactly M/3 times (one stratum third each).
   for (double v : {0.1, 0.2, 0.3}) EXPECT_EQ(std::count(col[3].begin(), col[3].end(), v), m / 3) << v;
