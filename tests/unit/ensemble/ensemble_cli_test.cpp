@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -166,6 +167,35 @@ TEST(EnsembleCli, IdenticalMembersGiveTheirOwnMaps) {
   }
   EXPECT_GT(deep, 10);
   EXPECT_GT(polluted, 10);
+}
+
+TEST(EnsembleCli, InterruptedEnsembleResumesToTheUninterruptedMaps) {
+  // Ctrl-C (SIGINT) 1.5 s into an ensemble of 60 short members (0.07-0.3 s each): exit 130, the
+  // summary says interrupted with members missing, and --resume completes it with the maps of an
+  // ensemble that was never interrupted.
+  const fs::path dir = sphflood::testing::fresh_dir("ensemble_cli_interrupt");
+  const fs::path scene = sphflood::testing::write_ensemble_scene(
+      dir, "[ensemble]\nmembers = 60\nvary = \"roughness=uniform(0.02,0.05)\"\n");
+  const std::string args = " ensemble --scene " + scene.string() + " --threads 1 --quiet --out ";
+  const fs::path code_file = dir / "code.txt";
+  const std::string cmd = "bash -c '" + std::string(SPHFLOOD_EXE) + args + (dir / "cut").string() +
+                          " & pid=$!; sleep 1.5; kill -INT $pid; wait $pid; echo $? > " + code_file.string() + "'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(read_text(code_file), "130\n");
+  const auto cut = read_json(dir / "cut" / "ensemble_summary.json");
+  EXPECT_EQ(cut["status"], "interrupted");
+  EXPECT_GT(cut["members_missing"].get<int>(), 0);
+  EXPECT_FALSE(fs::exists(dir / "cut" / "p_depth_gt_0.1.tif"));
+  const CliResult resumed = run_cli("ensemble --resume " + (dir / "cut").string(), 300);
+  ASSERT_EQ(resumed.code, 0) << resumed.output;
+  EXPECT_EQ(read_json(dir / "cut" / "ensemble_summary.json")["members_done"], 60);
+  const CliResult whole = run_cli(args + (dir / "whole").string(), 300);
+  ASSERT_EQ(whole.code, 0) << whole.output;
+  for (const char* name : {"p_depth_gt_0.1.tif", "p_concentration_gt_0.01.tif", "mean_max_concentration.tif",
+                           "arrival_time_p50.tif"})
+    EXPECT_EQ(read_raster(dir / "cut" / name).values, read_raster(dir / "whole" / name).values) << name;
+  std::printf("interrupted with %d of 60 members missing; resumed to the uninterrupted maps\n",
+              cut["members_missing"].get<int>());
 }
 
 TEST(EnsembleCli, BadPlanIsRefusedBeforeAnythingRuns) {
