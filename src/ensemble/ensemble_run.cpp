@@ -161,6 +161,107 @@ json plan_record(const EnsemblePlan& plan) {
   return j;
 }
 
+// Runs the members of `todo` (on this rank, or as the farm hands them out); false when a member
+// was interrupted.
+bool run_members(const EnsembleInputs& in, const MemberFarm& farm, const std::vector<std::int64_t>& todo) {
+  bool interrupted = false;
+  const log::Level level = log::level();
+  farm.run(todo, [&](std::int64_t member) {
+    // The member's own log lines only when something is wrong; the ensemble prints one per member.
+    log::set_level(std::max(level, log::Level::kWarning));
+    const auto st = run_member(in, member);
+    log::set_level(level);
+    if (!st) {
+      interrupted = true;
+      return false;
+    }
+    const std::string where = farm.distributed() ? " (rank " + std::to_string(farm.rank().rank) + ")" : "";
+    if (st->status == "completed")
+      log::info("member " + std::to_string(member) + where + " completed in " + text::format_number(st->wall_s, 4) + " s");
+    else
+      log::warning("member " + std::to_string(member) + where + " failed (exit " + std::to_string(st->exit_code) +
+                   "), excluded: " + st->reason);
+    return true;
+  });
+  return !interrupted;
+}
+
+// Every member's recorded outcome: the completed ones (ascending), the failed ones with why,
+// the count still missing and the members' wall time over all sessions.
+struct Outcomes {
+  std::vector<std::int64_t> done;
+  json failed = json::array();
+  std::int64_t missing = 0;
+  double member_wall = 0.0;
+};
+
+Outcomes collect_outcomes(const EnsembleInputs& in) {
+  Outcomes o;
+  for (std::int64_t i = 0; i < in.plan.members; ++i) {
+    const auto st = read_member_status(in.dir, i);
+    if (!st) {
+      ++o.missing;
+      continue;
+    }
+    o.member_wall += st->wall_s;
+    if (st->status == "completed")
+      o.done.push_back(i);
+    else
+      o.failed.push_back({{"member", i}, {"exit_code", st->exit_code}, {"reason", st->reason}});
+  }
+  return o;
+}
+
+json maps_record(const ReductionResult& red) {
+  json maps = json::array();
+  for (const auto& m : red.maps)
+    maps.push_back({{"file", m.file},
+                    {"field", m.field},
+                    {"threshold", m.threshold},
+                    {"max_probability", m.max_p},
+                    {"cell", {{"col", m.col}, {"row", m.row}, {"x", m.x}, {"y", m.y}}},
+                    {"standard_error", m.standard_error}});
+  return maps;
+}
+
+// Rank 0 after the members: members.csv, the maps of the completed members, ensemble_summary.json.
+int finish(const EnsembleInputs& in, const MemberFarm& farm, bool interrupted,
+           std::chrono::steady_clock::time_point start) {
+  const Outcomes o = collect_outcomes(in);
+  run::detail::write_text_atomic(in.dir / "members.csv", members_csv(in));
+  json summary = {{"sphflood_version", kVersion},       {"scene", in.scene_file.string()},
+                  {"plan", plan_record(in.plan)},       {"ranks", farm.rank().size},
+                  {"members_done", o.done.size()},      {"members_failed", o.failed},
+                  {"members_missing", o.missing},       {"member_wall_time_s_total", o.member_wall}};
+  const auto write = [&](const char* status) {
+    summary["status"] = status;
+    summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    run::detail::write_text_atomic(in.dir / "ensemble_summary.json", summary.dump(2) + "\n");
+  };
+  if (interrupted || o.missing > 0) {
+    write("interrupted");
+    log::warning("ensemble interrupted with " + std::to_string(o.missing) + " member(s) still to run; continue with: "
+                 "sphflood ensemble --resume " + in.dir.string());
+    return kEnsembleInterrupted;
+  }
+  if (o.done.empty()) {
+    summary["reason"] = "no member completed";
+    write("failed");
+    throw NumericalError("no ensemble member completed (" + std::to_string(o.failed.size()) +
+                         " failed; members.csv and ensemble_summary.json say why)");
+  }
+  const auto reduce_start = std::chrono::steady_clock::now();
+  const ReductionResult red = reduce_members(in.dir, o.done, in.plan);
+  summary["reduction_wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - reduce_start).count();
+  summary["probability_maps"] = maps_record(red);
+  summary["files"] = red.files;
+  summary["reduction_rows_per_block"] = red.rows_per_block;
+  write("completed");
+  log::info("ensemble completed: " + std::to_string(o.done.size()) + " members, " + std::to_string(o.failed.size()) +
+            " failed; maps in " + in.dir.string());
+  return 0;
+}
+
 }  // namespace
 
 int run_ensemble(const EnsembleRequest& request) {
@@ -187,90 +288,9 @@ int run_ensemble(const EnsembleRequest& request) {
   if (root)
     log::info("ensemble of " + std::to_string(in.plan.members) + " members in " + in.dir.string() + ": " +
               std::to_string(todo.size()) + " to run on " + std::to_string(farm.rank().size) + " rank(s)");
-  bool interrupted = false;
-  const log::Level level = log::level();
-  farm.run(todo, [&](std::int64_t member) {
-    // The member's own log lines only when something is wrong; the ensemble prints one per member.
-    log::set_level(std::max(level, log::Level::kWarning));
-    const auto st = run_member(in, member);
-    log::set_level(level);
-    if (!st) {
-      interrupted = true;
-      return false;
-    }
-    const std::string where = farm.distributed() ? " (rank " + std::to_string(farm.rank().rank) + ")" : "";
-    if (st->status == "completed")
-      log::info("member " + std::to_string(member) + where + " completed in " + text::format_number(st->wall_s, 4) + " s");
-    else
-      log::warning("member " + std::to_string(member) + where + " failed (exit " + std::to_string(st->exit_code) +
-                   "), excluded: " + st->reason);
-    return true;
-  });
+  const bool interrupted = !run_members(in, farm, todo);
   if (!root) return interrupted ? kEnsembleInterrupted : 0;
-
-  // Rank 0: the record of every member, then the maps of those that completed.
-  std::vector<std::int64_t> done;
-  json failed = json::array();
-  std::int64_t missing = 0;
-  double member_wall = 0.0;
-  for (std::int64_t i = 0; i < in.plan.members; ++i) {
-    const auto st = read_member_status(in.dir, i);
-    if (!st) {
-      ++missing;
-      continue;
-    }
-    member_wall += st->wall_s;
-    if (st->status == "completed")
-      done.push_back(i);
-    else
-      failed.push_back({{"member", i}, {"exit_code", st->exit_code}, {"reason", st->reason}});
-  }
-  run::detail::write_text_atomic(in.dir / "members.csv", members_csv(in));
-  json summary = {{"sphflood_version", kVersion},
-                  {"scene", in.scene_file.string()},
-                  {"plan", plan_record(in.plan)},
-                  {"ranks", farm.rank().size},
-                  {"members_done", done.size()},
-                  {"members_failed", failed},
-                  {"members_missing", missing},
-                  {"member_wall_time_s_total", member_wall}};
-  const auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  if (interrupted || missing > 0) {
-    summary["status"] = "interrupted";
-    summary["wall_time_s"] = wall();
-    run::detail::write_text_atomic(in.dir / "ensemble_summary.json", summary.dump(2) + "\n");
-    log::warning("ensemble interrupted with " + std::to_string(missing) + " member(s) still to run; continue with: "
-                 "sphflood ensemble --resume " + in.dir.string());
-    return kEnsembleInterrupted;
-  }
-  if (done.empty()) {
-    summary["status"] = "failed";
-    summary["reason"] = "no member completed";
-    summary["wall_time_s"] = wall();
-    run::detail::write_text_atomic(in.dir / "ensemble_summary.json", summary.dump(2) + "\n");
-    throw NumericalError("no ensemble member completed (" + std::to_string(failed.size()) +
-                         " failed; members.csv and ensemble_summary.json say why)");
-  }
-  const auto reduce_start = std::chrono::steady_clock::now();
-  const ReductionResult red = reduce_members(in.dir, done, in.plan);
-  summary["reduction_wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - reduce_start).count();
-  json maps = json::array();
-  for (const auto& m : red.maps)
-    maps.push_back({{"file", m.file},
-                    {"field", m.field},
-                    {"threshold", m.threshold},
-                    {"max_probability", m.max_p},
-                    {"cell", {{"col", m.col}, {"row", m.row}, {"x", m.x}, {"y", m.y}}},
-                    {"standard_error", m.standard_error}});
-  summary["status"] = "completed";
-  summary["probability_maps"] = maps;
-  summary["files"] = red.files;
-  summary["reduction_rows_per_block"] = red.rows_per_block;
-  summary["wall_time_s"] = wall();
-  run::detail::write_text_atomic(in.dir / "ensemble_summary.json", summary.dump(2) + "\n");
-  log::info("ensemble completed: " + std::to_string(done.size()) + " members, " + std::to_string(failed.size()) +
-            " failed; maps in " + in.dir.string());
-  return 0;
+  return finish(in, farm, interrupted, start);
 }
 
 }  // namespace sphflood::ensemble
