@@ -267,7 +267,9 @@ void Forecast::write_outputs(double t) {
     style.top = std::max(style.top, top);
   }
   const bool particles = sc_.boolean("output.particles");
-  std::vector<std::function<void()>> jobs = {
+  std::vector<std::function<void()>> jobs;
+  if (sc_.boolean("output.snapshots"))
+    jobs = {
       [&] {
         write("concentration", conc, {pollutant_label() + " concentration", "kg m-3"}, io::ColourRamp::kConcentration,
               0.0, c_top);
@@ -291,10 +293,11 @@ void Forecast::write_outputs(double t) {
     SeriesStyle& style = series_style_["concentration_" + name];
     style.ramp = io::ColourRamp::kConcentration;
     style.top = std::max(style.top, top);
-    jobs.emplace_back([&, q, name, top] {
-      write("concentration_" + name, more[q], {name + " concentration", "kg m-3"}, io::ColourRamp::kConcentration,
-            0.0, top);
-    });
+    if (sc_.boolean("output.snapshots"))
+      jobs.emplace_back([&, q, name, top] {
+        write("concentration_" + name, more[q], {name + " concentration", "kg m-3"}, io::ColourRamp::kConcentration,
+              0.0, top);
+      });
     if (sc_.boolean("output.quicklooks"))
       jobs.emplace_back([&, q, name, top] {
         quicklook(out_ / ("concentration_" + name + "_" + tag + ".png"), more[q],
@@ -487,7 +490,9 @@ void Forecast::write_results_so_far(const std::string& note) {
 void Forecast::write_project(const std::string& note) {
   if (!sc_.boolean("output.qgis_project")) return;
   const swe::PhaseTimer timer(phases_.outputs);
-  detail::write_forecast_project(out_, {&in_.dem, in_.grid, &envelopes_->max_depth(), outputs_written_, time_tag_,
+  // Without snapshot rasters (output.snapshots = false) the project has no time series to show.
+  const std::vector<double> series = sc_.boolean("output.snapshots") ? outputs_written_ : std::vector<double>{};
+  detail::write_forecast_project(out_, {&in_.dem, in_.grid, &envelopes_->max_depth(), series, time_tag_,
                                         in_.every, in_.start_s, !gauges_->empty(), !receptors_->empty(),
                                         species_envelopes_->names(), note});
 }
