@@ -28,13 +28,26 @@ const GpkgField kSeriesFields[] = {{"gauge_fid", OFTInteger64},     {"gauge", OF
                                    {"concentration_kg_m3", OFTReal}};
 
 // The gauges layer and the series table into an open, empty dataset; false on any failure.
-bool write_layers(GDALDataset& ds, const std::string& crs_wkt, const std::vector<GaugePoint>& gauges) {
+bool add_real_field(OGRLayer& layer, const std::string& name) {
+  OGRFieldDefn defn(name.c_str(), OFTReal);
+  return layer.CreateField(&defn) == OGRERR_NONE;
+}
+
+bool write_layers(GDALDataset& ds, const std::string& crs_wkt, const std::vector<GaugePoint>& gauges,
+                  const std::vector<std::string>& species) {
   OGRSpatialReference srs;
   const bool has_crs = detail::import_crs(crs_wkt, srs);
   OGRLayer* points = ds.CreateLayer("gauges", has_crs ? &srs : nullptr, wkbPoint, nullptr);
   const char* attributes_only[] = {"ASPATIAL_VARIANT=GPKG_ATTRIBUTES", nullptr};
   OGRLayer* series = ds.CreateLayer("gauge_series", nullptr, wkbNone, const_cast<char**>(attributes_only));
-  if (!points || !series || !detail::add_fields(*points, kGaugeFields) || !detail::add_fields(*series, kSeriesFields)) return false;
+  if (!points || !series || !detail::add_fields(*points, kGaugeFields) || !detail::add_fields(*series, kSeriesFields))
+    return false;
+  std::vector<std::string> max_fields, series_fields;
+  for (const std::string& name : species) {
+    max_fields.push_back("max_concentration_" + name + "_kg_m3");
+    series_fields.push_back("concentration_" + name + "_kg_m3");
+    if (!add_real_field(*points, max_fields.back()) || !add_real_field(*series, series_fields.back())) return false;
+  }
   if (ds.StartTransaction() != OGRERR_NONE) return false;
   for (const GaugePoint& g : gauges) {
     OGRFeature point(points->GetLayerDefn());
@@ -44,6 +57,8 @@ bool write_layers(GDALDataset& ds, const std::string& crs_wkt, const std::vector
     set_real_or_null(point, "max_concentration_kg_m3", g.max_conc);
     set_real_or_null(point, "arrival_time_s", g.arrival);
     set_real_or_null(point, "flood_arrival_time_s", g.flood_arrival);
+    for (std::size_t q = 0; q < max_fields.size() && q < g.species_max.size(); ++q)
+      set_real_or_null(point, max_fields[q].c_str(), g.species_max[q]);
     point.SetGeometry(std::make_unique<OGRPoint>(g.x, g.y).get());
     if (points->CreateFeature(&point) != OGRERR_NONE) return false;
     for (const GaugeSeriesRow& r : g.rows) {
@@ -55,6 +70,8 @@ bool write_layers(GDALDataset& ds, const std::string& crs_wkt, const std::vector
       set_real_or_null(row, "depth_m", r.depth, r.wet);
       set_real_or_null(row, "speed_m_s", r.speed, r.wet);
       set_real_or_null(row, "concentration_kg_m3", r.conc, r.wet);
+      for (std::size_t q = 0; q < series_fields.size() && q < r.species_conc.size(); ++q)
+        set_real_or_null(row, series_fields[q].c_str(), r.species_conc[q], r.wet);
       if (series->CreateFeature(&row) != OGRERR_NONE) return false;
     }
   }
@@ -63,8 +80,10 @@ bool write_layers(GDALDataset& ds, const std::string& crs_wkt, const std::vector
 
 }  // namespace
 
-void write_gauge_geopackage(const fs::path& path, const std::string& crs_wkt, const std::vector<GaugePoint>& gauges) {
-  detail::write_geopackage(path, "the gauges", [&](GDALDataset& ds) { return write_layers(ds, crs_wkt, gauges); });
+void write_gauge_geopackage(const fs::path& path, const std::string& crs_wkt, const std::vector<GaugePoint>& gauges,
+                            const std::vector<std::string>& species) {
+  detail::write_geopackage(path, "the gauges",
+                           [&](GDALDataset& ds) { return write_layers(ds, crs_wkt, gauges, species); });
 }
 
 }  // namespace sphflood::io

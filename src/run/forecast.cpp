@@ -306,7 +306,11 @@ void Forecast::write_outputs(double t) {
   }
   run_jobs(jobs);
   // The record's index is the count of outputs before it, which a resumed run restores.
-  if (netcdf_) netcdf_->write(outputs_written_.size(), t, {depth.values, speed.values, u.values, v.values, conc.values});
+  if (netcdf_) {
+    std::vector<std::span<const float>> stack = {depth.values, speed.values, u.values, v.values, conc.values};
+    for (const auto& m : more) stack.emplace_back(m.values);
+    netcdf_->write(outputs_written_.size(), t, stack);
+  }
   if (particles) write_particles(tag, t);
   gauges_->record(fields(), t);
   outputs_written_.push_back(t);
@@ -336,19 +340,26 @@ void Forecast::write_particles(const std::string& tag, double t) const {
 }
 
 // The fields of forecast.nc, in the order write_outputs hands them over.
-std::vector<io::StackVariable> netcdf_variables() {
-  return {{"depth", "water depth", "m", ""},
-          {"speed", "flow speed", "m s-1", ""},
-          {"u", "flow velocity along x (grid east)", "m s-1", ""},
-          {"v", "flow velocity along y (grid north)", "m s-1", ""},
-          {"concentration", "pollutant concentration (mass per volume of water)", "kg m-3", ""}};
+// The fields of forecast.nc: the flow, the first species as `concentration`, and each further
+// species as `concentration_<name>`.
+std::vector<io::StackVariable> netcdf_variables(const std::vector<transport::Species>& species) {
+  std::vector<io::StackVariable> v = {
+      {"depth", "water depth", "m", ""},
+      {"speed", "flow speed", "m s-1", ""},
+      {"u", "flow velocity along x (grid east)", "m s-1", ""},
+      {"v", "flow velocity along y (grid north)", "m s-1", ""},
+      {"concentration", "pollutant concentration (mass per volume of water)", "kg m-3", ""}};
+  for (std::size_t q = 1; q < species.size(); ++q)
+    v.push_back({"concentration_" + species[q].name, species[q].name + " concentration (mass per volume of water)",
+                 "kg m-3", ""});
+  return v;
 }
 
 // forecast.nc: a new file, or on --resume the temporary one the interrupted session left.
 void Forecast::open_netcdf(bool resume) {
   if (!sc_.boolean("output.netcdf")) return;
   const swe::PhaseTimer timer(phases_.outputs);
-  netcdf_.emplace(out_ / "forecast.nc", in_.grid, netcdf_variables(),
+  netcdf_.emplace(out_ / "forecast.nc", in_.grid, netcdf_variables(in_.config.species),
                   in_.start_s, resume ? io::NetcdfStack::Mode::kAppend : io::NetcdfStack::Mode::kCreate);
 }
 

@@ -195,11 +195,18 @@ void GaugeRecorder::write_geopackage(const std::filesystem::path& path, const st
   std::vector<io::GaugePoint> points;
   for (std::size_t k = 0; k < gauges_.size(); ++k) {
     io::GaugePoint p{gauges_[k].name, gauges_[k].map.x(), gauges_[k].map.y(), bed_[k], max_level_[k],
-                     max_conc_[k],    arrival_[k],        flood_arrival_[k],  {}};
-    for (const Row& r : rows_[k]) p.rows.push_back({r.t, r.wet, r.depth, r.speed, r.conc});
+                     max_conc_[k],    arrival_[k],        flood_arrival_[k],  {},            {}};
+    const std::size_t ns = species_.size();
+    for (std::size_t i = 0; i < rows_[k].size(); ++i) {
+      const Row& r = rows_[k][i];
+      io::GaugeSeriesRow row{r.t, r.wet, r.depth, r.speed, r.conc, {}};
+      for (std::size_t q = 0; q < ns; ++q) row.species_conc.push_back(species_rows_[k][i * ns + q]);
+      p.rows.push_back(std::move(row));
+    }
+    for (std::size_t q = 0; q < ns; ++q) p.species_max.push_back(species_max_[k * ns + q]);
     points.push_back(std::move(p));
   }
-  io::write_gauge_geopackage(path, crs_wkt, points);
+  io::write_gauge_geopackage(path, crs_wkt, points, species_);
 }
 
 void GaugeRecorder::save(StateRecord& r) const {

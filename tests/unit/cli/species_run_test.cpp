@@ -2,10 +2,12 @@
 // its own files (name in file and band), ledger and receptor thresholds, and an interrupted and
 // resumed run equal to the uninterrupted one.
 #include <gdal_priv.h>
+#include <ogrsf_frmts.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "../io/test_rasters.hpp"
@@ -107,6 +109,20 @@ TEST_F(SpeciesRun, EachSpeciesHasItsFilesLedgerAndReceptorPassage) {
   for (const float v : product.values)
     if (v != static_cast<float>(product.nodata)) top = std::max(top, v);
   EXPECT_GT(top, 0.0f);
+  {  // forecast.nc holds the product as concentration_product, a band per output equal to its GeoTIFF
+    const std::string name = "NETCDF:\"" + (out / "forecast.nc").string() + "\":concentration_product";
+    GDALDataset* nc = static_cast<GDALDataset*>(GDALOpen(name.c_str(), GA_ReadOnly));
+    ASSERT_NE(nc, nullptr);
+    ASSERT_EQ(nc->GetRasterCount(), 3);  // t = 0, 20, 40 s
+    const auto tif = sphflood::testing::read_raster(out / "concentration_product_t000040.tif");
+    std::vector<float> band(tif.values.size());
+    ASSERT_EQ(nc->GetRasterBand(3)->RasterIO(GF_Read, 0, 0, nc->GetRasterXSize(), nc->GetRasterYSize(), band.data(),
+                                             nc->GetRasterXSize(), nc->GetRasterYSize(), GDT_Float32, 0, 0),
+              CE_None);
+    EXPECT_EQ(band, tif.values);
+    EXPECT_STREQ(nc->GetRasterBand(3)->GetMetadataItem("units"), "kg m-3");
+    GDALClose(nc);
+  }
 
   // summary.json: per species, a ledger that closes with the decayed and produced mass.
   const auto j = sphflood::testing::read_summary(out);
@@ -132,6 +148,25 @@ TEST_F(SpeciesRun, EachSpeciesHasItsFilesLedgerAndReceptorPassage) {
   }
   EXPECT_EQ(header, "time_s,gauge,x,y,depth_m,speed_m_s,concentration_kg_m3,concentration_product_kg_m3");
   EXPECT_NE(summary_header.find(",max_concentration_product_kg_m3"), std::string::npos) << summary_header;
+  {  // gauges.gpkg: the same columns, a wet row with the product's C, the maximum on the point
+    GDALDataset* gpkg = static_cast<GDALDataset*>(
+        GDALOpenEx((out / "gauges.gpkg").c_str(), GDAL_OF_VECTOR, nullptr, nullptr, nullptr));
+    ASSERT_NE(gpkg, nullptr);
+    OGRLayer* points = gpkg->GetLayerByName("gauges");
+    OGRLayer* series = gpkg->GetLayerByName("gauge_series");
+    ASSERT_NE(points, nullptr);
+    ASSERT_NE(series, nullptr);
+    ASSERT_GE(series->GetLayerDefn()->GetFieldIndex("concentration_product_kg_m3"), 0);
+    std::unique_ptr<OGRFeature> g(points->GetNextFeature());
+    ASSERT_GE(g->GetFieldIndex("max_concentration_product_kg_m3"), 0);
+    double largest = 0.0;
+    for (auto& row : *series)
+      if (row->GetFieldAsInteger("wet"))
+        largest = std::max(largest, row->GetFieldAsDouble("concentration_product_kg_m3"));
+    EXPECT_GT(largest, 0.0);
+    EXPECT_GE(g->GetFieldAsDouble("max_concentration_product_kg_m3"), largest);
+    GDALClose(gpkg);
+  }
 
   // receptors.json: the intake per species, the product with its own threshold.
   std::ifstream in(out / "receptors.json");
