@@ -123,13 +123,11 @@ std::string describe(const OpenBoundarySpec& s) {
 }  // namespace
 
 std::vector<OpenBoundarySpec> load_open_boundaries(const fs::path& scene_file) {
-  toml::table root;
-  std::vector<OpenBoundarySpec> specs;
-  int k = 0;
-  for (const auto& t : detail::array_of_tables(scene_file, "open_boundary", root))
-    specs.push_back(read_boundary(TableReader(*t.table, t.where), "open boundary " + std::to_string(++k),
-                                  scene_file.parent_path()));
-  return specs;
+  return detail::read_array_of_tables<OpenBoundarySpec>(
+      scene_file, "open_boundary", [&](const detail::LocatedTable& t, int k) {
+        return read_boundary(TableReader(*t.table, t.where), "open boundary " + std::to_string(k),
+                             scene_file.parent_path());
+      });
 }
 
 OpenBoundarySpec parse_inflow_flag(const std::string& text) {

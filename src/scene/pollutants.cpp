@@ -70,11 +70,8 @@ PollutantSpec read_pollutant(const toml::table& table, const std::string& where)
 }  // namespace
 
 std::vector<PollutantSpec> load_pollutants(const fs::path& scene_file) {
-  toml::table root;
-  std::vector<PollutantSpec> specs;
-  for (const auto& t : detail::array_of_tables(scene_file, "pollutant", root))
-    specs.push_back(read_pollutant(*t.table, t.where));
-  return specs;
+  return detail::read_array_of_tables<PollutantSpec>(
+      scene_file, "pollutant", [](const detail::LocatedTable& t, int) { return read_pollutant(*t.table, t.where); });
 }
 
 std::vector<transport::Species> resolve_pollutants(const std::vector<PollutantSpec>& specs, double temperature_c) {

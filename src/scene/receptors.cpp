@@ -75,11 +75,8 @@ ReceptorSpec read_receptor(const toml::table& table, const std::string& where) {
 }  // namespace
 
 std::vector<ReceptorSpec> load_receptors(const fs::path& scene_file) {
-  toml::table root;
-  std::vector<ReceptorSpec> specs;
-  for (const auto& t : detail::array_of_tables(scene_file, "receptor", root))
-    specs.push_back(read_receptor(*t.table, t.where));
-  return specs;
+  return detail::read_array_of_tables<ReceptorSpec>(
+      scene_file, "receptor", [](const detail::LocatedTable& t, int) { return read_receptor(*t.table, t.where); });
 }
 
 ReceptorSpec parse_receptor_flag(const std::string& text_value) {

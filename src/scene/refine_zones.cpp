@@ -50,12 +50,10 @@ RefineZoneSpec read_zone(const toml::table& table, const std::string& where, con
 }  // namespace
 
 std::vector<RefineZoneSpec> load_refine_zones(const fs::path& scene_file) {
-  toml::table root;
-  std::vector<RefineZoneSpec> specs;
-  int k = 0;
-  for (const auto& t : detail::array_of_tables(scene_file, "refine_zone", root))
-    specs.push_back(read_zone(*t.table, t.where, "refine_zone " + std::to_string(++k), scene_file.parent_path()));
-  return specs;
+  return detail::read_array_of_tables<RefineZoneSpec>(
+      scene_file, "refine_zone", [&](const detail::LocatedTable& t, int k) {
+        return read_zone(*t.table, t.where, "refine_zone " + std::to_string(k), scene_file.parent_path());
+      });
 }
 
 std::vector<refine::RefinementZone> resolve_refine_zones(const std::vector<RefineZoneSpec>& specs,

@@ -191,12 +191,9 @@ std::string map_point(const Vec2& p) {
 }  // namespace
 
 std::vector<SourceSpec> load_sources(const fs::path& scene_file) {
-  toml::table root;
-  std::vector<SourceSpec> specs;
-  int k = 0;
-  for (const auto& t : detail::array_of_tables(scene_file, "source", root))
-    specs.push_back(read_source(*t.table, t.where, "source " + std::to_string(++k), scene_file.parent_path()));
-  return specs;
+  return detail::read_array_of_tables<SourceSpec>(scene_file, "source", [&](const detail::LocatedTable& t, int k) {
+    return read_source(*t.table, t.where, "source " + std::to_string(k), scene_file.parent_path());
+  });
 }
 
 SourceSpec parse_source_flag(const std::string& text_value) {

@@ -31,6 +31,16 @@ struct LocatedTable {
 std::vector<LocatedTable> array_of_tables(const std::filesystem::path& scene_file, const std::string& key,
                                           toml::table& root);
 
+// Every [[key]] table of `scene_file` as `read(table, k)` makes it, k = 1, 2, ... in file order.
+template <class Spec, class Read>
+std::vector<Spec> read_array_of_tables(const std::filesystem::path& scene_file, const std::string& key, Read read) {
+  toml::table root;
+  std::vector<Spec> specs;
+  int k = 0;
+  for (const LocatedTable& t : array_of_tables(scene_file, key, root)) specs.push_back(read(t, ++k));
+  return specs;
+}
+
 // Reads one table's keys with messages "<where>, '<key>' (line L): <what>".
 class TableReader {
  public:
