@@ -2,6 +2,7 @@
 #include "sphflood/run/forecast.hpp"
 
 #include "forecast_inputs.hpp"
+#include "forecast_session.hpp"
 #include "forecast_project.hpp"
 #include "output_files.hpp"
 
@@ -101,97 +102,9 @@ nlohmann::json species_json(const integrate::Simulation& sim) {
 }
 
 
-// ---------------------------------------------------------------------------------------------
-// The run itself.
-class Forecast {
- public:
-  Forecast(const ForecastRequest& rq, scene::Scene sc, fs::path out, fs::path scene_file)
-      : rq_(rq),
-        sc_(std::move(sc)),
-        out_(std::move(out)),
-        in_(load_inputs(sc_, scene_file, rq)),
-        time_tag_(in_.every, in_.duration) {
-    // Placed here, with the inputs, so that a receptor off the DEM stops the run before anything is written.
-    std::vector<std::string> species;
-    for (const auto& sp : in_.config.species) species.push_back(sp.name);
-    receptors_.emplace(in_.receptor_specs, in_.dem, in_.grid, *in_.sampler, in_.dry_depth, species);
-  }
+}  // namespace
 
-  int run(bool resume);
-
- private:
-  io::ParticleFields fields() const;
-  void observe(double t);
-  void keep_last_good();
-  std::string write_last_good() const;
-  void open_netcdf(bool resume);
-  void finish_netcdf();
-  void write_outputs(double t);
-  void write_particles(const std::string& tag, double t) const;
-  void write_envelopes();
-  void restyle_snapshots();
-  void write_results_so_far(const std::string& note);
-  void write_species_envelopes();
-  // The first species' name in band descriptions: "pollutant" unless a [[pollutant]] names it.
-  std::string pollutant_label() const {
-    return in_.config.species.empty() ? std::string("pollutant") : in_.config.species.front().name;
-  }
-  void write_project(const std::string& note);
-  void quicklook(const fs::path& png, const io::RasterGrid& field, const std::string& title,
-                 const std::string& name, double c_top) const;
-  void write_summary(const std::string& status, const std::string& reason);
-  integrate::PhaseTimes solver_phases() const;
-  double wall_seconds() const;
-  void checkpoint();
-  void restore();
-  nlohmann::json record() const;
-
-  const ForecastRequest& rq_;
-  scene::Scene sc_;
-  fs::path out_;
-  // Set before the inputs are read: the run's wall time and its set-up phase start here.
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-  Inputs in_;
-  io::TimeTag time_tag_;  // the t000400 / t000001.500 part of the per-output file names
-  std::optional<integrate::Simulation> sim_;
-  // The particles after the last step that passed the stability watch, written as
-  // last_good_particles.h5 when a later step fails (copied every step: nine arrays, reusing
-  // their capacity).
-  struct LastGood {
-    double t = -1.0;
-    std::vector<double> x, y, bed, depth, conc, u, v, mass, h;
-  } last_good_;
-  std::optional<io::GridSampler> grid_;
-  std::optional<io::Envelopes> envelopes_;
-  std::optional<io::SpeciesEnvelopes> species_envelopes_;  // species 1, 2, ... (none for one pollutant)
-  std::vector<double> species_c_max_;                      // their largest C so far (legends)
-  std::optional<GaugeRecorder> gauges_;
-  std::optional<io::HazardEnvelopes> hazard_;
-  std::optional<ReceptorMonitor> receptors_;
-  std::optional<io::NetcdfStack> netcdf_;  // forecast.nc, a record per output time (output.netcdf)
-  std::vector<double> outputs_written_;
-  // Per snapshot series (concentration, depth, speed): its colour ramp and the largest top of
-  // its snapshots' ranges, so that every frame of the series is styled on one range at the end.
-  struct SeriesStyle {
-    io::ColourRamp ramp = io::ColourRamp::kDepth;
-    double top = 0.0;
-  };
-  std::map<std::string, SeriesStyle> series_style_;
-  std::vector<double> refine_per_output_;  // splits, merges per output interval (pairs)
-  long next_output_ = 0;  // index k of the next output time k * every
-  double wall_before_ = 0.0;  // s spent in earlier sessions of a resumed run
-  double dt_min_ = std::numeric_limits<double>::infinity(), dt_max_ = 0.0;
-  double c_min_ = std::numeric_limits<double>::infinity(), c_max_ = 0.0;
-  std::size_t initial_particles_ = 0;
-  double initial_water_ = 0.0;
-  // Wall seconds per phase, earlier sessions of a resumed run included; the solver's own phases
-  // of earlier sessions are in solver_before_ (this session's are the Simulation's timers).
-  struct Phases {
-    double setup = 0.0, solver = 0.0, observers = 0.0, outputs = 0.0, checkpoint = 0.0;
-  } phases_;
-  integrate::PhaseTimes solver_before_;
-  double particle_steps_ = 0.0;  // sum over the steps of the fluid particles stepped
-};
+namespace detail {
 
 io::ParticleFields Forecast::fields() const {
   const auto& p = sim_->particles();
@@ -200,11 +113,6 @@ io::ParticleFields Forecast::fields() const {
   io::ParticleFields f{s(p.x), s(p.y), s(p.mass), s(p.rho), s(p.h), s(p.h0), s(p.u_full), s(p.v_full), s(p.conc), s(p.bed)};
   for (const auto& c : p.species_conc) f.species.push_back(s(c));
   return f;
-}
-
-// The colour ramp of a snapshot series: concentration's for C, the depth ramp for depth and speed.
-io::ColourRamp series_ramp(const std::string& name) {
-  return name.rfind("concentration", 0) == 0 ? io::ColourRamp::kConcentration : io::ColourRamp::kDepth;
 }
 
 // Every step: envelopes and hazard on the output grid, gauge maxima, receptors, extremes of C.
@@ -231,281 +139,6 @@ void Forecast::observe(double t) {
   c_max_ = c_max;
   for (std::size_t q = 0; q < f.species.size(); ++q)
     for (const double c : f.species[q]) species_c_max_[q] = std::max(species_c_max_[q], c);
-}
-
-void Forecast::write_outputs(double t) {
-  const swe::PhaseTimer timer(phases_.outputs);
-  const std::string tag = time_tag_(t);
-  // The step's sample again, with the velocity the rasters need (same particles, same sums).
-  grid_->sample(fields(), {}, io::GridSampler::Fields::kWithVelocity);
-  const auto& g = *grid_;
-  io::RasterGrid depth, speed, u, v, conc;
-  depth.geo = speed.geo = u.geo = v.geo = conc.geo = in_.grid;
-  depth.values.assign(g.size(), io::kNodata);
-  speed.values = u.values = v.values = conc.values = depth.values;
-  for (std::size_t k = 0; k < g.size(); ++k)
-    if (g.wet(k)) {
-      depth.values[k] = static_cast<float>(g.depth(k));
-      speed.values[k] = static_cast<float>(g.speed(k));
-      u.values[k] = static_cast<float>(g.u(k));
-      v.values[k] = static_cast<float>(g.v(k));
-      conc.values[k] = static_cast<float>(g.conc(k));
-    }
-  const auto write = [&](const std::string& name, const io::RasterGrid& r, const io::RasterMeta& meta,
-                         io::ColourRamp ramp, double lo, double hi) {
-    const fs::path path = out_ / (name + "_" + tag + ".tif");
-    io::write_geotiff(path, r, meta);
-    io::write_qml(path, ramp, lo, hi > lo ? hi : lo + 1.0);
-  };
-  const double c_top = std::max(c_max_, 1e-12);
-  // The rasters and the quick look with GDAL side by side; then forecast.nc and the particle
-  // snapshot on this thread (the HDF5 library under both is not built for threads).
-  const auto depth_top = io::value_range(depth).second, speed_top = io::value_range(speed).second;
-  for (const auto& [name, top] : {std::pair{"concentration", c_top}, {"depth", depth_top}, {"speed", speed_top}}) {
-    SeriesStyle& style = series_style_[name];
-    style.ramp = series_ramp(name);
-    style.top = std::max(style.top, top);
-  }
-  const bool particles = sc_.boolean("output.particles");
-  std::vector<std::function<void()>> jobs;
-  if (sc_.boolean("output.snapshots"))
-    jobs = {
-      [&] {
-        write("concentration", conc, {pollutant_label() + " concentration", "kg m-3"}, io::ColourRamp::kConcentration,
-              0.0, c_top);
-      },
-      [&] { write("depth", depth, {"water depth", "m"}, io::ColourRamp::kDepth, 0.0, depth_top); },
-      [&] { write("speed", speed, {"flow speed", "m s-1"}, io::ColourRamp::kDepth, 0.0, speed_top); }};
-  if (sc_.boolean("output.quicklooks"))
-    jobs.emplace_back([&] {
-      quicklook(out_ / ("concentration_" + tag + ".png"), conc, "concentration t = " + format_number(t, 8) + " s",
-                "concentration", c_top);
-    });
-  // Species 1, 2, ...: their own snapshots and quick looks, the species name in file and band.
-  std::vector<io::RasterGrid> more(g.species_count());
-  for (std::size_t q = 0; q < more.size(); ++q) {
-    more[q].geo = in_.grid;
-    more[q].values.assign(g.size(), io::kNodata);
-    for (std::size_t k = 0; k < g.size(); ++k)
-      if (g.wet(k)) more[q].values[k] = static_cast<float>(g.species_conc(q, k));
-    const std::string name = in_.config.species[q + 1].name;
-    const double top = std::max(species_c_max_[q], 1e-12);
-    SeriesStyle& style = series_style_["concentration_" + name];
-    style.ramp = io::ColourRamp::kConcentration;
-    style.top = std::max(style.top, top);
-    if (sc_.boolean("output.snapshots"))
-      jobs.emplace_back([&, q, name, top] {
-        write("concentration_" + name, more[q], {name + " concentration", "kg m-3"}, io::ColourRamp::kConcentration,
-              0.0, top);
-      });
-    if (sc_.boolean("output.quicklooks"))
-      jobs.emplace_back([&, q, name, top] {
-        quicklook(out_ / ("concentration_" + name + "_" + tag + ".png"), more[q],
-                  name + " concentration t = " + format_number(t, 8) + " s", name + " concentration", top);
-      });
-  }
-  run_jobs(jobs);
-  // The record's index is the count of outputs before it, which a resumed run restores.
-  if (netcdf_) {
-    std::vector<std::span<const float>> stack = {depth.values, speed.values, u.values, v.values, conc.values};
-    for (const auto& m : more) stack.emplace_back(m.values);
-    netcdf_->write(outputs_written_.size(), t, stack);
-  }
-  if (particles) write_particles(tag, t);
-  gauges_->record(fields(), t);
-  outputs_written_.push_back(t);
-  const auto rc = sim_->take_refinement_counts();  // splits and merges since the last output
-  refine_per_output_.push_back(static_cast<double>(rc.splits));
-  refine_per_output_.push_back(static_cast<double>(rc.merges));
-}
-
-// particles_<tag>.h5 (+ .xdmf): the fluid particles at time t.
-void Forecast::write_particles(const std::string& tag, double t) const {
-  const auto& p = sim_->particles();
-  const std::size_t n = sim_->fluid_count();
-  const auto s = [n](const std::vector<double>& v) { return std::span<const double>(v.data(), n); };
-  io::ParticleSnapshot snap;
-  snap.time = t;
-  snap.origin = in_.dem.geo.origin;
-  snap.x = s(p.x);
-  snap.y = s(p.y);
-  snap.bed = s(p.bed);
-  snap.depth = s(p.depth);
-  snap.crs_wkt = in_.dem.geo.crs_wkt;
-  snap.fields = {{"depth", "m", s(p.depth)},   {"concentration", "kg m-3", s(p.conc)},
-                 {"u", "m s-1", s(p.u_full)},  {"v", "m s-1", s(p.v_full)},
-                 {"bed", "m", s(p.bed)},       {"mass", "kg", s(p.mass)},
-                 {"h", "m", s(p.h)}};
-  io::write_particle_snapshot(out_ / ("particles_" + tag + ".h5"), snap);
-}
-
-// The fields of forecast.nc, in the order write_outputs hands them over.
-// The fields of forecast.nc: the flow, the first species as `concentration`, and each further
-// species as `concentration_<name>`.
-std::vector<io::StackVariable> netcdf_variables(const std::vector<transport::Species>& species) {
-  std::vector<io::StackVariable> v = {
-      {"depth", "water depth", "m", ""},
-      {"speed", "flow speed", "m s-1", ""},
-      {"u", "flow velocity along x (grid east)", "m s-1", ""},
-      {"v", "flow velocity along y (grid north)", "m s-1", ""},
-      {"concentration", "pollutant concentration (mass per volume of water)", "kg m-3", ""}};
-  for (std::size_t q = 1; q < species.size(); ++q)
-    v.push_back({"concentration_" + species[q].name, species[q].name + " concentration (mass per volume of water)",
-                 "kg m-3", ""});
-  return v;
-}
-
-// forecast.nc: a new file, or on --resume the temporary one the interrupted session left.
-void Forecast::open_netcdf(bool resume) {
-  if (!sc_.boolean("output.netcdf")) return;
-  const swe::PhaseTimer timer(phases_.outputs);
-  netcdf_.emplace(out_ / "forecast.nc", in_.grid, netcdf_variables(in_.config.species),
-                  in_.start_s, resume ? io::NetcdfStack::Mode::kAppend : io::NetcdfStack::Mode::kCreate);
-}
-
-// Gives forecast.nc its final name: the run completed, or failed after the records it holds.
-void Forecast::finish_netcdf() {
-  if (!netcdf_) return;
-  const swe::PhaseTimer timer(phases_.outputs);
-  netcdf_->finish();
-  netcdf_.reset();
-}
-
-// Concentration over a hillshade, plume only (C below 0.1 % of the colour range is not drawn).
-void Forecast::quicklook(const fs::path& png, const io::RasterGrid& field, const std::string& title,
-                         const std::string& name, double c_top) const {
-  io::QuicklookSpec q;
-  q.dem = &in_.dem;
-  q.field = &field;
-  q.title = title;
-  q.field_name = name;
-  q.unit = "kg m-3";
-  q.ramp = io::ColourRamp::kConcentration;
-  q.min = 0.0;
-  q.max = c_top;
-  q.hide_below = 1e-3 * c_top;
-  io::write_quicklook_png(png, q);
-}
-
-void Forecast::write_envelopes() {
-  const swe::PhaseTimer timer(phases_.outputs);
-  envelopes_->write(out_, in_.grid);
-  hazard_->write(out_, in_.grid);
-  if (sc_.boolean("output.quicklooks")) {
-    io::RasterGrid r;
-    r.geo = in_.grid;
-    r.values.resize(envelopes_->max_conc().size());
-    for (std::size_t k = 0; k < r.values.size(); ++k) {
-      const double v = envelopes_->max_conc()[k];
-      r.values[k] = std::isnan(v) ? io::kNodata : static_cast<float>(v);
-    }
-    const auto envelope_png = [&](const char* name, const std::vector<double>& v, const std::string& title,
-                                  const std::string& legend, const std::string& unit, io::ColourRamp ramp,
-                                  std::optional<std::pair<double, double>> range = std::nullopt) {
-      io::RasterGrid g;
-      g.geo = in_.grid;
-      g.values.resize(v.size());
-      for (std::size_t k = 0; k < v.size(); ++k) g.values[k] = std::isnan(v[k]) ? io::kNodata : static_cast<float>(v[k]);
-      io::QuicklookSpec q;
-      q.dem = &in_.dem;
-      q.field = &g;
-      q.title = title;
-      q.field_name = legend;
-      q.unit = unit;
-      q.ramp = ramp;
-      if (range) q.min = range->first, q.max = range->second;
-      io::write_quicklook_png(out_ / (std::string(name) + ".png"), q);
-    };
-    run_jobs({[&] {
-                quicklook(out_ / "max_concentration.png", r,
-                          "maximum concentration over " + format_number(in_.duration, 8) + " s",
-                          "maximum concentration", std::max(c_max_, 1e-12));
-              },
-              [&] {
-                envelope_png("arrival_time", envelopes_->arrival(),
-                             "pollutant arrival (C >= " + format_number(in_.arrival_threshold, 4) + " kg m-3)",
-                             "arrival time", "s", io::ColourRamp::kTime);
-              },
-              [&] {
-                envelope_png("max_depth", envelopes_->max_depth(),
-                             "maximum water depth over " + format_number(in_.duration, 8) + " s", "maximum depth",
-                             "m", io::ColourRamp::kDepth);
-              },
-              [&] {
-                envelope_png("max_depth_velocity", hazard_->max_depth_velocity(),
-                             "maximum depth x speed over " + format_number(in_.duration, 8) + " s",
-                             "maximum depth x speed", "m2 s-1", io::ColourRamp::kConcentration);
-              },
-              [&] {
-                // Classes 1 ... 6 on the ramp's six stops: each class in its palette colour.
-                envelope_png("hazard_class", hazard_->worst_class(), "worst hazard class (ARR 2019 H1-H6)",
-                             "hazard class", "", io::ColourRamp::kHazard, std::pair(1.0, 6.0));
-              }});
-  }
-  write_species_envelopes();
-  if (!receptors_->empty()) {
-    receptors_->write_json(out_ / "receptors.json");
-    receptors_->write_csv(out_ / "receptors.csv");
-    io::write_receptor_geopackage(out_ / "receptors.gpkg", in_.grid.crs_wkt, receptors_->points());
-  }
-  if (!gauges_->empty()) {
-    gauges_->write_csv(out_ / "gauges.csv");
-    gauges_->write_geopackage(out_ / "gauges.gpkg", in_.grid.crs_wkt);
-  }
-}
-
-// The envelopes of species 1, 2, ... and their maximum-concentration quick looks.
-void Forecast::write_species_envelopes() {
-  if (species_envelopes_->empty()) return;
-  species_envelopes_->write(out_, in_.grid);
-  if (!sc_.boolean("output.quicklooks")) return;
-  std::vector<std::function<void()>> jobs;
-  std::vector<io::RasterGrid> grids(species_envelopes_->names().size());
-  for (std::size_t q = 0; q < grids.size(); ++q) {
-    const auto& v = species_envelopes_->max_conc(q);
-    grids[q].geo = in_.grid;
-    grids[q].values.resize(v.size());
-    for (std::size_t k = 0; k < v.size(); ++k) grids[q].values[k] = std::isnan(v[k]) ? io::kNodata : static_cast<float>(v[k]);
-    const std::string name = species_envelopes_->names()[q];
-    jobs.emplace_back([&, q, name] {
-      quicklook(out_ / ("max_concentration_" + name + ".png"), grids[q],
-                "maximum " + name + " concentration over " + format_number(in_.duration, 8) + " s",
-                "maximum " + name + " concentration", std::max(species_c_max_[q], 1e-12));
-    });
-  }
-  run_jobs(jobs);
-}
-
-// Every snapshot's .qml on its series' common range [0, largest top], so that a colour means
-// the same value in every frame the time slider plays (each was written with its own range).
-void Forecast::restyle_snapshots() {
-  const swe::PhaseTimer timer(phases_.outputs);
-  for (const auto& [name, style] : series_style_)
-    for (const double t : outputs_written_) {
-      const fs::path path = out_ / (name + "_" + time_tag_(t) + ".tif");
-      if (fs::exists(path)) io::write_qml(path, style.ramp, 0.0, style.top > 0.0 ? style.top : 1.0);
-    }
-}
-
-// A run that stops early (interrupted, or a numerical failure) keeps what it computed: the
-// envelopes up to its last good step, the snapshots on one range, and forecast.qgz titled with
-// `note`. A completed or resumed run writes them again at its end.
-void Forecast::write_results_so_far(const std::string& note) {
-  write_envelopes();
-  restyle_snapshots();
-  write_project(note);
-}
-
-// forecast.qgz with dem.tif (output.qgis_project), once every file the project shows is written;
-// `note` (empty for a completed run) goes into the project's title.
-void Forecast::write_project(const std::string& note) {
-  if (!sc_.boolean("output.qgis_project")) return;
-  const swe::PhaseTimer timer(phases_.outputs);
-  // Without snapshot rasters (output.snapshots = false) the project has no time series to show.
-  const std::vector<double> series = sc_.boolean("output.snapshots") ? outputs_written_ : std::vector<double>{};
-  detail::write_forecast_project(out_, {&in_.dem, in_.grid, &envelopes_->max_depth(), series, time_tag_,
-                                        in_.every, in_.start_s, !gauges_->empty(), !receptors_->empty(),
-                                        species_envelopes_->names(), note});
 }
 
 nlohmann::json Forecast::record() const {
@@ -935,7 +568,9 @@ int Forecast::run(bool resume) {
   return 0;
 }
 
-}  // namespace
+}  // namespace detail
+
+using detail::Forecast;
 
 void request_interrupt() { g_interrupt.store(true); }
 
