@@ -1,4 +1,4 @@
-// Envelopes: per-pixel maxima and first-arrival times, tracked every step.
+// Envelopes: per-pixel maxima and first-arrival times, tracked at every sample of the grid.
 #include "sphflood/core/parallel_jobs.hpp"
 #include "sphflood/io/envelopes.hpp"
 
@@ -38,21 +38,36 @@ Envelopes::Envelopes(std::size_t cells, std::vector<double> bed, EnvelopeThresho
       arrival_(cells, kNaN),
       max_depth_(cells, kNaN),
       flood_arrival_(cells, kNaN),
-      max_level_(cells, kNaN) {
+      max_level_(cells, kNaN),
+      seen_t_(cells, kNaN),
+      seen_depth_(cells, 0.0),
+      seen_conc_(cells, 0.0) {
   if (bed_.size() != cells) throw Error(ExitCode::kNumerical, "internal: envelope bed size mismatch");
 }
 
 void Envelopes::update(const GridSampler& s, double t) {
+  begin(t);
   // Only the cells the sampler reached can be wet; each cell is its own, so strips run in parallel.
   const auto strips = static_cast<std::ptrdiff_t>(s.strip_count());
 #pragma omp parallel for schedule(dynamic, 1) if (strips > 1)
   for (std::ptrdiff_t strip = 0; strip < strips; ++strip) update(s, s.reached(static_cast<std::size_t>(strip)), t);
 }
 
+void Envelopes::begin(double t) {
+  previous_t_ = current_t_;
+  current_t_ = t;
+}
+
 void Envelopes::update(const GridSampler& s, std::span<const std::size_t> cells, double t) {
+  if (t != current_t_) throw Error(ExitCode::kNumerical, "internal: Envelopes::update without begin(t)");
   for (const std::size_t k : cells) {
-    if (!s.wet(k)) continue;
-    const double d = s.depth(k), c = s.conc(k);
+    const bool wet = s.wet(k);
+    const double d = wet ? s.depth(k) : 0.0, c = wet ? s.conc(k) : 0.0;
+    // The previous sample's values: this cell's if it reached the cell, else dry (0).
+    const bool seen = seen_t_[k] == previous_t_;
+    const double d_before = seen ? seen_depth_[k] : 0.0, c_before = seen ? seen_conc_[k] : 0.0;
+    seen_t_[k] = t, seen_depth_[k] = d, seen_conc_[k] = c;
+    if (!wet) continue;
     // NaN compares false, so the first wet visit always sets the maxima.
     if (!(d <= max_depth_[k])) max_depth_[k] = d;
     if (!std::isnan(bed_[k]) && !(bed_[k] + d <= max_level_[k])) max_level_[k] = bed_[k] + d;
@@ -60,8 +75,12 @@ void Envelopes::update(const GridSampler& s, std::span<const std::size_t> cells,
       max_conc_[k] = c;
       time_max_conc_[k] = t;
     }
-    if (std::isnan(arrival_[k]) && c >= th_.arrival_conc) arrival_[k] = t;
-    if (std::isnan(flood_arrival_[k]) && d >= th_.flood_depth) flood_arrival_[k] = t;
+    // The first sample (no previous one) puts an arrival at its own time.
+    const bool first = std::isnan(previous_t_);
+    if (std::isnan(arrival_[k]) && c >= th_.arrival_conc)
+      arrival_[k] = first ? t : crossing_time(previous_t_, c_before, t, c, th_.arrival_conc);
+    if (std::isnan(flood_arrival_[k]) && d >= th_.flood_depth)
+      flood_arrival_[k] = first ? t : crossing_time(previous_t_, d_before, t, d, th_.flood_depth);
   }
 }
 
@@ -101,6 +120,11 @@ void Envelopes::save(StateRecord& r) const {
   r.arrays["envelopes/max_depth"] = max_depth_;
   r.arrays["envelopes/flood_arrival"] = flood_arrival_;
   r.arrays["envelopes/max_level"] = max_level_;
+  r.arrays["envelopes/seen_t"] = seen_t_;
+  r.arrays["envelopes/seen_depth"] = seen_depth_;
+  r.arrays["envelopes/seen_conc"] = seen_conc_;
+  r.scalars["envelopes/previous_t"] = previous_t_;
+  r.scalars["envelopes/current_t"] = current_t_;
 }
 
 void Envelopes::restore(const StateRecord& r) {
@@ -116,6 +140,14 @@ void Envelopes::restore(const StateRecord& r) {
   get("envelopes/max_depth", max_depth_);
   get("envelopes/flood_arrival", flood_arrival_);
   get("envelopes/max_level", max_level_);
+  // Checkpoints of earlier versions have no sample history: their next arrivals fall on samples.
+  if (r.arrays.count("envelopes/seen_t")) {
+    get("envelopes/seen_t", seen_t_);
+    get("envelopes/seen_depth", seen_depth_);
+    get("envelopes/seen_conc", seen_conc_);
+    previous_t_ = r.scalar("envelopes/previous_t");
+    current_t_ = r.scalar("envelopes/current_t");
+  }
 }
 
 }  // namespace sphflood::io

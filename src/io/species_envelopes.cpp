@@ -8,6 +8,7 @@
 #include "sphflood/core/error.hpp"
 #include "sphflood/core/parallel_jobs.hpp"
 #include "sphflood/core/text.hpp"
+#include "sphflood/io/envelopes.hpp"
 
 namespace sphflood::io {
 
@@ -30,21 +31,33 @@ void write_field(const std::filesystem::path& dir, const std::string& file, cons
 SpeciesEnvelopes::SpeciesEnvelopes(std::size_t cells, std::vector<std::string> names, double arrival_conc)
     : names_(std::move(names)), arrival_conc_(arrival_conc) {
   fields_.resize(names_.size(), Fields{std::vector<double>(cells, kNaN), std::vector<double>(cells, kNaN),
-                                       std::vector<double>(cells, kNaN)});
+                                       std::vector<double>(cells, kNaN), std::vector<double>(cells, 0.0)});
+  seen_t_.assign(names_.empty() ? 0 : cells, kNaN);
+}
+
+void SpeciesEnvelopes::begin(double t) {
+  previous_t_ = current_t_;
+  current_t_ = t;
 }
 
 void SpeciesEnvelopes::update(const GridSampler& s, std::span<const std::size_t> cells, double t) {
-  for (std::size_t q = 0; q < fields_.size(); ++q) {
-    Fields& f = fields_[q];
-    for (const std::size_t k : cells) {
-      if (!s.wet(k)) continue;
-      const double c = s.species_conc(q, k);
+  if (t != current_t_) throw Error(ExitCode::kNumerical, "internal: SpeciesEnvelopes::update without begin(t)");
+  const bool first = std::isnan(previous_t_);
+  for (const std::size_t k : cells) {
+    const bool wet = s.wet(k), seen = seen_t_[k] == previous_t_;
+    seen_t_[k] = t;
+    for (std::size_t q = 0; q < fields_.size(); ++q) {
+      Fields& f = fields_[q];
+      const double c = wet ? s.species_conc(q, k) : 0.0, c_before = seen ? f.seen_conc[k] : 0.0;
+      f.seen_conc[k] = c;
+      if (!wet) continue;
       // NaN compares false, so the first wet visit sets the maximum.
       if (!(c <= f.max_conc[k])) {
         f.max_conc[k] = c;
         f.time_max_conc[k] = t;
       }
-      if (std::isnan(f.arrival[k]) && c >= arrival_conc_) f.arrival[k] = t;
+      if (std::isnan(f.arrival[k]) && c >= arrival_conc_)
+        f.arrival[k] = first ? t : crossing_time(previous_t_, c_before, t, c, arrival_conc_);
     }
   }
 }
@@ -79,7 +92,12 @@ void SpeciesEnvelopes::save(StateRecord& r) const {
     r.arrays[prefix + "max_conc"] = fields_[q].max_conc;
     r.arrays[prefix + "time_max_conc"] = fields_[q].time_max_conc;
     r.arrays[prefix + "arrival"] = fields_[q].arrival;
+    r.arrays[prefix + "seen_conc"] = fields_[q].seen_conc;
   }
+  if (fields_.empty()) return;
+  r.arrays["envelopes/species/seen_t"] = seen_t_;
+  r.scalars["envelopes/species/previous_t"] = previous_t_;
+  r.scalars["envelopes/species/current_t"] = current_t_;
 }
 
 void SpeciesEnvelopes::restore(const StateRecord& r) {
@@ -89,6 +107,13 @@ void SpeciesEnvelopes::restore(const StateRecord& r) {
     fields_[q].max_conc = r.array(prefix + "max_conc", cells);
     fields_[q].time_max_conc = r.array(prefix + "time_max_conc", cells);
     fields_[q].arrival = r.array(prefix + "arrival", cells);
+    // Checkpoints of earlier versions have no sample history: their next arrivals fall on samples.
+    if (r.arrays.count(prefix + "seen_conc")) fields_[q].seen_conc = r.array(prefix + "seen_conc", cells);
+  }
+  if (!fields_.empty() && r.arrays.count("envelopes/species/seen_t")) {
+    seen_t_ = r.array("envelopes/species/seen_t", seen_t_.size());
+    previous_t_ = r.scalar("envelopes/species/previous_t");
+    current_t_ = r.scalar("envelopes/species/current_t");
   }
 }
 

@@ -33,6 +33,7 @@
 #include "sphflood/io/depth_reader.hpp"
 #include "sphflood/kernels/cubic_spline.hpp"
 #include "sphflood/io/dem_reader.hpp"
+#include "sphflood/io/envelope_cadence.hpp"
 #include "sphflood/io/envelopes.hpp"
 #include "sphflood/io/field_sampler.hpp"
 #include "sphflood/io/hazard.hpp"
@@ -115,21 +116,28 @@ io::ParticleFields Forecast::fields() const {
   return f;
 }
 
-// Every step: envelopes and hazard on the output grid, gauge maxima, receptors, extremes of C.
-void Forecast::observe(double t) {
+// After every step: gauge maxima and the extremes of C. On the output grid (envelopes, hazard,
+// receptors) once the fastest signal has travelled output.envelope_travel of a support since
+// the last sample, and whenever `force` (t = 0 and the output times): a field smoothed over 2 h0
+// changes little in less, and a step's own travel is up to a fifth of a support (CFL 0.2).
+void Forecast::observe(double t, double dt, bool force) {
   const swe::PhaseTimer timer(phases_.observers);
   const auto f = fields();
-  // The envelopes fold in each strip of the grid as soon as it is sampled, in the same team.
-  grid_->sample(
-      f,
-      [&](std::span<const std::size_t> cells) {
-        envelopes_->update(*grid_, cells, t);
-        hazard_->update(*grid_, cells);
-        if (!species_envelopes_->empty()) species_envelopes_->update(*grid_, cells, t);
-      },
-      io::GridSampler::Fields::kEnvelopes);
+  if (cadence_.due(f, dt, force)) {
+    envelopes_->begin(t);
+    species_envelopes_->begin(t);
+    // The envelopes fold in each strip of the grid as soon as it is sampled, in the same team.
+    grid_->sample(
+        f,
+        [&](std::span<const std::size_t> cells) {
+          envelopes_->update(*grid_, cells, t);
+          hazard_->update(*grid_, cells);
+          if (!species_envelopes_->empty()) species_envelopes_->update(*grid_, cells, t);
+        },
+        io::GridSampler::Fields::kEnvelopes);
+    receptors_->track(*grid_, f, t);
+  }
   gauges_->track(f, t);
-  receptors_->track(*grid_, f, t);
   // min and max are exact, so the reduction gives the same extremes for any thread count.
   double c_min = c_min_, c_max = c_max_;
   const auto n = static_cast<std::ptrdiff_t>(f.conc.size());
@@ -331,6 +339,7 @@ void Forecast::checkpoint() {
   r.scalars["run/dt_max"] = dt_max_;
   r.scalars["run/c_min"] = c_min_;
   r.scalars["run/c_max"] = c_max_;
+  r.scalars["run/envelope_travel"] = cadence_.accumulated();
   for (const auto& [name, style] : series_style_) r.scalars["run/series_top/" + name] = style.top;
   r.scalars["run/initial_water"] = initial_water_;
   r.integers["run/initial_particles"] = {static_cast<std::int64_t>(initial_particles_)};
@@ -359,6 +368,8 @@ void Forecast::restore() {
   dt_max_ = r.scalar("run/dt_max");
   c_min_ = r.scalar("run/c_min");
   c_max_ = r.scalar("run/c_max");
+  // Older checkpoints sampled the envelopes after every step: their run starts a fresh count.
+  cadence_.restore(r.scalars.count("run/envelope_travel") ? r.scalar("run/envelope_travel") : 0.0);
   // The snapshot series' ranges so far (absent from checkpoints before 2026-12-25: restyled
   // from the snapshots written after the resume).
   for (const auto& [key, top] : r.scalars)
@@ -484,7 +495,7 @@ int Forecast::run(bool resume) {
     for (const auto& spill : sim_->spills()) initial_water_ -= spill.ledger().volume_in * kWaterDensity;  // counted as in
     log::info("initial water: " + in_.water_source + "; " + std::to_string(initial_particles_) +
               " particles at " + format_number(in_.spacing) + " m");
-    observe(0.0);
+    observe(0.0, 0.0, true);
     write_outputs(0.0);
     next_output_ = 1;
   }
@@ -513,7 +524,7 @@ int Forecast::run(bool resume) {
         session_particle_steps += stepped;
         dt_min_ = std::min(dt_min_, sim_->last_dt());
         dt_max_ = std::max(dt_max_, sim_->last_dt());
-        observe(sim_->time());
+        observe(sim_->time(), sim_->last_dt(), sim_->time() >= t_out);
         progress.update(sim_->time(), sim_->steps(), session_particle_steps);
         const bool stop = g_interrupt.load() || (interrupt_after > 0.0 && sim_->time() >= interrupt_after && !resume);
         if (stop && sim_->time() < in_.duration) {

@@ -353,6 +353,7 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file, const For
                                                                      : 0.01 * (c0_max > 0.0 ? c0_max : 1.0);
   in.depth_threshold = sc.number("output.depth_threshold_m");
   in.dry_depth = sc.number("output.dry_depth_m");
+  in.envelope_travel = sc.number("output.envelope_travel");
   in.gauges = parse_gauges(sc.string("output.gauges"), sc.string("output.gauges_file"), in.dem);
   if (!scene_file.empty()) in.receptor_specs = scene::load_receptors(scene_file);
   in.receptor_specs.insert(in.receptor_specs.end(), rq.flag_receptors.begin(), rq.flag_receptors.end());

@@ -53,6 +53,7 @@ struct Inputs {
   double spacing = 0.0, duration = 0.0, every = 0.0;
   std::int64_t start_s = 0;  // calendar time of t = 0, seconds since 1970 (UTC): run.start_time
   double arrival_threshold = 0.0, depth_threshold = 0.0, dry_depth = 0.0;
+  double envelope_travel = 0.0;  // output.envelope_travel: the envelopes' sampling cadence
   terrain::GeoReference grid;
 };
 

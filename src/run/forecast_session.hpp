@@ -15,6 +15,7 @@
 
 #include "sphflood/core/text.hpp"
 #include "sphflood/integrate/simulation.hpp"
+#include "sphflood/io/envelope_cadence.hpp"
 #include "sphflood/io/envelopes.hpp"
 #include "sphflood/io/field_sampler.hpp"
 #include "sphflood/io/hazard.hpp"
@@ -39,7 +40,8 @@ class Forecast {
         sc_(std::move(sc)),
         out_(std::move(out)),
         in_(load_inputs(sc_, scene_file, rq)),
-        time_tag_(in_.every, in_.duration) {
+        time_tag_(in_.every, in_.duration),
+        cadence_(in_.envelope_travel) {
     // Placed here, with the inputs, so that a receptor off the DEM stops the run before anything is written.
     std::vector<std::string> species;
     for (const auto& sp : in_.config.species) species.push_back(sp.name);
@@ -50,7 +52,7 @@ class Forecast {
 
  private:
   io::ParticleFields fields() const;
-  void observe(double t);
+  void observe(double t, double dt, bool force);
   void keep_last_good();
   std::string write_last_good() const;
   void open_netcdf(bool resume);
@@ -81,7 +83,8 @@ class Forecast {
   // Set before the inputs are read: the run's wall time and its set-up phase start here.
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   Inputs in_;
-  io::TimeTag time_tag_;  // the t000400 / t000001.500 part of the per-output file names
+  io::TimeTag time_tag_;
+  io::EnvelopeCadence cadence_;  // when observe() samples the output grid  // the t000400 / t000001.500 part of the per-output file names
   std::optional<integrate::Simulation> sim_;
   // The particles after the last step that passed the stability watch, written as
   // last_good_particles.h5 when a later step fails (copied every step: nine arrays, reusing

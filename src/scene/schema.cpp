@@ -209,6 +209,12 @@ std::vector<KeySpec> all_keys() {
        "Pollutant arrival: the first time C >= this; 0: 1 % of the largest source C0.", {}, 0.0},
       {"output.depth_threshold_m", KeyType::kNumber, "m", 0.05,
        "Flood arrival: the first time the depth reaches this.", {}, 0.0, 1e4, true},
+      {"output.envelope_travel", KeyType::kNumber, "-", 0.25,
+       "Envelopes (maxima; arrivals interpolated between samples), hazard and receptors are "
+       "sampled once the fastest signal (|v| + sqrt(g d)) has travelled this fraction of a "
+       "particle's seeding support h0 since the last sample, and at every output time; gauges "
+       "after every step. 0: everything after every step.",
+       {}, 0.0, 2.0},
       {"output.dry_depth_m", KeyType::kNumber, "m", 0.001,
        "Output pixels with less SPH depth are dry (nodata).", {}, 0.0, 1e3, true},
       {"output.gauges", KeyType::kText, "", std::string{},

@@ -1,9 +1,10 @@
 // Envelopes of the pollutant species beyond the first (a run with several [[pollutant]] tables):
 // per species, the maximum concentration, its time and the arrival time on the output grid,
-// updated every step like io::Envelopes and written with the species name in file and band.
+// updated at every sample of the grid like io::Envelopes and written with the species name in file and band.
 #pragma once
 
 #include <filesystem>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -20,7 +21,9 @@ class SpeciesEnvelopes {
   SpeciesEnvelopes(std::size_t cells, std::vector<std::string> names, double arrival_conc);
 
   bool empty() const { return names_.empty(); }
-  // Folds in the cells one strip of the sampler reached (the sampler's StripVisitor).
+  // begin(t) once per sample, then update() for the cells one strip of the sampler reached
+  // (the sampler's StripVisitor), strips in parallel; arrivals interpolated as io::Envelopes'.
+  void begin(double t);
   void update(const GridSampler& s, std::span<const std::size_t> cells, double t);
 
   // max_concentration_<name>, time_of_max_concentration_<name>, arrival_time_<name> (.tif + .qml)
@@ -38,7 +41,10 @@ class SpeciesEnvelopes {
  private:
   struct Fields {
     std::vector<double> max_conc, time_max_conc, arrival;  // NaN: never wet / never reached
+    std::vector<double> seen_conc;  // C at the last sample that reached the cell (0: dry)
   };
+  std::vector<double> seen_t_;  // that sample's time per cell
+  double previous_t_ = std::numeric_limits<double>::quiet_NaN(), current_t_ = previous_t_;
   std::vector<std::string> names_;
   double arrival_conc_;
   std::vector<Fields> fields_;

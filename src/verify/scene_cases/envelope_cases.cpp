@@ -1,6 +1,7 @@
 // Envelope cases: Ritter, Stoker and Thacker run in 2-D with the forecast's envelope path
-// (io::GridSampler, then io::Envelopes, after every step) for each surface estimate, and the
-// maximum-depth and flood-arrival rasters compared with the exact envelopes over the run.
+// (io::GridSampler, then io::Envelopes, at the forecast's cadence) for each surface estimate,
+// and the maximum-depth and flood-arrival rasters compared with the exact envelopes over the
+// run; the default estimate also after every step, to show what the cadence costs.
 #include "envelope_cases.hpp"
 
 #include <algorithm>
@@ -10,9 +11,11 @@
 
 #include "../cases/case_support.hpp"
 #include "sphflood/integrate/simulation.hpp"
+#include "sphflood/io/envelope_cadence.hpp"
 #include "sphflood/io/envelopes.hpp"
 #include "sphflood/io/field_sampler.hpp"
 #include "sphflood/kernels/cubic_spline.hpp"
+#include "sphflood/scene/scene.hpp"
 #include "sphflood/terrain/bed.hpp"
 #include "sphflood/verify/dam_break.hpp"
 #include "sphflood/verify/thacker.hpp"
@@ -25,9 +28,11 @@ using io::SurfaceEstimate;
 struct Candidate {
   SurfaceEstimate estimate;
   const char* name;
+  bool every_step = false;  // sampled after every step, not at the forecast's cadence
 };
 // The forecast's default first: its numbers are the record's, every one's are metrics.
 constexpr Candidate kCandidates[] = {{SurfaceEstimate::kShepardReferenceH, "shepard_h0"},
+                                     {SurfaceEstimate::kShepardReferenceH, "shepard_h0_every_step", true},
                                      {SurfaceEstimate::kShepard, "shepard"},
                                      {SurfaceEstimate::kShepardFullH, "shepard_full_h"},
                                      {SurfaceEstimate::kShepardClampedH, "shepard_clamped_h"},
@@ -115,8 +120,9 @@ struct EnvelopeRun {
   double mass_before = 0.0;
 };
 
-// Steps the run to t_end, folding every step's samples (and t = 0's) into one Envelopes per
-// estimate exactly as the forecast's observe() does, and scores each.
+// Steps the run to t_end, folding the samples (t = 0's, then at the forecast's cadence of
+// output.envelope_travel, and the last step's) into one Envelopes per estimate exactly as the
+// forecast's observe() does, and scores each.
 std::vector<Score> run_envelopes(EnvelopeRun& run) {
   std::vector<io::GridSampler> samplers;
   std::vector<io::Envelopes> envelopes;
@@ -126,17 +132,22 @@ std::vector<Score> run_envelopes(EnvelopeRun& run) {
     samplers.emplace_back(run.grid, run.bed, run.dry_depth, c.estimate);
     envelopes.emplace_back(run.bed.size(), run.bed, io::EnvelopeThresholds{0.01, run.flood_depth});
   }
+  io::EnvelopeCadence cadence(scene::Scene().number("output.envelope_travel"));
   FieldCopy copy;
-  const auto observe = [&](double t) {
+  const auto observe = [&](double t, double dt, bool force) {
     copy_fields(*run.sim, run.y_period, copy);
     const io::ParticleFields f = copy.fields();
+    const bool due = cadence.due(f, dt, force);
     for (std::size_t c = 0; c < samplers.size(); ++c)
-      samplers[c].sample(f, [&](std::span<const std::size_t> cells) { envelopes[c].update(samplers[c], cells, t); });
+      if (due || kCandidates[c].every_step) {
+        envelopes[c].begin(t);
+        samplers[c].sample(f, [&](std::span<const std::size_t> cells) { envelopes[c].update(samplers[c], cells, t); });
+      }
   };
-  observe(0.0);
+  observe(0.0, 0.0, true);
   while (run.sim->time() < run.t_end) {
     run.sim->advance_step(run.t_end);
-    observe(run.sim->time());
+    observe(run.sim->time(), run.sim->last_dt(), run.sim->time() >= run.t_end);
   }
   std::vector<Score> scores;
   for (const auto& e : envelopes) scores.push_back(score(e, run.exact, run.dry_depth));

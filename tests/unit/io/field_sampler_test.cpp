@@ -260,7 +260,7 @@ TEST_F(GridSamplerTest, EnvelopesFoldTheReachedCellsLikeEveryCell) {
   sampler.sample(b.fields());
   envelopes.update(sampler, 2.0);
   const Sample ra = brute_force(g, bed, a, dry), rb = brute_force(g, bed, b, dry);
-  std::size_t both = 0;
+  std::size_t both = 0, interpolated = 0;
   for (std::size_t k = 0; k < sampler.size(); ++k) {
     const double expected = ra.wet[k] && rb.wet[k] ? std::max(ra.depth[k], rb.depth[k])
                             : ra.wet[k]            ? ra.depth[k]
@@ -271,9 +271,17 @@ TEST_F(GridSamplerTest, EnvelopesFoldTheReachedCellsLikeEveryCell) {
     } else {
       EXPECT_EQ(envelopes.max_depth()[k], expected) << "cell " << k;
     }
+    // An arrival at the second sample lies where the line from the first sample's C (0 where
+    // it was dry) to the second's crosses the threshold.
+    const double c_before = ra.wet[k] ? ra.conc[k] : 0.0;
     const double arrival = ra.wet[k] && ra.conc[k] >= 0.2   ? 1.0
-                           : rb.wet[k] && rb.conc[k] >= 0.2 ? 2.0
+                           : rb.wet[k] && rb.conc[k] >= 0.2 ? io::crossing_time(1.0, c_before, 2.0, rb.conc[k], 0.2)
                                                             : std::numeric_limits<double>::quiet_NaN();
+    if (!std::isnan(arrival) && arrival > 1.0) {
+      EXPECT_GT(arrival, 1.0);
+      EXPECT_LE(arrival, 2.0);
+      interpolated += arrival < 2.0;
+    }
     if (std::isnan(arrival)) {
       EXPECT_TRUE(std::isnan(envelopes.arrival()[k])) << "cell " << k;
     } else {
@@ -282,6 +290,14 @@ TEST_F(GridSamplerTest, EnvelopesFoldTheReachedCellsLikeEveryCell) {
     both += ra.wet[k] && rb.wet[k];
   }
   EXPECT_GT(both, 500u);
+  EXPECT_GT(interpolated, 100u);
+}
+
+TEST(Envelopes, ArrivalLiesWhereTheLineBetweenTwoSamplesCrossesTheThreshold) {
+  // From 0.1 m at t = 10 s to 0.5 m at t = 12 s, 0.2 m is reached a quarter of the way.
+  EXPECT_DOUBLE_EQ(io::crossing_time(10.0, 0.1, 12.0, 0.5, 0.2), 10.5);
+  // Reached exactly at the later sample: its time.
+  EXPECT_DOUBLE_EQ(io::crossing_time(10.0, 0.0, 12.0, 0.2, 0.2), 12.0);
 }
 
 // The gauges' lookup: the particles in the bins around a point, in ascending order, give the
