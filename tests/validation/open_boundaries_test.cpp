@@ -41,6 +41,16 @@ TEST(OpenBoundaries, SubcriticalInflowInvariantAgainstTheOriginalCode) {
   EXPECT_LE(r.metric("behind_bore_error_original"), 0.01);  // the transient leaves no trace here
 }
 
+// A Fr 2 stream stopped by a wall: the still water behind the reflected bore stands at the
+// Rankine-Hugoniot depth d2 = 3.49 m, 16 % above the stream's energy head E1 = 3 m (measured:
+// mean depth behind within 0.1 % of d2 at 1 m, the bore 0.5 m behind its exact position).
+TEST(OpenBoundaries, ReflectedBoreStandsAboveTheStreamsEnergyHead) {
+  const verify::CaseRecord r = validation::run_case("reflected-bore-1d", 1.0);
+  validation::expect_passed(r);
+  EXPECT_NEAR(r.metric("mean_depth_behind_m"), r.metric("d2_exact_m"), 0.01 * r.metric("d2_exact_m"));
+  EXPECT_GT(r.metric("mean_depth_behind_m"), 1.1 * r.metric("energy_head_e1_m"));
+}
+
 // Formulation §9.2: the time-continuous inflow source (C = 1 carried in from t = 0) against
 // Ogata-Banks, D = 5 m^2/s at t = 1300 s, on a 3.2 km channel (the front is at 2.6 km).
 TEST(OpenBoundaries, InflowSourceMatchesOgataBanks) {

@@ -189,6 +189,85 @@ CaseRecord piston_inflow(double dx) {
   return rec;
 }
 
+// A stream reflected by a wall: a channel [0, L] full of the supercritical stream (d1, u1),
+// Fr1 = 2, fed by an inflow imposing it at x = 0, ends in a wall at x = L. A bore runs back from
+// the wall and leaves still water of depth d2 = r d1 behind it; mass and momentum across the
+// bore (moving at -w) give d1 (u1 + w) = d2 w and 2 r Fr1^2 = (r - 1)^2 (r + 1), so r = 3.5 and
+// w = u1 / (r - 1). The still water stands above the stream's energy head E1 = d1 + u1^2 / 2g
+// (d2 / E1 = 1.17; up to 1.45 near Fr1 = 0.9): where a jet is stopped by a bank, the
+// shallow-water equations raise the surface above the head of the water that feeds it, so a
+// level above the reservoir's below a breach is not by itself a numerical error.
+double reflected_bore_ratio(double froude) {
+  double lo = 1.0, hi = 2.0 + 2.0 * froude * froude;  // the cubic changes sign on (lo, hi)
+  for (int it = 0; it < 200; ++it) {
+    const double r = 0.5 * (lo + hi);
+    ((r - 1.0) * (r - 1.0) * (r + 1.0) < 2.0 * r * froude * froude ? lo : hi) = r;
+  }
+  return 0.5 * (lo + hi);
+}
+
+CaseRecord reflected_bore(double dx) {
+  const Stopwatch clock;
+  const double L = 400.0, d1 = 1.0, froude = 2.0, t_end = 100.0;
+  const double u1 = froude * std::sqrt(kGravity * d1), r = reflected_bore_ratio(froude);
+  const double d2 = r * d1, w = u1 / (r - 1.0), e1 = d1 + u1 * u1 / (2.0 * kGravity);
+  auto config = channel_config(L, d1, u1, dx);
+  config.open_boundaries.pop_back();  // no outflow: a wall at x = L
+  config.walls.x_max = L;
+  integrate::Simulation sim(lattice(L, dx, d1, u1), config);
+  const double m0 = sim.water_mass();
+  double highest = 0.0;  // the largest particle depth over the run
+  while (sim.time() < t_end) {
+    sim.advance_step(t_end);
+    for (std::size_t i = 0; i < sim.fluid_count(); ++i) highest = std::max(highest, sim.particles().depth[i]);
+  }
+  const double x_bore = L - w * t_end;  // 150 m: the inflow at 0 has not been reached
+  const auto& p = sim.particles();
+  std::vector<double> num, ex;
+  double behind = 0.0, ahead = 0.0;
+  int n_behind = 0, n_ahead = 0;
+  double crossing = L;  // the bore's position: the last particle from the wall with d >= (d1 + d2) / 2
+  for (std::size_t i = 0; i < sim.fluid_count(); ++i) {
+    const double x = p.x[i];
+    num.push_back(p.depth[i]);
+    ex.push_back(x < x_bore ? d1 : d2);
+    if (x > x_bore + 20.0 && x < L - 20.0) behind += p.depth[i], ++n_behind;
+    if (x > 20.0 && x < x_bore - 20.0) ahead += p.depth[i], ++n_ahead;
+    if (p.depth[i] >= 0.5 * (d1 + d2)) crossing = std::min(crossing, x);
+  }
+  behind /= n_behind;
+  ahead /= n_ahead;
+  const ErrorNorms n = error_norms(num, ex);
+  const auto& zin = sim.open_boundaries()[0].ledger();
+  const double net = (zin.volume_in - zin.volume_out) * kWaterDensity;
+  CaseRecord rec = make_record("reflected-bore-1d", 1, "d on the particles at 100 s against the reflected bore", dx);
+  rec.particles = sim.fluid_count();
+  rec.steps = sim.steps();
+  set_norms(rec, n);
+  rec.mass_error = std::abs(sim.water_mass() - m0 - net) / m0;
+  rec.metrics = {{"d2_exact_m", d2},
+                 {"energy_head_e1_m", e1},
+                 {"d2_over_e1", d2 / e1},
+                 {"mean_depth_behind_m", behind},
+                 {"mean_depth_ahead_m", ahead},
+                 {"highest_particle_depth_m", highest},
+                 {"bore_position_m", crossing},
+                 {"bore_position_exact_m", x_bore}};
+  rec.wall_s = clock.seconds();
+  Checks c(rec);
+  c.at_most("water volume balance with the boundary terms", rec.mass_error, 1e-9);
+  c.at_most("|mean depth behind the bore - d2| / d2", std::abs(behind - d2) / d2, 0.01);
+  c.at_most("|mean depth ahead of the bore - d1| / d1", std::abs(ahead - d1) / d1, 0.01);
+  // Measured at 4, 2 and 1 m: the bore lags the exact position by 1.3, 0.95, 0.50 m; the mean depths
+  // within 0.1 %; the deepest particle 1.1 % above d2 (the bore's overshoot).
+  c.at_most("|bore position - exact| (m)", std::abs(crossing - x_bore), 3.0 * dx);
+  c.at_most("highest particle depth over d2", highest / d2, 1.02);
+  // The physics the case is for: the water behind the bore stands above the stream's head.
+  c.at_least("mean depth behind the bore over E1", behind / e1, 1.1);
+  c.finish();
+  return rec;
+}
+
 // Formulation §9.2: the time-continuous inflow source (C = 1 carried in from t = 0) against
 // Ogata-Banks, D = 5 m^2/s at t = 1300 s, on a 3.2 km channel (the front is at 2.6 km).
 // The buffers carry no diffusive flux (row_source -1): C enters by advection only.
@@ -390,6 +469,8 @@ void add_open_boundary_cases(std::vector<CaseInfo>& out) {
                  {4.0, 2.0, 1.0}, 2, false, uniform_channel});
   out.push_back({"piston-inflow-1d", "velocity inflow on still water: bore state, correct vs original invariant", 1,
                  {4.0, 2.0, 1.0, 0.5}, 2, false, piston_inflow});
+  out.push_back({"reflected-bore-1d", "supercritical stream (Fr 2) reflected by a wall: still water above its energy head, t 100 s",
+                 1, {4.0, 2.0, 1.0}, 2, true, reflected_bore});
   out.push_back({"ogata-banks-1d", "inflow source against Ogata-Banks, D 5 m2/s, t 1300 s", 1, {4.0, 2.0, 1.0}, 2,
                  false, ogata_banks});
   out.push_back({"box-open-1d-d0", "1-D box through inflow/outflow (8 km), u 2 m/s, D 0, t 1300 and 2600 s", 1,
