@@ -271,17 +271,26 @@ void BufferZone::save(StateRecord& r, const std::string& prefix) const {
       {"interior_ut", &interior_ut_}, {"interior_c", &interior_c_},
       {"interior_omega", &interior_omega_}};
   for (const auto& [name, a] : arrays) r.arrays[prefix + name] = *a;
-  const auto& l = ledger_;
-  r.arrays[prefix + "ledger"] = {l.volume_in, l.volume_out, l.pollutant_in, l.pollutant_out, l.line_volume, l.froude,
-                                 line_flux_, t_};
-  r.integers[prefix + "counts"] = {l.particles_in, l.particles_out, l.subcritical_updates, l.supercritical_updates,
-                                   static_cast<std::int64_t>(l.regime), columns_};
   r.integers[prefix + "active"].assign(p_.active.begin(), p_.active.end());
+  const auto& l = ledger_;
+  const std::pair<const char*, double> values[] = {
+      {"ledger/volume_in", l.volume_in},         {"ledger/volume_out", l.volume_out},
+      {"ledger/pollutant_in", l.pollutant_in},   {"ledger/pollutant_out", l.pollutant_out},
+      {"ledger/line_volume", l.line_volume},     {"ledger/froude", l.froude},
+      {"line_flux", line_flux_},                 {"t", t_}};
+  for (const auto& [name, v] : values) r.scalars[prefix + name] = v;
+  const std::pair<const char*, std::int64_t> counts[] = {
+      {"ledger/particles_in", l.particles_in},
+      {"ledger/particles_out", l.particles_out},
+      {"ledger/subcritical_updates", l.subcritical_updates},
+      {"ledger/supercritical_updates", l.supercritical_updates},
+      {"ledger/regime", static_cast<std::int64_t>(l.regime)},
+      {"columns", columns_}};
+  for (const auto& [name, v] : counts) r.integers[prefix + name] = {v};
 }
 
 void BufferZone::restore(const StateRecord& r, const std::string& prefix) {
-  const auto& counts = r.integer_list(prefix + "counts");
-  if (counts.size() != 6 || counts[5] != columns_)
+  if (r.integer(prefix + "columns") != columns_)
     throw InputError("checkpoint: open boundary '" + b_.name + "' has another number of buffer columns than this run");
   std::pair<const char*, std::vector<double>*> arrays[] = {
       {"x", &p_.x},           {"y", &p_.y},
@@ -298,13 +307,20 @@ void BufferZone::restore(const StateRecord& r, const std::string& prefix) {
     p_.active.assign(it->second.begin(), it->second.end());
   else
     p_.active.assign(p_.size(), 1);
-  const auto& v = r.array(prefix + "ledger", 8);
   auto& l = ledger_;
-  l.volume_in = v[0], l.volume_out = v[1], l.pollutant_in = v[2], l.pollutant_out = v[3], l.line_volume = v[4];
-  l.froude = v[5], line_flux_ = v[6], t_ = v[7];
-  l.particles_in = counts[0], l.particles_out = counts[1];
-  l.subcritical_updates = counts[2], l.supercritical_updates = counts[3];
-  l.regime = static_cast<FlowRegime>(counts[4]);
+  l.volume_in = r.scalar(prefix + "ledger/volume_in");
+  l.volume_out = r.scalar(prefix + "ledger/volume_out");
+  l.pollutant_in = r.scalar(prefix + "ledger/pollutant_in");
+  l.pollutant_out = r.scalar(prefix + "ledger/pollutant_out");
+  l.line_volume = r.scalar(prefix + "ledger/line_volume");
+  l.froude = r.scalar(prefix + "ledger/froude");
+  line_flux_ = r.scalar(prefix + "line_flux");
+  t_ = r.scalar(prefix + "t");
+  l.particles_in = r.integer(prefix + "ledger/particles_in");
+  l.particles_out = r.integer(prefix + "ledger/particles_out");
+  l.subcritical_updates = r.integer(prefix + "ledger/subcritical_updates");
+  l.supercritical_updates = r.integer(prefix + "ledger/supercritical_updates");
+  l.regime = static_cast<FlowRegime>(r.integer(prefix + "ledger/regime"));
 }
 
 }  // namespace sphflood::boundaries

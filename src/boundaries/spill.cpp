@@ -154,16 +154,19 @@ bool Spill::release_until(particles::FluidParticles& f, double t, bool settle) {
 }
 
 void Spill::save(StateRecord& r, const std::string& prefix) const {
-  r.arrays[prefix + "ledger"] = {ledger_.volume_in, ledger_.pollutant_in, ledger_.grown_volume};
+  r.scalars[prefix + "volume_in"] = ledger_.volume_in;
+  r.scalars[prefix + "pollutant_in"] = ledger_.pollutant_in;
+  r.scalars[prefix + "grown_volume"] = ledger_.grown_volume;
   r.integers[prefix + "particles_in"] = {ledger_.particles_in};
 }
 
 void Spill::restore(const StateRecord& r, const std::string& prefix) {
-  const auto a = r.arrays.find(prefix + "ledger");
-  const auto n = r.integers.find(prefix + "particles_in");
-  if (a == r.arrays.end() || a->second.size() != 3 || n == r.integers.end() || n->second.size() != 1)
+  if (!r.scalars.contains(prefix + "volume_in"))
     throw InputError("checkpoint: the state of spill '" + r_.name + "' is missing (it was written without this spill)");
-  ledger_ = {a->second[0], a->second[1], n->second[0], a->second[2]};
+  ledger_.volume_in = r.scalar(prefix + "volume_in");
+  ledger_.pollutant_in = r.scalar(prefix + "pollutant_in");
+  ledger_.grown_volume = r.scalar(prefix + "grown_volume");
+  ledger_.particles_in = r.integer(prefix + "particles_in");
 }
 
 }  // namespace sphflood::boundaries

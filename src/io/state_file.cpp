@@ -24,7 +24,9 @@ using detail::Handle;
 using detail::QuietHdf5;
 
 constexpr const char* kFormat = "sphflood-state";
-constexpr long long kFormatVersion = 1;
+// Version 2: the time loop's operators write their own named keys (simulation/removal/...,
+// simulation/transport/..., simulation/stability/..., simulation/refinement/...).
+constexpr long long kFormatVersion = 2;
 
 std::string with_detail(const std::string& what) {
   const std::string detail = QuietHdf5::message();
@@ -175,7 +177,8 @@ class Reader {
     return value;
   }
 
-  void check_format(hid_t file) const {
+  // Returns the format version.
+  long long check_format(hid_t file) const {
     const char* expected = "is an HDF5 file but not a sphflood state file (no attribute format = \"" ;
     if (H5Aexists(file, "format") <= 0)
       throw InputError("state file " + path_.string() + " " + expected + kFormat + "\")");
@@ -185,15 +188,18 @@ class Reader {
     if (H5Tget_class(type.get()) != H5T_STRING ||
         text_of(attr.get(), type.get(), space.get(), true, "attribute format") != kFormat)
       throw InputError("state file " + path_.string() + " " + expected + kFormat + "\")");
+    // A file without the attribute was written before versions were recorded: version 1.
+    long long value = 1;
     if (H5Aexists(file, "format_version") > 0) {
       const Handle version(H5Aopen(file, "format_version", H5P_DEFAULT), H5Aclose);
-      long long value = 0;
       if (H5Aread(version.get(), H5T_NATIVE_LLONG, &value) < 0) fail("attribute format_version");
-      if (value > kFormatVersion)
-        throw InputError("state file " + path_.string() + " has format version " +
-                         std::to_string(value) + "; this sphflood reads up to version " +
-                         std::to_string(kFormatVersion) + " (written by a newer sphflood?)");
     }
+    if (value != kFormatVersion)
+      throw InputError("state file " + path_.string() + " has format version " + std::to_string(value) +
+                       "; this sphflood reads version " + std::to_string(kFormatVersion) + " only (written by " +
+                       (value < kFormatVersion ? "an older" : "a newer") +
+                       " sphflood: resume it with that one, or run again from the start)");
+    return value;
   }
 
   void dataset(hid_t file, const std::string& key, StateRecord& record) const {
@@ -282,7 +288,7 @@ StateRecord read_state(const fs::path& path) {
                      " is not an HDF5 file (corrupt, or not a sphflood checkpoint)");
   const Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.valid()) in.fail("HDF5 cannot open it (truncated or corrupt?)");
-  in.check_format(file.get());
+  const long long version = in.check_format(file.get());
 
   // Collect dataset paths first: exceptions must not cross HDF5's C callback.
   std::vector<std::string> datasets;
@@ -301,6 +307,7 @@ StateRecord read_state(const fs::path& path) {
   if (visited < 0) in.fail("cannot list its contents (truncated or corrupt?)");
   StateRecord record;
   for (const std::string& key : datasets) in.dataset(file.get(), key, record);
+  record.source = path.string() + " (format version " + std::to_string(version) + ")";
   return record;
 }
 

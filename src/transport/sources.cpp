@@ -274,34 +274,36 @@ SourceStep SourceSet::apply(particles::FluidParticles& f, std::size_t n_fluid, i
 }
 
 void SourceSet::save(StateRecord& r, const std::string& prefix) const {
-  std::vector<double> values;
-  std::vector<std::int64_t> flags;
+  r.integers[prefix + "count"] = {static_cast<std::int64_t>(sources_.size())};
   for (std::size_t k = 0; k < sources_.size(); ++k) {
     const auto& rec = ledger_.per_source[k];
-    values.insert(values.end(), {rec.injected_kg, rec.not_injected_kg, rec.dry_time_s});
-    flags.insert(flags.end(), {rec.released ? 1 : 0, rec.dry_release ? 1 : 0, warned_dry_[k]});
+    const std::string p = prefix + std::to_string(k) + "/";
+    r.scalars[p + "injected_kg"] = rec.injected_kg;
+    r.scalars[p + "not_injected_kg"] = rec.not_injected_kg;
+    r.scalars[p + "dry_time_s"] = rec.dry_time_s;
+    r.integers[p + "released"] = {rec.released ? 1 : 0};
+    r.integers[p + "dry_release"] = {rec.dry_release ? 1 : 0};
+    r.integers[p + "warned_dry"] = {warned_dry_[k]};
   }
-  r.arrays[prefix + "records"] = values;
-  r.integers[prefix + "flags"] = flags;
   r.scalars[prefix + "injected_kg"] = ledger_.injected_kg;
   r.scalars[prefix + "not_injected_kg"] = ledger_.not_injected_kg;
 }
 
 void SourceSet::restore(const StateRecord& r, const std::string& prefix) {
-  const auto values = r.arrays.find(prefix + "records");
-  const auto flags = r.integers.find(prefix + "flags");
-  if (values == r.arrays.end() || flags == r.integers.end() ||
-      values->second.size() != 3 * sources_.size() || flags->second.size() != 3 * sources_.size())
+  const auto count = r.integers.find(prefix + "count");
+  if (count == r.integers.end() || count->second.size() != 1 ||
+      count->second.front() != static_cast<std::int64_t>(sources_.size()))
     throw InputError("checkpoint: the pollutant sources differ from the run's (" +
                      std::to_string(sources_.size()) + " sources now); resume with the same sources");
   for (std::size_t k = 0; k < sources_.size(); ++k) {
     auto& rec = ledger_.per_source[k];
-    rec.injected_kg = values->second[3 * k];
-    rec.not_injected_kg = values->second[3 * k + 1];
-    rec.dry_time_s = values->second[3 * k + 2];
-    rec.released = flags->second[3 * k] != 0;
-    rec.dry_release = flags->second[3 * k + 1] != 0;
-    warned_dry_[k] = static_cast<std::uint8_t>(flags->second[3 * k + 2]);
+    const std::string p = prefix + std::to_string(k) + "/";
+    rec.injected_kg = r.scalar(p + "injected_kg");
+    rec.not_injected_kg = r.scalar(p + "not_injected_kg");
+    rec.dry_time_s = r.scalar(p + "dry_time_s");
+    rec.released = r.integer(p + "released") != 0;
+    rec.dry_release = r.integer(p + "dry_release") != 0;
+    warned_dry_[k] = static_cast<std::uint8_t>(r.integer(p + "warned_dry"));
   }
   ledger_.injected_kg = r.scalar(prefix + "injected_kg");
   ledger_.not_injected_kg = r.scalar(prefix + "not_injected_kg");

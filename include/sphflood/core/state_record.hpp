@@ -24,6 +24,9 @@ struct StateRecord {
   std::map<std::string, std::vector<std::int64_t>> integers;  // counts, indices, step numbers
   std::map<std::string, double> scalars;                      // time, time step, totals (SI)
   std::map<std::string, std::string> texts;                   // version, scene, CRS WKT
+  // Where the record was read from ("FILE (format version N)"), for the messages of the reads
+  // below; not part of its contents (equality ignores it).
+  std::string source;
 
   bool empty() const {
     return arrays.empty() && integers.empty() && scalars.empty() && texts.empty();
@@ -31,14 +34,16 @@ struct StateRecord {
 
   // Reads for a restore: the entry under `key`, with `length` values when one is given. A
   // missing key or another length (a checkpoint of another run or of another version) throws
-  // InputError naming the key, never a bare std::out_of_range.
+  // InputError naming the source and the key, never a bare std::out_of_range.
   static constexpr std::size_t kAnyLength = static_cast<std::size_t>(-1);
   const std::vector<double>& array(const std::string& key, std::size_t length = kAnyLength) const;
   const std::vector<std::int64_t>& integer_list(const std::string& key, std::size_t length = kAnyLength) const;
   std::int64_t integer(const std::string& key) const { return integer_list(key, 1).front(); }
   double scalar(const std::string& key) const;
 
-  friend bool operator==(const StateRecord&, const StateRecord&) = default;
+  friend bool operator==(const StateRecord& a, const StateRecord& b) {
+    return a.arrays == b.arrays && a.integers == b.integers && a.scalars == b.scalars && a.texts == b.texts;
+  }
 };
 
 }  // namespace sphflood

@@ -1,4 +1,4 @@
-// Simulation: the one time loop (leapfrog under the CFL limit) used by every case.
+// Simulation: the one time loop (leapfrog under the CFL limit, its operators in turn) used by every case.
 #pragma once
 
 #include <cstddef>
@@ -13,6 +13,12 @@
 #include "sphflood/boundaries/open_boundary.hpp"
 #include "sphflood/boundaries/spill.hpp"
 #include "sphflood/core/state_record.hpp"
+#include "sphflood/integrate/open_boundary_operator.hpp"
+#include "sphflood/integrate/particle_removal.hpp"
+#include "sphflood/integrate/refinement_operator.hpp"
+#include "sphflood/integrate/spill_operator.hpp"
+#include "sphflood/integrate/stability_watch.hpp"
+#include "sphflood/integrate/transport_operator.hpp"
 #include "sphflood/particles/fluid_particles.hpp"
 #include "sphflood/refine/refinement.hpp"
 #include "sphflood/swe/swe_solver.hpp"
@@ -90,28 +96,6 @@ struct PollutantBalance {
   double relative_residual() const;
 };
 
-// What the pollutant diffusion did over the run so far.
-struct TransportTotals {
-  long calls = 0;              // flow steps with diffusion work
-  long explicit_substeps = 0;  // explicit sub-steps, summed
-  int max_substeps = 0;        // most explicit sub-steps in one flow step
-  long implicit_steps = 0;     // flow steps solved by backward Euler
-  long cg_iterations = 0;      // conjugate-gradient iterations, summed
-  long tensor_steps = 0;       // flow steps that used the flux-corrected tensor operator
-  double clamp_mass = 0.0;     // kg, round-off guard of the implicit update (mass balance term)
-  // Flux-corrected sub-steps: particle sub-steps, and those the limiter skipped as quiet (C
-  // uniform around the particle: the update is exactly C_i).
-  long limiter_rows = 0, quiet_rows = 0;
-};
-
-// Water that left the domain: particle count and mass, by reason.
-struct Removals {
-  std::size_t outside_domain = 0, outside_bed = 0, h_too_large = 0;
-  double mass = 0.0;       // kg of water
-  double pollutant = 0.0;  // kg of pollutant they carried
-  std::size_t count() const { return outside_domain + outside_bed + h_too_large; }
-};
-
 // Wall-clock seconds of the time loop by phase, from the solver's timers and the loop's own
 // (`sphflood bench`). Transport is the pollutant diffusion and the sources; bookkeeping the rest
 // of step(): kick and drift with friction, walls, removals with bed sampling, stability check.
@@ -120,6 +104,10 @@ struct PhaseTimes {
   double total() const { return neighbours + density + forces + transport + bookkeeping; }
 };
 
+// The time loop of formulation §5. step() calls the operators in the order of the method; each
+// operator (leapfrog, wall_reflection, open_boundary_operator, refinement_operator,
+// spill_operator, particle_removal, transport_operator, stability_watch) owns its state and its
+// checkpoint keys, and the Simulation owns the particles, the clock and the solver.
 class Simulation {
  public:
   // `particles` holds fluid particles only, with x, y, mass, rho0 (= rho initial guess), h0,
@@ -154,32 +142,28 @@ class Simulation {
   // kg, sum_i (m_i / rho_w) C_i over the fluid particles, of species s.
   double pollutant_mass(std::size_t s = 0) const;
   // The run's species (one "pollutant" without decay when the config named none).
-  const std::vector<transport::Species>& species() const { return species_; }
-  const transport::DiffusionStats& last_diffusion_stats() const { return diffusion_stats_; }
-  const TransportTotals& transport_totals() const { return transport_totals_; }
-  // The closed-domain energy-head bound of the stability watch: the largest energy head
-  // b + d + |v|^2 / 2g of the initial water and the allowance (head NaN where it does not apply),
-  // and the largest excess over it before the allowance, so a summary can state how near the run came.
-  struct HeadBound {
-    double head = std::numeric_limits<double>::quiet_NaN();  // m
-    double slack = 0.0;                                       // m
-  };
-  const HeadBound& head_bound() const { return head_bound_; }
-  double largest_head_excess() const { return head_excess_; }
+  const std::vector<transport::Species>& species() const { return transport_.species(); }
+  const transport::DiffusionStats& last_diffusion_stats() const { return transport_.last_diffusion_stats(); }
+  const TransportTotals& transport_totals() const { return transport_.totals(); }
+  // The closed-domain energy-head bound of the stability watch, and the largest excess over it
+  // before the allowance, so a summary can state how near the run came.
+  using HeadBound = integrate::HeadBound;
+  const HeadBound& head_bound() const { return watch_.head_bound(); }
+  double largest_head_excess() const { return watch_.largest_head_excess(); }
   // The balance of species s (0: the pollutant of a run without species).
   PollutantBalance pollutant_balance(std::size_t s = 0) const;
-  const transport::SourceLedger& source_ledger() const { return sources_.ledger(); }
-  const Removals& removals() const { return removed_; }
+  const transport::SourceLedger& source_ledger() const { return transport_.source_ledger(); }
+  const Removals& removals() const { return removal_.totals(); }
   const swe::DensityStats& last_density_stats() const { return density_stats_; }
   // The open boundaries' buffer zones, in the order of SimulationConfig::open_boundaries, with
   // their ledgers (water and pollutant through each line, regimes).
-  const std::vector<boundaries::BufferZone>& open_boundaries() const { return *zones_; }
+  const std::vector<boundaries::BufferZone>& open_boundaries() const { return open_.zones(); }
   // The spills, in the order of SimulationConfig::spills, with their ledgers (water and pollutant in).
-  const std::vector<boundaries::Spill>& spills() const { return spills_; }
+  const std::vector<boundaries::Spill>& spills() const { return spills_.spills(); }
   // Splits and merges since the start of the run, and since the last call of
   // take_refinement_counts() (which resets that second count: one call per output interval).
-  const refine::RefinementCounts& refinement_totals() const { return refine_total_; }
-  refine::RefinementCounts take_refinement_counts() { return std::exchange(refine_pending_, {}); }
+  const refine::RefinementCounts& refinement_totals() const { return refinement_.totals(); }
+  refine::RefinementCounts take_refinement_counts() { return refinement_.take_counts(); }
   // Phase times of the steps since construction or the last reset_phase_times().
   PhaseTimes phase_times() const;
   void reset_phase_times();
@@ -188,70 +172,40 @@ class Simulation {
   struct RestoreTag {};
   Simulation(RestoreTag, const StateRecord& state, SimulationConfig config,
              const terrain::BedSampler* bed, const terrain::BedLine* line);
+  Simulation(SimulationConfig& config, const terrain::BedSampler* bed, const terrain::BedLine* line);
+  void connect_solver();
+  void calibrate_masses();
+  void solve_density();
   void step(double t_end);
-  void diffuse(double dt);
-  void decay(double dt);
-  void set_up_species();
-  double injected(std::size_t s) const;
-  void remove_particles();
+  double next_dt(double t_end) const;
+  void reflect_at_walls(std::size_t n);
   void exchange_open_boundaries();
-  bool release_spills(bool settle);
-  bool spills_pending() const;
-  double stable_dt() const;
-  struct LineStart {
-    double depth;  // m
-    bool wet;      // initial water within 2 h of the line
-  };
-  LineStart initial_boundary_depth(const boundaries::OpenBoundary& b, double h, double fallback) const;
-  void reflect_through_virtual_walls(std::size_t n);
   bool refine_particles();
-  bool can_place_daughters(double x, double y, double r) const;
-  double mirror_wall_gap(double x, double y) const;
-  void check_state() const;
-  // The largest energy head b + d + |v|^2 / 2g of the initial water and 25 % of its largest
-  // depth, in a closed domain (no open boundaries, no periodic axis); head NaN elsewhere, where
-  // water can enter with more head.
-  HeadBound initial_head_bound() const;
-  void check_head();
+  bool release_spills(bool settle);
+  void remove_particles();
+  void update_density(double dt, bool new_particles);
+  void update_buffer_states();
+  double stable_dt() const;
+  std::optional<double> manning_of_new_particles() const;
+  StepPlace place() const { return {t_, steps_}; }
 
   particles::FluidParticles f_;
   SimulationConfig config_;
   const terrain::BedSampler* bed_;
   const terrain::BedLine* line_;
   swe::SweSolver solver_;
+  // The clock: t^n, dt^(n-1), the first step (the collapse test's scale), steps taken.
   double t_ = 0.0, dt_prev_ = 0.0, dt_initial_ = 0.0;
-  double reference_h_ = 0.0;  // largest initial h (eta of Pi_ij)
   long steps_ = 0;
-  Removals removed_;
+  double reference_h_ = 0.0;  // largest initial h (eta of Pi_ij)
   swe::DensityStats density_stats_;
-  transport::Diffusion diffusion_;
-  transport::DiffusionStats diffusion_stats_;
-  TransportTotals transport_totals_;
-  transport::SourceSet sources_;
-  double initial_pollutant_ = 0.0;
-  // Species: the list (one conservative "pollutant" by default) and, per species, the terms of
-  // its balance that species 0 keeps elsewhere (index 0 unused there except decayed/produced).
-  std::vector<transport::Species> species_;
-  bool decays_ = false;  // some species decays: the decay step runs
-  struct SpeciesTerms {
-    double initial = 0.0, removed = 0.0, boundary_out = 0.0, guard = 0.0, decayed = 0.0, produced = 0.0;
-  };
-  std::vector<SpeciesTerms> species_terms_;
-  transport::DecayStep decay_step_;
-  HeadBound head_bound_;
-  // The largest b + d - H0 - 2 max(h, h0) |grad b| of any particle so far (the head bound's
-  // margin before its 25 % allowance); -inf until a step is checked.
-  double head_excess_ = -std::numeric_limits<double>::infinity();
-  transport::DiffusivityField diffusivity_;
-  std::vector<std::uint8_t> keep_;
-  // The open-boundary buffer zones. The solver keeps a pointer to them, so they live on the heap
-  // and stay where they are when the Simulation is moved (restore() returns one by value).
-  std::unique_ptr<std::vector<boundaries::BufferZone>> zones_ = std::make_unique<std::vector<boundaries::BufferZone>>();
-  double open_boundary_spacing_ = 0.0;          // their buffer spacing, m
-  std::vector<boundaries::Spill> spills_;
-  double covered_until_ = -1.0;                // open-boundary data checked up to this time
-  std::optional<refine::Refiner> refiner_;     // only when config.refinement.enabled
-  refine::RefinementCounts refine_total_, refine_pending_;
+  // The operators, in the order step() calls them.
+  OpenBoundaryOperator open_;
+  RefinementOperator refinement_;
+  SpillOperator spills_;
+  ParticleRemoval removal_;
+  TransportOperator transport_;
+  StabilityWatch watch_;
   double step_seconds_ = 0.0, transport_seconds_ = 0.0;  // phase_times()
 };
 

@@ -13,7 +13,7 @@ namespace sphflood::io {
 //   integers -> 1-D int64 dataset
 //   scalars  -> scalar float64 dataset
 //   texts    -> scalar variable-length UTF-8 string dataset (stops at an embedded NUL)
-// The root group carries the attributes format = "sphflood-state", format_version = 1 and
+// The root group carries the attributes format = "sphflood-state", format_version = 2 and
 // software = "sphflood <version>", which read_state checks. Doubles are stored as little-endian
 // IEEE 754 without conversion, so every value (NaN payloads included) comes back bit-identical.
 //
@@ -29,8 +29,9 @@ namespace sphflood::io {
 void write_state(const std::filesystem::path& path, const StateRecord& record);
 
 // Reads a file written by write_state. Throws InputError naming the path when the file does not
-// exist, is not HDF5 (corrupt, truncated), is HDF5 but not a sphflood state file, or holds a
-// dataset of a type or shape write_state never produces.
+// exist, is not HDF5 (corrupt, truncated), is HDF5 but not a sphflood state file, has another
+// format version (its keys differ), or holds a dataset of a type or shape write_state never
+// produces. The record's `source` names the file and its version for the reads' messages.
 StateRecord read_state(const std::filesystem::path& path);
 
 }  // namespace sphflood::io

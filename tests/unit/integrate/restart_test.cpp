@@ -1,6 +1,7 @@
 // Checkpoint and restore: a run interrupted and resumed equals the uninterrupted run bit for bit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -156,13 +157,38 @@ TEST(Restart, RefusesAnotherVersionsRecordNamingTheKey) {
   EXPECT_EQ(message(missing), "(accepted)");
   missing.scalars.erase("simulation/dt_prev");
   EXPECT_NE(message(missing).find("\"simulation/dt_prev\" is missing"), std::string::npos) << message(missing);
-  StateRecord shorter = good;
-  shorter.integers["simulation/transport"].resize(3);
-  EXPECT_NE(message(shorter).find("\"simulation/transport\" has 3 values where this run expects 6"), std::string::npos)
-      << message(shorter);
+  StateRecord unnamed = good;
+  unnamed.scalars.erase("simulation/removal/mass");
+  unnamed.source = "out/checkpoint.h5 (format version 2)";
+  EXPECT_NE(message(unnamed).find("checkpoint out/checkpoint.h5 (format version 2): \"simulation/removal/mass\" is missing"),
+            std::string::npos)
+      << message(unnamed);
   StateRecord ragged = good;
   ragged.arrays["simulation/particles/mass"].pop_back();
   EXPECT_NE(message(ragged).find("simulation/particles/mass"), std::string::npos) << message(ragged);
+}
+
+// Every value of a checkpoint is read by its own name: counts and totals are single entries,
+// lists only hold one value per particle (fluid or buffer).
+TEST(Restart, EveryCheckpointValueHasItsOwnName) {
+  const Case c;
+  integrate::SimulationConfig config = open_channel(c);
+  config.sources = c.config().sources;
+  integrate::Simulation sim(c.water(), config, &c.sampler);
+  sim.advance(0.5);
+  StateRecord r;
+  sim.save(r);
+  std::vector<std::size_t> per_particle = {sim.fluid_count()};
+  for (const auto& z : sim.open_boundaries()) per_particle.push_back(z.particles().size());
+  const auto particle_list = [&](std::size_t size) {
+    return std::find(per_particle.begin(), per_particle.end(), size) != per_particle.end();
+  };
+  for (const auto& [key, v] : r.integers) EXPECT_TRUE(v.size() == 1 || particle_list(v.size())) << key;
+  for (const auto& [key, v] : r.arrays) EXPECT_TRUE(particle_list(v.size())) << key;
+  EXPECT_TRUE(r.integers.contains("simulation/removal/outside_domain"));
+  EXPECT_TRUE(r.integers.contains("simulation/transport/calls"));
+  EXPECT_TRUE(r.scalars.contains("simulation/open_boundaries/0/ledger/volume_in"));
+  EXPECT_TRUE(r.integers.contains("sources/1/released"));
 }
 
 TEST(StateRecord, TypedReadsCheckKeyAndLength) {

@@ -166,6 +166,21 @@ TEST(StateFile, MissingCorruptTruncatedAndForeignFilesGiveInputErrors) {
   }
   expect_input_error(dir / "foreign.h5", "not a sphflood state file");
 
+  // A checkpoint of another format version: its keys differ, so it is refused by its version.
+  fs::copy_file(whole, dir / "version1.h5");
+  {
+    const hid_t file = H5Fopen((dir / "version1.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(file, 0);
+    const hid_t attr = H5Aopen(file, "format_version", H5P_DEFAULT);
+    const long long one = 1;
+    EXPECT_GE(H5Awrite(attr, H5T_NATIVE_LLONG, &one), 0);
+    H5Aclose(attr);
+    H5Fclose(file);
+  }
+  expect_input_error(dir / "version1.h5", "has format version 1; this sphflood reads version 2 only");
+  // A record read back names its file and version for the messages of its reads.
+  EXPECT_EQ(io::read_state(whole).source, whole.string() + " (format version 2)");
+
   fs::create_directories(dir / "folder.h5");
   expect_input_error(dir / "folder.h5", "is not a regular file");
 }
