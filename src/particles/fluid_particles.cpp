@@ -1,7 +1,48 @@
 // FluidParticles: resizing, appending, reordering by cell and compaction of all arrays at once.
 #include "sphflood/particles/fluid_particles.hpp"
 
+#include <iterator>
+#include <string_view>
+
 namespace sphflood::particles {
+
+namespace {
+
+// Every fixed per-particle array with its checkpoint name, in declaration order: reorder,
+// compaction, resizing and checkpoints go through this list (then the species arrays).
+struct NamedArray {
+  const char* name;
+  std::vector<double> FluidParticles::*array;
+};
+constexpr NamedArray kArrays[] = {
+    {"x", &FluidParticles::x},          {"y", &FluidParticles::y},
+    {"u", &FluidParticles::u},          {"v", &FluidParticles::v},
+    {"u_full", &FluidParticles::u_full}, {"v_full", &FluidParticles::v_full},
+    {"ax", &FluidParticles::ax},        {"ay", &FluidParticles::ay},
+    {"mass", &FluidParticles::mass},    {"rho", &FluidParticles::rho},
+    {"h", &FluidParticles::h},          {"h0", &FluidParticles::h0},
+    {"rho0", &FluidParticles::rho0},    {"omega", &FluidParticles::omega},
+    {"depth", &FluidParticles::depth},  {"psi", &FluidParticles::psi},
+    {"bed", &FluidParticles::bed},      {"manning", &FluidParticles::manning},
+    {"bed_dx", &FluidParticles::bed_dx}, {"bed_dy", &FluidParticles::bed_dy},
+    {"bed_kxx", &FluidParticles::bed_kxx}, {"bed_kxy", &FluidParticles::bed_kxy},
+    {"bed_kyy", &FluidParticles::bed_kyy}, {"conc", &FluidParticles::conc}};
+
+// No array and no name is listed twice.
+constexpr bool listed_once() {
+  for (std::size_t a = 0; a < std::size(kArrays); ++a)
+    for (std::size_t b = a + 1; b < std::size(kArrays); ++b)
+      if (kArrays[a].array == kArrays[b].array || std::string_view(kArrays[a].name) == kArrays[b].name) return false;
+  return true;
+}
+static_assert(listed_once(), "FluidParticles: an array or a name is listed twice in kArrays");
+// FluidParticles holds the listed arrays, the species arrays and their keys, and nothing else:
+// a member added without its row here would be lost by reorder, compact and checkpoints.
+static_assert(sizeof(FluidParticles) == std::size(kArrays) * sizeof(std::vector<double>) +
+                                            sizeof(FluidParticles::species_conc) + sizeof(FluidParticles::species_keys),
+              "FluidParticles has a member that kArrays (fluid_particles.cpp) does not list");
+
+}  // namespace
 
 template <class F>
 void FluidParticles::for_each_array(F&& f) {
@@ -50,12 +91,9 @@ void FluidParticles::add_species(const std::vector<std::string>& keys) {
 }
 
 std::vector<std::pair<const char*, std::vector<double>*>> FluidParticles::named_arrays() {
-  std::vector<std::pair<const char*, std::vector<double>*>> arrays{{"x", &x},         {"y", &y},           {"u", &u},           {"v", &v},
-          {"u_full", &u_full}, {"v_full", &v_full}, {"ax", &ax},         {"ay", &ay},
-          {"mass", &mass},   {"rho", &rho},       {"h", &h},           {"h0", &h0},
-          {"rho0", &rho0},   {"omega", &omega},   {"depth", &depth},   {"psi", &psi},
-          {"bed", &bed},     {"manning", &manning}, {"bed_dx", &bed_dx}, {"bed_dy", &bed_dy},
-          {"bed_kxx", &bed_kxx}, {"bed_kxy", &bed_kxy}, {"bed_kyy", &bed_kyy}, {"conc", &conc}};
+  std::vector<std::pair<const char*, std::vector<double>*>> arrays;
+  arrays.reserve(std::size(kArrays) + species_conc.size());
+  for (const auto& [name, array] : kArrays) arrays.emplace_back(name, &(this->*array));
   for (std::size_t s = 0; s < species_conc.size(); ++s) arrays.emplace_back(species_keys[s].c_str(), &species_conc[s]);
   return arrays;
 }
