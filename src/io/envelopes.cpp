@@ -128,26 +128,19 @@ void Envelopes::save(StateRecord& r) const {
 }
 
 void Envelopes::restore(const StateRecord& r) {
-  const auto get = [&](const char* key, std::vector<double>& v) {
-    const auto it = r.arrays.find(key);
-    if (it == r.arrays.end() || it->second.size() != v.size())
-      throw InputError(std::string("checkpoint: ") + key + " is missing or has the wrong size");
-    v = it->second;
-  };
+  // Named reads: a missing key or another length is bad input naming the file and the key.
+  const auto get = [&](const char* key, std::vector<double>& v) { v = r.array(key, v.size()); };
   get("envelopes/max_conc", max_conc_);
   get("envelopes/time_max_conc", time_max_conc_);
   get("envelopes/arrival", arrival_);
   get("envelopes/max_depth", max_depth_);
   get("envelopes/flood_arrival", flood_arrival_);
   get("envelopes/max_level", max_level_);
-  // Checkpoints of earlier versions have no sample history: their next arrivals fall on samples.
-  if (r.arrays.count("envelopes/seen_t")) {
-    get("envelopes/seen_t", seen_t_);
-    get("envelopes/seen_depth", seen_depth_);
-    get("envelopes/seen_conc", seen_conc_);
-    previous_t_ = r.scalar("envelopes/previous_t");
-    current_t_ = r.scalar("envelopes/current_t");
-  }
+  get("envelopes/seen_t", seen_t_);
+  get("envelopes/seen_depth", seen_depth_);
+  get("envelopes/seen_conc", seen_conc_);
+  previous_t_ = r.scalar("envelopes/previous_t");
+  current_t_ = r.scalar("envelopes/current_t");
 }
 
 }  // namespace sphflood::io

@@ -107,10 +107,9 @@ void SpeciesEnvelopes::restore(const StateRecord& r) {
     fields_[q].max_conc = r.array(prefix + "max_conc", cells);
     fields_[q].time_max_conc = r.array(prefix + "time_max_conc", cells);
     fields_[q].arrival = r.array(prefix + "arrival", cells);
-    // Checkpoints of earlier versions have no sample history: their next arrivals fall on samples.
-    if (r.arrays.count(prefix + "seen_conc")) fields_[q].seen_conc = r.array(prefix + "seen_conc", cells);
+    fields_[q].seen_conc = r.array(prefix + "seen_conc", cells);
   }
-  if (!fields_.empty() && r.arrays.count("envelopes/species/seen_t")) {
+  if (!fields_.empty()) {
     seen_t_ = r.array("envelopes/species/seen_t", seen_t_.size());
     previous_t_ = r.scalar("envelopes/species/previous_t");
     current_t_ = r.scalar("envelopes/species/current_t");

@@ -368,8 +368,7 @@ void Forecast::restore() {
   dt_max_ = r.scalar("run/dt_max");
   c_min_ = r.scalar("run/c_min");
   c_max_ = r.scalar("run/c_max");
-  // Older checkpoints sampled the envelopes after every step: their run starts a fresh count.
-  cadence_.restore(r.scalars.count("run/envelope_travel") ? r.scalar("run/envelope_travel") : 0.0);
+  cadence_.restore(r.scalar("run/envelope_travel"));
   // The snapshot series' ranges so far (absent from checkpoints before 2026-12-25: restyled
   // from the snapshots written after the resume).
   for (const auto& [key, top] : r.scalars)
