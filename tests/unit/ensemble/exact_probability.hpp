@@ -1,0 +1,76 @@
+// Helpers of the ensemble tests that compare probability maps from whole `sphflood ensemble` runs
+// with exact probabilities: the members' table, a map as doubles, binomial standard errors, the
+// maps of a subset of the members and the slope of an error against M.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "../cli/cli_run.hpp"
+#include "sphflood/ensemble/reduction.hpp"
+
+namespace sphflood::testing {
+
+// members.csv as one map of column name to value per member, in member order.
+inline std::vector<std::map<std::string, std::string>> read_members_csv(const std::filesystem::path& dir) {
+  std::ifstream in(dir / "members.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  std::stringstream hs(line);
+  for (std::string field; std::getline(hs, field, ',');) header.push_back(field);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::map<std::string, std::string> row;
+    std::size_t k = 0;
+    for (std::string field; std::getline(ls, field, ',') && k < header.size(); ++k) row[header[k]] = field;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// A raster's values as doubles with nodata read as 0 (a dry cell: probability and C zero).
+inline std::vector<double> values_or_zero(const std::filesystem::path& path) {
+  const RasterData r = read_raster(path);
+  std::vector<double> v(r.values.begin(), r.values.end());
+  for (double& x : v)
+    if (x == r.nodata) x = 0.0;
+  return v;
+}
+
+// The binomial standard error sqrt(p (1 - p) / M) of a share p estimated from M members.
+inline double binomial_se(double p, std::int64_t m) { return std::sqrt(p * (1.0 - p) / static_cast<double>(m)); }
+
+// The probability map of `members` alone, through the ensemble's own reduction: a folder in
+// `scratch` whose members/ links to the ensemble's, reduced there.
+inline std::vector<double> subset_map(const std::filesystem::path& ensemble, const std::filesystem::path& scratch,
+                                      const std::vector<std::int64_t>& members, const ensemble::EnsemblePlan& plan,
+                                      const std::string& map_file) {
+  std::filesystem::remove_all(scratch);
+  std::filesystem::create_directories(scratch);
+  std::filesystem::create_directory_symlink(std::filesystem::absolute(ensemble / "members"), scratch / "members");
+  ensemble::reduce_members(scratch, members, plan);
+  return values_or_zero(scratch / map_file);
+}
+
+// Least-squares slope of log error against log M.
+inline double log_log_slope(const std::vector<double>& ms, const std::vector<double>& errors) {
+  const double n = static_cast<double>(ms.size());
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t k = 0; k < ms.size(); ++k) {
+    const double x = std::log(ms[k]), y = std::log(errors[k]);
+    sx += x, sy += y, sxx += x * x, sxy += x * y;
+  }
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+}  // namespace sphflood::testing
