@@ -25,8 +25,8 @@ namespace ensemble = sphflood::ensemble;
 // supercritical inflow, u = 3.5 m/s and d = 0.05 m (Fr = 5: the inflow imposes both), through a
 // free outflow. Manning n = 1e-4 leaves the flow uniform (its friction slows it by 7e-5 m/s^2,
 // 0.1 % over the run). The uniform state spreads from the inflow at u - c = 2.8 m/s, so by the
-// release at 38 s it fills the reach the boxes cross; measured there u = 3.489 m/s and d within
-// 0.2 % of 0.05 m (3 cells from the walls to the middle).
+// release at 38 s it fills the reach the boxes cross; measured there (x = 10 ... 100 m, every row
+// of cells, 40 and 45 s) u = 3.488 ... 3.493 m/s and d = 0.0498 ... 0.0503 m.
 struct BoxChannel {
   static constexpr double dx = 2.0, length = 110.0, width = 8.0, x0 = 500000.0, y0 = 4400000.0;
   static constexpr double u = 3.5, release = 38.0, end = 45.0;
@@ -208,9 +208,11 @@ TEST(EnsembleValidation, BoxAdvectedByUniformFlowMatchesTheExactCoveredFraction)
   EXPECT_LT(slope, -0.15);
 }
 
-// The slope to two digits needs more draws: 8 plans of 200 (1600 members, ~5 min on one core),
-// the batch mean squares averaged over the plans. Simulated with exact sweeps, this estimator
-// has mean -0.51 and sd 0.07. Run by hand: test_ensemble --gtest_also_run_disabled_tests
+// The slope to a tenth needs more draws: 8 plans of 200 (1600 members, 11 min on the shared
+// machine), the batch mean squares averaged over the plans. Simulated with exact sweeps, this
+// estimator has mean -0.51 and sd 0.07; the lattice's fixed per-cell bias (rms
+// (dx / sqrt 12) / (b - a) = 0.0144) flattens sqrt(p (1 - p) / M + 0.0144^2) to -0.45 over
+// M = 25 ... 200 (measured -0.432). Run by hand: test_ensemble --gtest_also_run_disabled_tests
 // --gtest_filter='*EightPlans*'.
 TEST(EnsembleValidation, DISABLED_BoxAdvectionErrorFallsAsOneOverRootMOverEightPlans) {
   constexpr int m = 200, plans = 8;
@@ -228,7 +230,7 @@ TEST(EnsembleValidation, DISABLED_BoxAdvectionErrorFallsAsOneOverRootMOverEightP
   std::printf("[ measured ] box advection error against M over %d plans: RMS %.4f, %.4f, %.4f, %.4f at M = 25, 50, "
               "100, 200; slope %.3f\n",
               plans, rms[0], rms[1], rms[2], rms[3], slope);
-  EXPECT_NEAR(slope, -0.51, 3.0 * 0.07);
+  EXPECT_NEAR(slope, -0.45, 3.0 * 0.07);
 }
 
 }  // namespace
