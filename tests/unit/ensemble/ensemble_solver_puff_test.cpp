@@ -4,9 +4,10 @@
 // max_{t <= T} F(x, D t), exceeds C* exactly when D T passes tau_1(x), the first root of
 // F(x, tau) = C*. With ln D ~ N(ln D0, sigma^2) the probability at x is a lognormal tail,
 //   P(x) = 1 - Phi((ln(tau_1(x) / T) - ln D0) / sigma),
-// and 0 where F(x, .) never reaches C*. F is the exact solution for the released disc (the
-// Gaussian puff of variance r^2 / 4 + 2 D t per axis in the far field) with the basin's walls as
-// mirror images.
+// and 0 where F(x, .) never reaches C*. The value at the end, C(x, T) > q, holds for D T between
+// the two roots around F's peak: a lognormal mass between two roots, checked at a gauge through
+// the ensemble's quantiles. F is the exact solution for the released disc (the Gaussian puff of
+// variance r^2 / 4 + 2 D t per axis in the far field) with the basin's walls as mirror images.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +15,9 @@
 #include <cstdio>
 #include <fstream>
 #include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "../io/test_rasters.hpp"
 #include "exact_probability.hpp"
@@ -33,6 +37,7 @@ struct PuffBasin {
   static constexpr double dx = 1.0, size = 40.0, x0 = 500000.0, y0 = 4400000.0;
   static constexpr double radius = 3.0, duration = 5.0, d0 = 2.0, sigma = 0.5, c_star = 0.03;
   static constexpr int cells = 40;
+  static constexpr double gauge_x = 8.0, gauge_y = 0.0;  // the gauge, from the basin's centre (m)
   // The source's 32 lattice points (the cell centres within 3 m of the basin's centre) release
   // the mass of a disc of r^2 = 32 dx^2 / pi, 13 % more than the 3 m disc.
   static double equivalent_radius() { return std::sqrt(32.0 / std::numbers::pi) * dx; }
@@ -93,6 +98,23 @@ class DiscPuff {
     const double z = (std::log(tau1 / P::duration) - std::log(P::d0)) / P::sigma;
     return 0.5 * std::erfc(z / std::numbers::sqrt2);
   }
+  // P(C(x, T) > q), the instantaneous value at the end: F at D T + tau_s exceeds q for tau between
+  // its two roots around the peak, so P = Phi(z(tau_2)) - Phi(z(tau_1)) with z of the D there.
+  double exceedance_at_end(double x, double y, double tau_peak, double q) const {
+    using P = PuffBasin;
+    const auto phi_of_tau = [](double tau) {
+      const double d = (tau - P::sampling_tau()) / P::duration;
+      if (!(d > 0.0)) return 0.0;
+      return 0.5 * std::erfc(-(std::log(d) - std::log(P::d0)) / P::sigma / std::numbers::sqrt2);
+    };
+    const double tau1 = first_root(x, y, tau_peak, q);
+    if (!std::isfinite(tau1)) return 0.0;
+    // Above the peak F falls; 8 standard deviations of ln D up is where the search stops.
+    double lo = tau_peak, hi = P::sampling_tau() + P::duration * P::d0 * std::exp(8.0 * P::sigma);
+    if (at(x, y, hi) > q) return 1.0 - phi_of_tau(tau1);
+    for (int k = 0; k < 60; ++k) (at(x, y, 0.5 * (lo + hi)) > q ? lo : hi) = 0.5 * (lo + hi);
+    return phi_of_tau(0.5 * (lo + hi)) - phi_of_tau(tau1);
+  }
 
  private:
   sphflood::verify::DiscSource2D disc_;
@@ -108,6 +130,7 @@ fs::path write_puff_scene(const fs::path& dir, int members, int seed) {
                                        "[water]\nlevel = 0.05\nseed = \"500020,4400020\"\n"
                                        "[transport]\nmodel = \"constant\"\ndiffusivity = 2.0\n"
                                        "[run]\nduration_s = 5.0\noutput_every_s = 5.0\n"
+                                       "[output]\ngauges = \"g,500028,4400020\"\n"
                                        "[ensemble]\nmembers = "
                                     << members << "\nseed = " << seed
                                     << "\nsampling = \"monte_carlo\"\n"
@@ -198,6 +221,55 @@ TEST(EnsembleValidation, GaussianPuffWithLognormalDiffusivityThroughTheSolver) {
               "beyond 3 standard errors of the exact probability (largest %.2f)\n",
               m, uncertain, beyond, worst);
   EXPECT_GT(uncertain, 200);
+
+  // At the gauge 8 m from the centre, C(T) rises and then falls with D (its peak in D T lies
+  // inside the draw), so P(C(T) > q) is the lognormal mass between two roots. The ensemble's
+  // quantiles of C there (gauges_quantiles.csv) must sit where the exact distribution has
+  // P(C(T) <= q) = 0.1, 0.5, 0.9, within 3 binomial standard errors (the CDF at a sample quantile
+  // varies as a share of M draws does) widened by the solver's measured error at the gauge.
+  std::ifstream in(out / "gauges_quantiles.csv");
+  std::string line;
+  std::vector<double> q;
+  while (std::getline(in, line))
+    if (line.rfind("g,5,", 0) == 0) {
+      std::stringstream ls(line);
+      std::vector<std::string> f;
+      for (std::string field; std::getline(ls, field, ',');) f.push_back(field);
+      ASSERT_EQ(f.size(), 9u) << line;
+      q = {std::stod(f[6]), std::stod(f[7]), std::stod(f[8])};
+    }
+  ASSERT_EQ(q.size(), 3u) << "no row for the gauge at 5 s in gauges_quantiles.csv";
+  const double gauge_peak = puff.peak_tau(P::gauge_x, P::gauge_y);
+  double gauge_rel = 0.0;
+  int gauged = 0;
+  for (const auto& row : members) {
+    const double d = std::stod(row.at("transport.diffusivity"));
+    std::ifstream in(ensemble::member_dir(out, std::stoll(row.at("member"))) / "gauges.csv");
+    std::string row_line, at_end;
+    while (std::getline(in, row_line))
+      if (row_line.rfind("5,g,", 0) == 0) at_end = row_line;  // the time series' row at T = 5 s
+    ASSERT_FALSE(at_end.empty()) << "member " << row.at("member") << ": no gauge row at 5 s";
+    const double c = std::stod(at_end.substr(at_end.rfind(',') + 1));
+    const double exact = puff.at(P::gauge_x, P::gauge_y, d * P::duration + P::sampling_tau());
+    if (exact < 0.5 * q[0]) continue;  // far below every quantile: its error decides nothing
+    gauge_rel = std::max(gauge_rel, std::abs(c / exact - 1.0));
+    ++gauged;
+  }
+  std::printf("[ measured ] puff gauge: largest |C(T) / exact - 1| %.4f over the %d members above P10 / 2; "
+              "P10/P50/P90 of C(T) %.5f %.5f %.5f\n",
+              gauge_rel, gauged, q[0], q[1], q[2]);
+  EXPECT_LT(gauge_rel, 0.05);  // as the map's cells
+  const double shares[3] = {0.1, 0.5, 0.9};
+  for (int k = 0; k < 3; ++k) {
+    const double below_lo = 1.0 - puff.exceedance_at_end(P::gauge_x, P::gauge_y, gauge_peak, q[k] / (1.0 + gauge_rel));
+    const double below_hi = 1.0 - puff.exceedance_at_end(P::gauge_x, P::gauge_y, gauge_peak, q[k] / (1.0 - gauge_rel));
+    const double below = 1.0 - puff.exceedance_at_end(P::gauge_x, P::gauge_y, gauge_peak, q[k]);
+    const double band = 3.0 * binomial_se(shares[k], m) + 1.0 / m;  // type 7 interpolates one order statistic
+    std::printf("[ measured ] puff gauge: exact P(C(T) <= P%.0f) = %.3f (%.3f ... %.3f with the solver's error)\n",
+                100 * shares[k], below, below_lo, below_hi);
+    EXPECT_LE(below_lo, shares[k] + band) << "quantile " << shares[k];
+    EXPECT_GE(below_hi, shares[k] - band) << "quantile " << shares[k];
+  }
 }
 
 }  // namespace
