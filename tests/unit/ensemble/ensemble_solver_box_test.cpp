@@ -122,52 +122,50 @@ double batch_mean_square(const fs::path& out, const fs::path& scratch, int m, in
 
 const std::vector<double> kBatchSizes{25, 50, 100, 200};
 
-TEST(EnsembleValidation, BoxAdvectedByUniformFlowMatchesTheExactCoveredFraction) {
-  using C = BoxChannel;
-  constexpr int m = 200;
-  const fs::path dir = fresh_dir("ensemble_box_solver");
-  const fs::path out = run_box_ensemble(dir, m, 3);
-  const auto members = read_members_csv(out);
-  ASSERT_EQ(members.size(), static_cast<std::size_t>(m));
+// How far the members' sweep edges lie from the exact ones: the largest |offset| and the mean,
+// at the rear and at the front, over every row of every member.
+struct SweepBands {
+  double rear = 0.0, front = 0.0, rear_mean = 0.0, front_mean = 0.0;
+};
 
-  // The solver's own error, member by member: its sweep's edges against the exact ones. The
-  // polygon's edge falls anywhere between two rows of particles 2 m apart and the 0.5 crossing
-  // lies midway between the last row inside and the first outside, so each edge is off by up to
-  // half a spacing, uniformly (sd dx / sqrt(12) = 0.577 m; measured 0.575 m, within -0.99 ... 0.98 m
-  // at the rear and -1.05 ... 0.91 m at the front, where the flow's 0.3 % speed deficit adds
-  // -0.08 m over the 24.5 m travel).
-  double rear_band = 0.0, front_band = 0.0, rear_sum = 0.0, front_sum = 0.0;
-  int n_edges = 0;
+SweepBands measure_sweep_bands(const fs::path& out, int m) {
+  using C = BoxChannel;
+  const auto members = read_members_csv(out);
+  EXPECT_EQ(members.size(), static_cast<std::size_t>(m));
+  SweepBands b;
+  int n = 0;
   for (const auto& row : members) {
-    ASSERT_EQ(row.at("status"), "completed");
+    EXPECT_EQ(row.at("status"), "completed");
     const double c = std::stod(row.at("source_x")) - C::x0;
     const auto mc = values_or_zero(ensemble::member_dir(out, std::stoll(row.at("member"))) / "max_concentration.tif");
-    ASSERT_EQ(mc.size(), static_cast<std::size_t>(C::cols * C::rows));
+    if (mc.size() != static_cast<std::size_t>(C::cols * C::rows)) {
+      ADD_FAILURE() << "member " << row.at("member") << ": no max_concentration.tif of the channel's size";
+      continue;
+    }
     for (int k = 0; k < C::rows; ++k) {
       const Edges e = edges_of_row(mc, k);
-      ASSERT_TRUE(std::isfinite(e.rear) && std::isfinite(e.front)) << "member " << row.at("member") << " row " << k;
+      if (!std::isfinite(e.rear) || !std::isfinite(e.front)) {
+        ADD_FAILURE() << "member " << row.at("member") << " row " << k << ": the sweep has no two edges";
+        continue;
+      }
       const double dr = e.rear - (c - C::w / 2), df = e.front - (c + C::w / 2 + C::travel());
-      rear_band = std::max(rear_band, std::abs(dr));
-      front_band = std::max(front_band, std::abs(df));
-      rear_sum += dr, front_sum += df, ++n_edges;
+      b.rear = std::max(b.rear, std::abs(dr));
+      b.front = std::max(b.front, std::abs(df));
+      b.rear_mean += dr, b.front_mean += df, ++n;
     }
   }
-  const double rear_mean = rear_sum / n_edges, front_mean = front_sum / n_edges;
+  b.rear_mean /= n, b.front_mean /= n;
   std::printf("[ measured ] box sweep edges against the exact ones over %d rows of %d members: rear mean %+.3f m, "
               "|max| %.3f m; front mean %+.3f m, |max| %.3f m\n",
-              C::rows, m, rear_mean, rear_band, front_mean, front_band);
-  // Half a spacing plus 10 % (the speed deficit and the crossing's linear interpolation).
-  EXPECT_LE(rear_band, 0.55 * C::dx);
-  EXPECT_LE(front_band, 0.55 * C::dx);
-  // The lattice offsets average out over the members: no systematic shift of either edge (a
-  // flow 1 % too slow would move the front by 0.25 m).
-  EXPECT_LT(std::abs(rear_mean), 0.1 * C::dx);
-  EXPECT_LT(std::abs(front_mean), 0.1 * C::dx);
+              C::rows, m, b.rear_mean, b.rear, b.front_mean, b.front);
+  return b;
+}
 
-  // The map, cell by cell: within 3 binomial standard errors of the exact fractions for sweeps
-  // shrunk and grown by the measured bands (as the lattice allows), and exactly 0 or 1 where
-  // both bounds are.
-  const auto p = values_or_zero(out / "p_concentration_gt_0.5.tif");
+// The map, cell by cell: within 3 binomial standard errors of the exact fractions for sweeps
+// shrunk and grown by the measured bands (as the lattice allows), and exactly 0 or 1 where both
+// bounds are. Counts the cells beyond 3 standard errors of the exact fraction itself.
+void expect_map_within_the_bands(const std::vector<double>& p, const SweepBands& b, int m) {
+  using C = BoxChannel;
   ASSERT_EQ(p.size(), static_cast<std::size_t>(C::cols * C::rows));
   int uncertain = 0, beyond = 0;
   double worst = 0.0;
@@ -175,7 +173,7 @@ TEST(EnsembleValidation, BoxAdvectedByUniformFlowMatchesTheExactCoveredFraction)
     for (int col = 0; col < C::cols; ++col) {
       const double xc = C::x(col), got = p[static_cast<std::size_t>(k) * C::cols + col];
       const double exact = C::exact(xc);
-      const double lo = C::exact(xc, rear_band, -front_band), hi = C::exact(xc, -rear_band, front_band);
+      const double lo = C::exact(xc, b.rear, -b.front), hi = C::exact(xc, -b.rear, b.front);
       if (hi == 0.0 || lo == 1.0) {
         EXPECT_EQ(got, lo) << "x " << xc << " row " << k;
         continue;
@@ -193,6 +191,30 @@ TEST(EnsembleValidation, BoxAdvectedByUniformFlowMatchesTheExactCoveredFraction)
               "standard errors of the exact fraction (largest %.2f)\n",
               m, uncertain, beyond, worst);
   EXPECT_GT(uncertain, 100);
+}
+
+TEST(EnsembleValidation, BoxAdvectedByUniformFlowMatchesTheExactCoveredFraction) {
+  using C = BoxChannel;
+  constexpr int m = 200;
+  const fs::path dir = fresh_dir("ensemble_box_solver");
+  const fs::path out = run_box_ensemble(dir, m, 3);
+
+  // The solver's own error, member by member. The polygon's edge falls anywhere between two
+  // rows of particles 2 m apart and the 0.5 crossing lies midway between the last row inside
+  // and the first outside, so each edge is off by up to half a spacing, uniformly (sd
+  // dx / sqrt(12) = 0.577 m; measured 0.575 m, within -0.99 ... 0.98 m at the rear and
+  // -1.05 ... 0.91 m at the front, where the flow's 0.3 % speed deficit adds -0.08 m over the
+  // 24.5 m travel).
+  const SweepBands bands = measure_sweep_bands(out, m);
+  // Half a spacing plus 10 % (the speed deficit and the crossing's linear interpolation).
+  EXPECT_LE(bands.rear, 0.55 * C::dx);
+  EXPECT_LE(bands.front, 0.55 * C::dx);
+  // The lattice offsets average out over the members: no systematic shift of either edge (a
+  // flow 1 % too slow would move the front by 0.25 m).
+  EXPECT_LT(std::abs(bands.rear_mean), 0.1 * C::dx);
+  EXPECT_LT(std::abs(bands.front_mean), 0.1 * C::dx);
+
+  expect_map_within_the_bands(values_or_zero(out / "p_concentration_gt_0.5.tif"), bands, m);
 
   // The error against M from the disjoint batches of this plan.
   std::vector<double> rms;

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -140,74 +141,77 @@ fs::path write_puff_scene(const fs::path& dir, int members, int seed) {
   return dir / "scene.toml";
 }
 
-TEST(EnsembleValidation, GaussianPuffWithLognormalDiffusivityThroughTheSolver) {
-  using P = PuffBasin;
-  constexpr int m = 200;
-  const fs::path dir = fresh_dir("ensemble_puff_solver"), out = dir / "ens";
-  const fs::path scene = write_puff_scene(dir, m, 11);
-  const auto r = run_cli("ensemble --scene " + scene.string() + " --out " + out.string() + " --threads 1 --quiet", 900);
-  ASSERT_EQ(r.code, 0) << r.output;
-  const auto members = read_members_csv(out);
-  ASSERT_EQ(members.size(), static_cast<std::size_t>(m));
-  const DiscPuff puff;
-  // Beyond the initial disc's reach (r_eq + 2h) the maximum is the spreading puff's; inside it
-  // the release itself, C0 = 1 > C*, so every member exceeds there.
-  const double far = P::equivalent_radius() + 2.4 * P::dx;
+using MemberTable = std::vector<std::map<std::string, std::string>>;
+constexpr int kMembers = 200;
 
-  // The cells beyond the disc's reach, each with the tau of F's peak there.
-  struct Cell {
-    std::size_t k;
-    double x, y, tau_peak;
-  };
+// A cell beyond the initial disc's reach (r_eq + 2h), where the maximum is the spreading
+// puff's, with the tau of F's peak there; inside that reach it is the release itself, C0 = 1.
+struct Cell {
+  std::size_t k;
+  double x, y, tau_peak;
+};
+
+std::vector<Cell> cells_beyond_the_disc(const DiscPuff& puff) {
+  using P = PuffBasin;
+  const double far = P::equivalent_radius() + 2.4 * P::dx;
   std::vector<Cell> ring;
   for (int rr = 0; rr < P::cells; ++rr)
     for (int cc = 0; cc < P::cells; ++cc)
       if (std::hypot(P::x(cc), P::y(rr)) >= far)
         ring.push_back({static_cast<std::size_t>(rr) * P::cells + cc, P::x(cc), P::y(rr), puff.peak_tau(P::x(cc), P::y(rr))});
+  return ring;
+}
 
-  // The solver's own error, member by member: its max C against F at D T + tau_s at the cells
-  // that decide the event (the exact maximum within a factor 2 of C*).
+// The solver's own error, member by member: the largest |max C / F - 1| at the cells that
+// decide the event (the exact maximum, F at D T + tau_s up to its peak, within a factor 2 of C*).
+double member_error_on_the_map(const fs::path& out, const MemberTable& members, const DiscPuff& puff,
+                               const std::vector<Cell>& ring) {
+  using P = PuffBasin;
   double worst_rel = 0.0;
   int decided = 0;
   for (const auto& row : members) {
-    ASSERT_EQ(row.at("status"), "completed");
+    EXPECT_EQ(row.at("status"), "completed");
     const double d = std::stod(row.at("transport.diffusivity"));
     const auto mc = values_or_zero(ensemble::member_dir(out, std::stoll(row.at("member"))) / "max_concentration.tif");
-    ASSERT_EQ(mc.size(), static_cast<std::size_t>(P::cells * P::cells));
+    if (mc.size() != static_cast<std::size_t>(P::cells * P::cells)) {
+      ADD_FAILURE() << "member " << row.at("member") << ": no max_concentration.tif of the basin's size";
+      continue;
+    }
     for (const Cell& cell : ring) {
-      // max over t <= T of F at D t + tau_s: F itself up to its peak, the peak after it.
       const double exact = puff.at(cell.x, cell.y, std::min(d * P::duration + P::sampling_tau(), cell.tau_peak));
       if (exact < 0.5 * P::c_star || exact > 2.0 * P::c_star) continue;
       worst_rel = std::max(worst_rel, std::abs(mc[cell.k] / exact - 1.0));
       ++decided;
     }
   }
-  std::printf("[ measured ] puff: largest |max C / exact - 1| %.4f over %d deciding cells of %d members\n", worst_rel,
-              decided, m);
+  std::printf("[ measured ] puff: largest |max C / exact - 1| %.4f over %d deciding cells of %zu members\n", worst_rel,
+              decided, members.size());
   EXPECT_GT(decided, 1000);
-  // Measured 0.039, at the smallest D (0.51 m^2/s, where the disc and the kernel are least
-  // Gaussian; 0.7 % at D0). Each correction matters, measured on single members: without tau_s
-  // the maps lie up to 14 % above F (D = 0.8), with r = 3 m instead of r_eq 13 % (the mass),
-  // without the wall images 16 % (D = 10.4).
-  EXPECT_LT(worst_rel, 0.05);
+  return worst_rel;
+}
 
-  // The map, cell by cell: within 3 binomial standard errors of the exact probabilities for the
-  // thresholds C* (1 -+ the measured error), which bound what the solver's members can give.
+// The map, cell by cell: 1 inside the disc, and beyond it within 3 binomial standard errors of
+// the exact probabilities for the thresholds C* (1 -+ the members' measured error), which bound
+// what the solver's members can give.
+void expect_map_matches_the_closed_form(const fs::path& out, const DiscPuff& puff, const std::vector<Cell>& ring,
+                                        double member_error) {
+  using P = PuffBasin;
+  const int m = kMembers;
   const auto p = values_or_zero(out / "p_concentration_gt_0.03.tif");
   ASSERT_EQ(p.size(), static_cast<std::size_t>(P::cells * P::cells));
-  int uncertain = 0, beyond = 0;
-  double worst = 0.0;
   for (int rr = 0; rr < P::cells; ++rr)
     for (int cc = 0; cc < P::cells; ++cc) {
       if (std::hypot(P::x(cc), P::y(rr)) < P::equivalent_radius()) {
         EXPECT_EQ(p[static_cast<std::size_t>(rr) * P::cells + cc], 1.0) << "inside the disc, col " << cc << " row " << rr;
       }
     }
+  int uncertain = 0, beyond = 0;
+  double worst = 0.0;
   for (const Cell& cell : ring) {
     const double got = p[cell.k];
     const double exact = puff.probability(cell.x, cell.y, cell.tau_peak, P::c_star);
-    const double lo = puff.probability(cell.x, cell.y, cell.tau_peak, P::c_star * (1.0 + worst_rel));
-    const double hi = puff.probability(cell.x, cell.y, cell.tau_peak, P::c_star * (1.0 - worst_rel));
+    const double lo = puff.probability(cell.x, cell.y, cell.tau_peak, P::c_star * (1.0 + member_error));
+    const double hi = puff.probability(cell.x, cell.y, cell.tau_peak, P::c_star * (1.0 - member_error));
     EXPECT_GE(got, lo - 3.0 * binomial_se(lo, m) - 1e-12) << "x " << cell.x << " y " << cell.y << " exact " << exact;
     EXPECT_LE(got, hi + 3.0 * binomial_se(hi, m) + 1e-12) << "x " << cell.x << " y " << cell.y << " exact " << exact;
     if (exact > 1e-3 && exact < 1.0 - 1e-3) {
@@ -221,33 +225,40 @@ TEST(EnsembleValidation, GaussianPuffWithLognormalDiffusivityThroughTheSolver) {
               "beyond 3 standard errors of the exact probability (largest %.2f)\n",
               m, uncertain, beyond, worst);
   EXPECT_GT(uncertain, 200);
+}
 
-  // At the gauge 8 m from the centre, C(T) rises and then falls with D (its peak in D T lies
-  // inside the draw), so P(C(T) > q) is the lognormal mass between two roots. The ensemble's
-  // quantiles of C there (gauges_quantiles.csv) must sit where the exact distribution has
-  // P(C(T) <= q) = 0.1, 0.5, 0.9, within 3 binomial standard errors (the CDF at a sample quantile
-  // varies as a share of M draws does) widened by the solver's measured error at the gauge.
+// P10, P50 and P90 of C at the gauge at T from gauges_quantiles.csv (empty when missing).
+std::vector<double> gauge_quantiles_at_end(const fs::path& out) {
   std::ifstream in(out / "gauges_quantiles.csv");
-  std::string line;
   std::vector<double> q;
-  while (std::getline(in, line))
+  for (std::string line; std::getline(in, line);)
     if (line.rfind("g,5,", 0) == 0) {
       std::stringstream ls(line);
       std::vector<std::string> f;
       for (std::string field; std::getline(ls, field, ',');) f.push_back(field);
-      ASSERT_EQ(f.size(), 9u) << line;
-      q = {std::stod(f[6]), std::stod(f[7]), std::stod(f[8])};
+      if (f.size() == 9) q = {std::stod(f[6]), std::stod(f[7]), std::stod(f[8])};
     }
+  return q;
+}
+
+// At the gauge 8 m from the centre, C(T) rises and then falls with D (its peak in D T lies
+// inside the draw), so P(C(T) > q) is the lognormal mass between two roots. The ensemble's
+// quantiles of C there must sit where the exact distribution has P(C(T) <= q) = 0.1, 0.5, 0.9,
+// within 3 binomial standard errors (the CDF at a sample quantile varies as a share of M draws
+// does) widened by the solver's error at the gauge, measured member by member.
+void expect_gauge_quantiles_match_the_closed_form(const fs::path& out, const MemberTable& members,
+                                                  const DiscPuff& puff) {
+  using P = PuffBasin;
+  const std::vector<double> q = gauge_quantiles_at_end(out);
   ASSERT_EQ(q.size(), 3u) << "no row for the gauge at 5 s in gauges_quantiles.csv";
-  const double gauge_peak = puff.peak_tau(P::gauge_x, P::gauge_y);
   double gauge_rel = 0.0;
   int gauged = 0;
   for (const auto& row : members) {
     const double d = std::stod(row.at("transport.diffusivity"));
     std::ifstream in(ensemble::member_dir(out, std::stoll(row.at("member"))) / "gauges.csv");
-    std::string row_line, at_end;
-    while (std::getline(in, row_line))
-      if (row_line.rfind("5,g,", 0) == 0) at_end = row_line;  // the time series' row at T = 5 s
+    std::string line, at_end;
+    while (std::getline(in, line))
+      if (line.rfind("5,g,", 0) == 0) at_end = line;  // the time series' row at T = 5 s
     ASSERT_FALSE(at_end.empty()) << "member " << row.at("member") << ": no gauge row at 5 s";
     const double c = std::stod(at_end.substr(at_end.rfind(',') + 1));
     const double exact = puff.at(P::gauge_x, P::gauge_y, d * P::duration + P::sampling_tau());
@@ -258,18 +269,38 @@ TEST(EnsembleValidation, GaussianPuffWithLognormalDiffusivityThroughTheSolver) {
   std::printf("[ measured ] puff gauge: largest |C(T) / exact - 1| %.4f over the %d members above P10 / 2; "
               "P10/P50/P90 of C(T) %.5f %.5f %.5f\n",
               gauge_rel, gauged, q[0], q[1], q[2]);
-  EXPECT_LT(gauge_rel, 0.05);  // as the map's cells
+  EXPECT_LT(gauge_rel, 0.05);  // measured 0.021; the map's cells allow 0.05 too
+  const double peak = puff.peak_tau(P::gauge_x, P::gauge_y);
+  const auto below = [&](double level) { return 1.0 - puff.exceedance_at_end(P::gauge_x, P::gauge_y, peak, level); };
   const double shares[3] = {0.1, 0.5, 0.9};
   for (int k = 0; k < 3; ++k) {
-    const double below_lo = 1.0 - puff.exceedance_at_end(P::gauge_x, P::gauge_y, gauge_peak, q[k] / (1.0 + gauge_rel));
-    const double below_hi = 1.0 - puff.exceedance_at_end(P::gauge_x, P::gauge_y, gauge_peak, q[k] / (1.0 - gauge_rel));
-    const double below = 1.0 - puff.exceedance_at_end(P::gauge_x, P::gauge_y, gauge_peak, q[k]);
-    const double band = 3.0 * binomial_se(shares[k], m) + 1.0 / m;  // type 7 interpolates one order statistic
+    const double lo = below(q[k] / (1.0 + gauge_rel)), hi = below(q[k] / (1.0 - gauge_rel));
+    // Type 7 interpolates between two order statistics: one more member's share.
+    const double band = 3.0 * binomial_se(shares[k], kMembers) + 1.0 / kMembers;
     std::printf("[ measured ] puff gauge: exact P(C(T) <= P%.0f) = %.3f (%.3f ... %.3f with the solver's error)\n",
-                100 * shares[k], below, below_lo, below_hi);
-    EXPECT_LE(below_lo, shares[k] + band) << "quantile " << shares[k];
-    EXPECT_GE(below_hi, shares[k] - band) << "quantile " << shares[k];
+                100 * shares[k], below(q[k]), lo, hi);
+    EXPECT_LE(lo, shares[k] + band) << "quantile " << shares[k];
+    EXPECT_GE(hi, shares[k] - band) << "quantile " << shares[k];
   }
+}
+
+TEST(EnsembleValidation, GaussianPuffWithLognormalDiffusivityThroughTheSolver) {
+  const fs::path dir = fresh_dir("ensemble_puff_solver"), out = dir / "ens";
+  const fs::path scene = write_puff_scene(dir, kMembers, 11);
+  const auto r = run_cli("ensemble --scene " + scene.string() + " --out " + out.string() + " --threads 1 --quiet", 900);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const MemberTable members = read_members_csv(out);
+  ASSERT_EQ(members.size(), static_cast<std::size_t>(kMembers));
+  const DiscPuff puff;
+  const std::vector<Cell> ring = cells_beyond_the_disc(puff);
+  const double member_error = member_error_on_the_map(out, members, puff, ring);
+  // Measured 0.039, at the smallest D (0.51 m^2/s, where the disc and the kernel are least
+  // Gaussian; 0.7 % at D0). Each correction matters, measured on single members: without tau_s
+  // the maps lie up to 14 % above F (D = 0.8), with r = 3 m instead of r_eq 13 % (the mass),
+  // without the wall images 16 % (D = 10.4).
+  EXPECT_LT(member_error, 0.05);
+  expect_map_matches_the_closed_form(out, puff, ring, member_error);
+  expect_gauge_quantiles_match_the_closed_form(out, members, puff);
 }
 
 }  // namespace
