@@ -22,9 +22,16 @@ double fastest_signal_per_support(const ParticleFields& f) {
   return r;
 }
 
-bool EnvelopeCadence::due(const ParticleFields& f, double dt, bool force) {
+void EnvelopeCadence::add_event(double t) {
+  events_.insert(std::upper_bound(events_.begin(), events_.end(), t), t);
+}
+
+bool EnvelopeCadence::due(const ParticleFields& f, double t, double dt, bool force) {
   accumulated_ += dt * fastest_signal_per_support(f);
-  if (!force && accumulated_ < travel_) return false;
+  // An event in (t - dt, t]: the first one after t - dt is at most t.
+  const auto next = std::upper_bound(events_.begin(), events_.end(), t - dt);
+  const bool event = next != events_.end() && *next <= t;
+  if (!force && !event && accumulated_ < travel_) return false;
   accumulated_ = 0.0;
   return true;
 }

@@ -123,7 +123,7 @@ io::ParticleFields Forecast::fields() const {
 void Forecast::observe(double t, double dt, bool force) {
   const swe::PhaseTimer timer(phases_.observers);
   const auto f = fields();
-  if (cadence_.due(f, dt, force)) {
+  if (cadence_.due(f, t, dt, force)) {
     envelopes_->begin(t);
     species_envelopes_->begin(t);
     // The envelopes fold in each strip of the grid as soon as it is sampled, in the same team.

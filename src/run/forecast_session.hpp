@@ -46,6 +46,8 @@ class Forecast {
     std::vector<std::string> species;
     for (const auto& sp : in_.config.species) species.push_back(sp.name);
     receptors_.emplace(in_.receptor_specs, in_.dem, in_.grid, *in_.sampler, in_.dry_depth, species);
+    // A release or a spill's start is seen by the envelopes at the step that reaches it.
+    for (const auto& source : in_.source_specs) cadence_.add_event(source.start);
   }
 
   int run(bool resume);

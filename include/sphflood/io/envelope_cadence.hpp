@@ -1,6 +1,8 @@
 // When the envelopes sample the output grid: after enough signal travel, not after every step.
 #pragma once
 
+#include <vector>
+
 #include "sphflood/io/field_sampler.hpp"
 
 namespace sphflood::io {
@@ -13,9 +15,14 @@ class EnvelopeCadence {
  public:
   explicit EnvelopeCadence(double travel) : travel_(travel) {}  // output.envelope_travel
 
-  // After a step of dt to the state `f`: whether to sample the grid now. `force` (t = 0, the
-  // output times) always samples; a sample restarts the count.
-  bool due(const ParticleFields& f, double dt, bool force);
+  // A time at which the state jumps (a source released, a spill started): the step that
+  // reaches it samples, whatever the travel, so that nothing it sets is seen late.
+  void add_event(double t);
+
+  // After a step of dt to the state `f` at time t: whether to sample the grid now. `force`
+  // (t = 0, the output times) always samples, as does a step over an event; a sample restarts
+  // the count.
+  bool due(const ParticleFields& f, double t, double dt, bool force);
 
   // The travel since the last sample, for checkpoints.
   double accumulated() const { return accumulated_; }
@@ -24,6 +31,7 @@ class EnvelopeCadence {
  private:
   double travel_;
   double accumulated_ = 0.0;
+  std::vector<double> events_;  // ascending
 };
 
 // max_j (|v_j| + sqrt(g d_j)) / h0_j over the particles (1/s); the same bits for any thread count.

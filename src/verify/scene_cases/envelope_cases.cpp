@@ -137,7 +137,7 @@ std::vector<Score> run_envelopes(EnvelopeRun& run) {
   const auto observe = [&](double t, double dt, bool force) {
     copy_fields(*run.sim, run.y_period, copy);
     const io::ParticleFields f = copy.fields();
-    const bool due = cadence.due(f, dt, force);
+    const bool due = cadence.due(f, t, dt, force);
     for (std::size_t c = 0; c < samplers.size(); ++c)
       if (due || kCandidates[c].every_step) {
         envelopes[c].begin(t);
