@@ -25,7 +25,7 @@ namespace sphflood::swe {
 
 // Below this many particles the loops run on one thread: a parallel region costs more than
 // it saves, and on a loaded machine waiting threads can cost far more.
-inline constexpr std::size_t kParallelMin = 4096;
+inline constexpr std::size_t kParallelMin = 1024;
 
 // Rows per claim of the pair loops, which share their rows out by RowSplit (core/row_split.hpp):
 // each thread works through a contiguous block of its own and steals from the others' backs
