@@ -90,8 +90,9 @@ set_source_files_properties(src/verify/scene_cases/lab_isolated_obstacle.cpp PRO
   COMPILE_DEFINITIONS SPHFLOOD_LAB_DATA="${CMAKE_SOURCE_DIR}/tests/data/lab_isolated_obstacle")
 target_link_libraries(sphflood_io PUBLIC sphflood_core GDAL::GDAL
   PRIVATE nlohmann_json::nlohmann_json)
-# The output grid's kernel weights: vectorised only when std::sqrt need not set errno (as above).
-set_source_files_properties(src/io/field_sampler.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# The output grid's kernel weights and the cadence's signal speeds: vectorised only when
+# std::sqrt need not set errno (as above).
+set_source_files_properties(src/io/field_sampler.cpp src/io/envelope_cadence.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # PUBLIC so that the io tests can read snapshots back through the HDF5 API.
 target_include_directories(sphflood_io PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(sphflood_io PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_C_LIBRARIES} PkgConfig::NETCDF PkgConfig::LIBZIP)

@@ -300,8 +300,9 @@ def forecast_section(w, g, g_slow, rec):
       "with nodata edges; a 100 m dam releasing 62 Mm^3; Elder transport, 29 gauges, a free "
       "outflow, default outputs at DEM resolution). The bench runs it at 5.5 m spacing "
       "(`--set fluid.spacing_m=5.5`, about 55 000 particles) for 8 s with one output time at the "
-      "end: `sphflood bench --scene ... --whole-run` times 30 solver-only steps and then the "
-      "whole run as `sphflood run` executes it. *Stepping* is the whole run's rate without its "
+      "end: `sphflood bench --scene ... --whole-run` times the solver alone over the run's "
+      "steps (the same trajectory, without observers and outputs) and then the whole run as "
+      "`sphflood run` executes it. *Stepping* is the whole run's rate without its "
       "set-up (DEM, bed and particles), which a 4000 s forecast amortises.")
     w("")
     if one:

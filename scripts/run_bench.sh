@@ -80,9 +80,10 @@ else
   done
   for t in 1 2; do queue reservoir --scene data_samples/reservoir/scene.toml --steps 200 --threads "$t"; done
   # The real-valley bench scene: the forecast scene at 5.5 m, 8 s with one output time at the
-  # end, solver-only steps and the whole run (set-up, observers, outputs) side by side.
+  # end: the solver alone over the run's steps and the whole run (set-up, observers, outputs)
+  # side by side.
   VALLEY="--scene data_samples/lefthand_valley/scene.toml --set fluid.spacing_m=5.5 --set run.duration_s=8 --set run.output_every_s=8"
-  for t in 1 2; do queue valley $VALLEY --steps 30 --threads "$t" --whole-run; done
+  for t in 1 2; do queue valley $VALLEY --threads "$t" --whole-run; done
 fi
 # One-thread runs go to both cores at once, one copy pinned to each (taskset): the two cores of
 # this shared machine often differ in speed by a quarter or more, and which one is slower

@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -92,20 +93,23 @@ double process_cpu_seconds() {
   return seconds(u.ru_utime) + seconds(u.ru_stime);
 }
 
-StepTiming time_steps(integrate::Simulation& sim, long warmup, long steps) {
-  // Each step is asked to end well beyond its own length, so it is never shortened (an open
-  // boundary's hydrograph is checked only that far ahead).
-  const auto step = [&sim] { sim.advance_step(sim.time() + 10.0 * sim.last_dt()); };
-  for (long k = 0; k < warmup; ++k) step();
+namespace {
+
+// Times `step` until `more` says stop, with the phase timers reset first; the particle-steps
+// count the fluid particles each step starts with, as `sphflood run` counts them.
+template <class Step, class More>
+StepTiming time_loop(integrate::Simulation& sim, Step step, More more) {
   sim.reset_phase_times();
   const integrate::TransportTotals before = sim.transport_totals();
   StepTiming t;
   double particle_steps = 0.0;
   const double cpu_start = process_cpu_seconds();
   const auto start = std::chrono::steady_clock::now();
-  for (long k = 0; k < steps; ++k) {
-    step();
+  long steps = 0;
+  while (more(steps)) {
     particle_steps += static_cast<double>(sim.fluid_count());
+    step();
+    ++steps;
   }
   t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   t.cpu_s = process_cpu_seconds() - cpu_start;
@@ -125,6 +129,28 @@ StepTiming time_steps(integrate::Simulation& sim, long warmup, long steps) {
                 p.bookkeeping / t.wall_s};
   }
   return t;
+}
+
+}  // namespace
+
+StepTiming time_steps(integrate::Simulation& sim, long warmup, long steps) {
+  // Each step is asked to end well beyond its own length, so it is never shortened (an open
+  // boundary's hydrograph is checked only that far ahead).
+  const auto step = [&sim] { sim.advance_step(sim.time() + 10.0 * sim.last_dt()); };
+  for (long k = 0; k < warmup; ++k) step();
+  return time_loop(sim, step, [steps](long done) { return done < steps; });
+}
+
+StepTiming time_run_steps(integrate::Simulation& sim, double duration, double every) {
+  // The forecast's loop without its observers and outputs: each step ends at the next output
+  // time at the latest, as `sphflood run` steps.
+  long next_output = 1;
+  const auto step = [&] {
+    const double t_out = std::min(duration, static_cast<double>(next_output) * every);
+    sim.advance_step(t_out);
+    if (sim.time() >= t_out) ++next_output;
+  };
+  return time_loop(sim, step, [&](long) { return sim.time() < duration; });
 }
 
 }  // namespace sphflood::bench

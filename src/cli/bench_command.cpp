@@ -75,10 +75,13 @@ int run_bench(const BenchOptions& o) {
   std::unique_ptr<run::SceneSimulation> scene_sim;
   std::unique_ptr<integrate::Simulation> dam_sim;
   integrate::Simulation* sim = nullptr;
+  double duration = 0.0, every = 0.0;  // the scene's run, for --whole-run
   if (!o.scene.empty()) {
     scene::Scene sc;
     sc.load_file(o.scene);
     for (const auto& a : o.assignments) sc.apply_assignment(a);
+    duration = sc.number("run.duration_s");
+    every = sc.number("run.output_every_s") > 0.0 ? sc.number("run.output_every_s") : duration / 10.0;
     scene_sim = std::make_unique<run::SceneSimulation>(sc, o.scene);
     sim = &scene_sim->simulation();
   } else {
@@ -91,7 +94,11 @@ int run_bench(const BenchOptions& o) {
     dam_sim = std::make_unique<integrate::Simulation>(std::move(scene.particles), scene.config);
     sim = dam_sim.get();
   }
-  const bench::StepTiming t = bench::time_steps(*sim, o.warmup, o.steps);
+  // With --whole-run the solver alone walks the whole run's trajectory (same steps, same flow),
+  // so that the ratio of the two rates is what the observers and outputs cost; the first steps
+  // of a dam break are cheaper per particle than its later ones.
+  const bench::StepTiming t =
+      o.whole_run ? bench::time_run_steps(*sim, duration, every) : bench::time_steps(*sim, o.warmup, o.steps);
   const std::size_t peak = bench::peak_resident_bytes();
   const double bytes_per_particle =
       peak > rss_before ? static_cast<double>(peak - rss_before) / static_cast<double>(t.particles) : 0.0;
@@ -111,7 +118,7 @@ int run_bench(const BenchOptions& o) {
         {"concentration", o.scene.empty() ? o.concentration : "scene"},
         {"particles", t.particles},
         {"steps", t.steps},
-        {"warmup_steps", o.warmup},
+        {"warmup_steps", o.whole_run ? 0L : o.warmup},
         {"threads", o.threads},
         {"wall_s", t.wall_s},
         {"particle_steps_per_s", t.particle_steps_per_s},
@@ -138,7 +145,10 @@ int run_bench(const BenchOptions& o) {
     std::printf("pollutant              %s\n", o.concentration.c_str());
   }
   std::printf("particles              %zu\n", t.particles);
-  std::printf("steps                  %ld (after %ld warm-up steps)\n", t.steps, o.warmup);
+  if (o.whole_run)
+    std::printf("steps                  %ld (the solver alone over the whole run's %g s)\n", t.steps, duration);
+  else
+    std::printf("steps                  %ld (after %ld warm-up steps)\n", t.steps, o.warmup);
   std::printf("threads                %d\n", o.threads);
   std::printf("wall seconds           %.3f\n", t.wall_s);
   std::printf("particle-steps/s       %.4g\n", t.particle_steps_per_s);

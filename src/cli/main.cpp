@@ -115,8 +115,8 @@ int main(int argc, char** argv) {
   CLI::App* bench_cmd = app.add_subcommand(
       "bench", "Time the solver: a 2-D dam break of N particles (or a scene) for K steps");
   auto* bench_particles = bench_cmd->add_option("--particles", bench.particles, "Fluid particles N of the dam break (default 100000)");
-  bench_cmd->add_option("--steps", bench.steps, "Timed steps K (default 50)");
-  bench_cmd->add_option("--warmup", bench.warmup, "Untimed steps before them (default 5)");
+  auto* bench_steps = bench_cmd->add_option("--steps", bench.steps, "Timed steps K (default 50)");
+  auto* bench_warmup = bench_cmd->add_option("--warmup", bench.warmup, "Untimed steps before them (default 5)");
   bench_cmd->add_option("--threads", bench.threads, "OpenMP threads (default 1)");
   auto* bench_transport = bench_cmd->add_option("--transport", bench.transport, "none | isotropic | elder (default none)");
   bench_cmd->add_option("--diffusivity", bench.diffusivity, "D (m^2/s) of --transport isotropic (default 0.1)");
@@ -130,8 +130,10 @@ int main(int argc, char** argv) {
       ->excludes(bench_concentration);
   bench_cmd->add_option("--set", bench.assignments, "Override a key of --scene: --set key=value");
   bench_cmd->add_flag("--whole-run", bench.whole_run,
-                      "Also run the --scene whole as `sphflood run` does (observers and outputs, into a "
-                      "temporary folder) and report it beside the solver alone");
+                      "Run the --scene whole as `sphflood run` does (observers and outputs, into a "
+                      "temporary folder) and report it beside the solver alone over the same run's steps")
+      ->excludes(bench_steps)
+      ->excludes(bench_warmup);
   bench_cmd->add_flag("--json", bench.json, "Print one JSON object");
   bench_cmd->add_flag("--quiet,-q", quiet, "Only print errors");
   bench_cmd->footer(kExitCodes);

@@ -17,7 +17,8 @@ double fastest_signal_per_support(const ParticleFields& f) {
 #pragma omp parallel for schedule(static) reduction(max : r) if (f.x.size() > swe::kParallelMin)
   for (std::ptrdiff_t j = 0; j < n; ++j) {
     const double d = std::max(f.rho[j] / kWaterDensity, 0.0);
-    r = std::max(r, (std::hypot(f.u[j], f.v[j]) + std::sqrt(kGravity * d)) / f.h0[j]);
+    // sqrt, not hypot: the loop vectorises (no overflow at flood speeds to guard against).
+    r = std::max(r, (std::sqrt(f.u[j] * f.u[j] + f.v[j] * f.v[j]) + std::sqrt(kGravity * d)) / f.h0[j]);
   }
   return r;
 }

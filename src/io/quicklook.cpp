@@ -420,7 +420,10 @@ void write_quicklook_png(const fs::path& png, const QuicklookSpec& spec) {
                                     nullptr) == CE_None;
   for (int b = 1; b <= 3; ++b)
     mem->GetRasterBand(b)->SetColorInterpretation(static_cast<GDALColorInterp>(GCI_RedBand + b - 1));
-  GDALDataset* out = filled ? png_driver->CreateCopy(temporary.c_str(), mem, FALSE, nullptr, nullptr, nullptr)
+  // zlib level 3 instead of GDAL's 6: the deflate is most of a quick look's cost, and level 3
+  // halves it for a file about a quarter larger (docs/decisions.md).
+  char* options[] = {const_cast<char*>("ZLEVEL=3"), nullptr};
+  GDALDataset* out = filled ? png_driver->CreateCopy(temporary.c_str(), mem, FALSE, options, nullptr, nullptr)
                             : nullptr;
   GDALClose(mem);
   if (!out) fail_write(png, temporary, "the PNG driver could not write the file", capture);

@@ -20,12 +20,9 @@ constexpr double kBoxSlack = 1.0 + 1e-12;
 // Below this many particles the build runs on one thread: waking the team costs more than
 // the work (and much more on an oversubscribed machine, where spinning threads get parked).
 constexpr std::size_t kMinParallel = 2048;
-// Rows per chunk of the forward pass: large enough that the ordered hand-over is rare (a
-// waiting thread sleeps under OMP_WAIT_POLICY=PASSIVE and takes time to wake), small enough
-// that a thread's buffer stays in L2 (4096 rows x ~30 entries x 4 bytes = 480 kB). Against 512
-// rows: BM_NeighborList at N = 1e5 on 2 threads 11.6-12.5 -> 10.7-11.4 ms, medians of 4
-// alternated rounds; 1 thread unchanged.
-constexpr std::size_t kChunkRows = 4096;
+// Rows per chunk of the forward pass: enough chunks that two threads of unequal speed finish
+// together, few enough that each chunk's claim and copy are a small part of its scan.
+constexpr std::size_t kChunkRows = 1024;
 
 // Rows up to this long are sorted by insertion (see sort_row).
 constexpr std::ptrdiff_t kInsertionSortMax = 64;
@@ -239,50 +236,50 @@ void NeighborList::build_impl(const CellGrid& grid) {
     });
   }
 
-  // Forward scans, one pass: rows in chunks of kChunkRows in particle order, each scanned
-  // into a per-thread buffer and then appended to the CSR in chunk order (an ordered region:
-  // the offsets and the copy are serial, the scans are not). One pass instead of a counting
-  // pass and a filling pass halves the distance tests; the result does not depend on the
-  // thread count because every chunk lands at the same place whoever scanned it. The chunks
-  // go to whichever thread is free (the cores of a shared machine can differ in speed by a
-  // third; handed out in turn, every chunk waited for the slower core).
+  // Forward scans, one pass: rows in chunks of kChunkRows in particle order, each scanned into
+  // a buffer of its own by whichever thread is free; then every chunk's place in the CSR follows
+  // from the totals of those before it, and the chunks are copied there side by side. One pass
+  // instead of a counting and a filling pass halves the distance tests; the result does not
+  // depend on the thread count because every chunk lands at the same place whoever scanned it.
   position_.resize(n);
 #pragma omp parallel for schedule(static) if (n >= kMinParallel)
   for (std::size_t k = 0; k < n; ++k) position_[order[k]] = static_cast<Index>(k);
   const std::size_t chunks = (n + kChunkRows - 1) / kChunkRows;
-  std::size_t running = 0, widest = 0;
-  offsets_[0] = 0;
-#pragma omp parallel if (n >= kMinParallel)
-  {
-    static thread_local std::vector<Index> local;  // grows to the largest chunk, then stays
-#pragma omp for ordered schedule(dynamic, 1)
-    for (std::size_t c = 0; c < chunks; ++c) {
-      const std::size_t i0 = c * kChunkRows, i1 = std::min(n, i0 + kChunkRows);
-      std::size_t used = 0;
-      for (std::size_t i = i0; i < i1; ++i) {
-        forward_count_[i] = static_cast<Index>(search.append_forward(position_[i], order, local, used));
-        used += forward_count_[i];
-      }
-#pragma omp ordered
-      {
-        std::size_t end = running;
-        for (std::size_t i = i0; i < i1; ++i) end += std::size_t{forward_count_[i]} + reverse_count_[i];
-        // Grow with some headroom so that a slowly rising pair count does not reallocate
-        // every step; the storage never shrinks (entry_count() is offsets().back()).
-        if (end > indices_.size()) indices_.resize(end + end / 8);
-        const Index* from = local.data();
-        for (std::size_t i = i0; i < i1; ++i) {
-          offsets_[i] = running;
-          std::copy(from, from + forward_count_[i], indices_.begin() + static_cast<std::ptrdiff_t>(running));
-          from += forward_count_[i];
-          const std::size_t count = std::size_t{forward_count_[i]} + reverse_count_[i];
-          widest = std::max(widest, count);
-          running += count;
-        }
-        offsets_[i1] = running;
-      }
+  if (chunk_entries_.size() < chunks) chunk_entries_.resize(chunks);  // grow only: buffers are kept
+  chunk_start_.resize(chunks + 1);
+#pragma omp parallel for schedule(dynamic, 1) if (n >= kMinParallel)
+  for (std::size_t c = 0; c < chunks; ++c) {
+    const std::size_t i0 = c * kChunkRows, i1 = std::min(n, i0 + kChunkRows);
+    std::size_t used = 0, rows = 0;
+    for (std::size_t i = i0; i < i1; ++i) {
+      forward_count_[i] = static_cast<Index>(search.append_forward(position_[i], order, chunk_entries_[c], used));
+      used += forward_count_[i];
+      rows += std::size_t{forward_count_[i]} + reverse_count_[i];
+    }
+    chunk_start_[c + 1] = rows;
+  }
+  chunk_start_[0] = 0;
+  for (std::size_t c = 0; c < chunks; ++c) chunk_start_[c + 1] += chunk_start_[c];
+  const std::size_t total = chunk_start_[chunks];
+  // Grow with some headroom so that a slowly rising pair count does not reallocate every
+  // step; the storage never shrinks (entry_count() is offsets().back()).
+  if (total > indices_.size()) indices_.resize(total + total / 8);
+  std::size_t widest = 0;
+#pragma omp parallel for schedule(dynamic, 1) reduction(max : widest) if (n >= kMinParallel)
+  for (std::size_t c = 0; c < chunks; ++c) {
+    const std::size_t i0 = c * kChunkRows, i1 = std::min(n, i0 + kChunkRows);
+    std::size_t running = chunk_start_[c];
+    const Index* from = chunk_entries_[c].data();
+    for (std::size_t i = i0; i < i1; ++i) {
+      offsets_[i] = running;
+      std::copy(from, from + forward_count_[i], indices_.begin() + static_cast<std::ptrdiff_t>(running));
+      from += forward_count_[i];
+      const std::size_t count = std::size_t{forward_count_[i]} + reverse_count_[i];
+      widest = std::max(widest, count);
+      running += count;
     }
   }
+  offsets_[n] = total;
   max_neighbors_ = widest;
 
   // Reverse entries take the slots after each row's forward entries, in whatever order the

@@ -42,6 +42,9 @@ static_assert(sizeof(FluidParticles) == std::size(kArrays) * sizeof(std::vector<
                                             sizeof(FluidParticles::species_conc) + sizeof(FluidParticles::species_keys),
               "FluidParticles has a member that kArrays (fluid_particles.cpp) does not list");
 
+// Below this many particles a reordering runs on one thread (a team costs more than the copy).
+constexpr std::size_t kParallelRows = 1024;
+
 }  // namespace
 
 template <class F>
@@ -66,18 +69,32 @@ void FluidParticles::add(double px, double py, double m, double rho_ref, double 
 }
 
 void FluidParticles::reorder(std::span<const std::uint32_t> order, std::vector<double>& scratch) {
-  scratch.resize(order.size());
-  for_each_array([&](std::vector<double>& a) {
-    for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = a[order[k]];
-    a.swap(scratch);
-    scratch.resize(order.size());
-  });
+  const std::size_t n = order.size();
+  scratch.resize(n);
+  const auto arrays = named_arrays();
+  // Each array gathered by the whole team into the scratch, which one thread then swaps in.
+#pragma omp parallel if (n > kParallelRows)
+  for (const auto& entry : arrays) {
+    std::vector<double>& a = *entry.second;
+#pragma omp for schedule(static)
+    for (std::size_t k = 0; k < n; ++k) scratch[k] = a[order[k]];
+#pragma omp single
+    {
+      a.swap(scratch);
+      scratch.resize(n);
+    }
+  }
 }
 
 void FluidParticles::compact(std::span<const std::uint8_t> keep) {
+  // Most steps remove nothing: the arrays move only from the first particle that goes.
+  const std::size_t n = size();
+  std::size_t first = 0;
+  while (first < n && keep[first]) ++first;
+  if (first == n) return;
   for_each_array([&](std::vector<double>& a) {
-    std::size_t out = 0;
-    for (std::size_t k = 0; k < a.size(); ++k)
+    std::size_t out = first;
+    for (std::size_t k = first; k < a.size(); ++k)
       if (keep[k]) a[out++] = a[k];
     a.resize(out);
   });

@@ -74,4 +74,9 @@ struct StepTiming {
 // Simulation::advance_step), with the phase timers reset in between.
 StepTiming time_steps(integrate::Simulation& sim, long warmup, long steps);
 
+// Steps `sim` from its start to `duration` as `sphflood run` does (each step ends at the next
+// multiple of `every` at the latest), timed as time_steps times its steps: the solver alone
+// over the same trajectory as the whole run, so that the two rates compare like for like.
+StepTiming time_run_steps(integrate::Simulation& sim, double duration, double every);
+
 }  // namespace sphflood::bench

@@ -90,6 +90,8 @@ class NeighborList {
   std::vector<Index> wide_;           // cell-order positions of the wide particles
   std::vector<std::uint8_t> is_wide_;  // per cell-order position: 1 if wide (build scratch)
   std::vector<Index> position_;       // per particle: its cell-order position
+  std::vector<std::vector<Index>> chunk_entries_;  // forward entries of each chunk of rows (scratch)
+  std::vector<std::size_t> chunk_start_;           // per chunk: its first entry in the CSR
 };
 
 }  // namespace sphflood::neighbors

@@ -122,12 +122,14 @@ TEST(BenchCommand, ValleySampleHasTheForecastAndBenchSizes) {
 TEST(BenchCommand, WholeRunIsReportedBesideTheSolverAlone) {
   const fs::path scene = fs::path(SPHFLOOD_SOURCE_DIR) / "data_samples" / "reservoir" / "scene.toml";
   const BenchRun r = bench("--scene " + scene.string() +
-                           " --set run.duration_s=4 --set run.output_every_s=2 --steps 3 --warmup 1 --whole-run --json --quiet");
+                           " --set run.duration_s=4 --set run.output_every_s=2 --whole-run --json --quiet");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  expect_consistent(j, 3);
   ASSERT_TRUE(j.contains("whole_run"));
   const auto& w = j["whole_run"];
+  // The solver alone walks the whole run's trajectory: observers and outputs do not touch the
+  // particles, so it takes exactly the same steps to the same end.
+  expect_consistent(j, w["steps"].get<long>());
   EXPECT_DOUBLE_EQ(w["simulated_s"].get<double>(), 4.0);
   EXPECT_GT(w["steps"].get<long>(), 3);
   EXPECT_GT(w["particle_steps_per_s"].get<double>(), 0.0);
@@ -154,6 +156,9 @@ TEST(BenchCommand, BadInputExitsTwoAndSaysWhich) {
   r = bench("--scene /nonexistent/scene.toml");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("/nonexistent/scene.toml"), std::string::npos) << r.err;
+  r = bench("--scene x.toml --whole-run --steps 3");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("--steps"), std::string::npos) << r.err;
   r = bench("--particles 2000 --whole-run");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--whole-run"), std::string::npos) << r.err;
