@@ -43,6 +43,7 @@ GridSampler::GridSampler(const terrain::GeoReference& grid, std::vector<double> 
 void GridSampler::make_splats(const ParticleFields& p) {
   const std::size_t n = p.x.size();
   splats_.resize(n);
+  box_rows_.resize(n);
   const int w = grid_.width, hgt = grid_.height;
 #pragma omp parallel for schedule(static) if (n >= kParallelParticles)
   for (std::size_t j = 0; j < n; ++j) {
@@ -57,6 +58,7 @@ void GridSampler::make_splats(const ParticleFields& p) {
     s.r0 = std::max(0, static_cast<int>(std::ceil(std::min(a.y(), b.y()) - 0.5)));
     s.r1 = std::min(hgt - 1, static_cast<int>(std::floor(std::max(a.y(), b.y()) - 0.5)));
     if (s.c0 > s.c1) s.r0 = 1, s.r1 = 0;
+    box_rows_[j] = {s.r0, s.r1};
     s.x = xj;
     s.y = yj;
     s.h = hj;
@@ -70,16 +72,20 @@ void GridSampler::make_splats(const ParticleFields& p) {
   }
 }
 
-// Row strips of about equal work (cells in the particles' boxes), each with the particles that
-// overlap it in ascending index.
+// Row strips of about equal work (cells in the particles' boxes, counted per row in parallel:
+// integer counts, so the sums are exact in any order).
 void GridSampler::cut_strips(std::size_t strips) {
   const int hgt = grid_.height;
   row_work_.assign(static_cast<std::size_t>(hgt) + 1, 0.0);
-  for (const Splat& s : splats_)
-    if (s.r0 <= s.r1) {
-      row_work_[s.r0] += s.c1 - s.c0 + 1;
-      row_work_[s.r1 + 1] -= s.c1 - s.c0 + 1;
-    }
+  double* const work = row_work_.data();
+  const auto n = static_cast<std::ptrdiff_t>(splats_.size());
+#pragma omp parallel for schedule(static) reduction(+ : work[:hgt + 1]) if (splats_.size() >= kParallelParticles)
+  for (std::ptrdiff_t j = 0; j < n; ++j) {
+    const Splat& sp = splats_[j];
+    if (sp.r0 > sp.r1) continue;
+    work[sp.r0] += sp.c1 - sp.c0 + 1;
+    work[sp.r1 + 1] -= sp.c1 - sp.c0 + 1;
+  }
   double per_row = 0.0, total = 0.0;
   for (int r = 0; r < hgt; ++r) {
     per_row += row_work_[r];
@@ -97,17 +103,19 @@ void GridSampler::cut_strips(std::size_t strips) {
     strip_first_row_[s] = std::max(row, strip_first_row_[s - 1]);
   }
   strip_particles_.resize(strips);
-  for (auto& list : strip_particles_) list.clear();
-  for (std::size_t j = 0; j < splats_.size(); ++j) {
-    const Splat& sp = splats_[j];
-    if (sp.r0 > sp.r1) continue;
-    // The first strip whose rows end after r0, then on while strips start at or before r1.
-    auto s = static_cast<std::size_t>(
-        std::upper_bound(strip_first_row_.begin() + 1, strip_first_row_.end() - 1, sp.r0) -
-        (strip_first_row_.begin() + 1));
-    for (; s < strips && strip_first_row_[s] <= sp.r1; ++s) strip_particles_[s].push_back(static_cast<std::uint32_t>(j));
-  }
   reached_.resize(strips);
+}
+
+// The particles whose boxes overlap strip s, in ascending index: one pass over the boxes' rows
+// by the strip's own thread.
+void GridSampler::collect_strip(std::size_t s) {
+  const int row_begin = strip_first_row_[s], row_end = strip_first_row_[s + 1];
+  auto& list = strip_particles_[s];
+  list.clear();
+  for (std::size_t j = 0; j < box_rows_.size(); ++j) {
+    const auto [r0, r1] = box_rows_[j];
+    if (r0 < row_end && r1 >= row_begin && r0 <= r1) list.push_back(static_cast<std::uint32_t>(j));
+  }
 }
 
 // Strip s: the sums of its particles in ascending index on its rows, then the samples of the
@@ -213,6 +221,7 @@ void GridSampler::sample(const ParticleFields& p, const StripVisitor& visit, Fie
   // One thread team per sample: the visitor (the envelopes) runs in the same parallel loop.
 #pragma omp parallel for schedule(dynamic, 1) if (strips > 1)
   for (std::ptrdiff_t s = 0; s < strips; ++s) {
+    collect_strip(static_cast<std::size_t>(s));
     if (velocity_)
       scatter_strip<true>(static_cast<std::size_t>(s));
     else

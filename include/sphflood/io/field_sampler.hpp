@@ -2,6 +2,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <span>
@@ -115,6 +116,7 @@ class GridSampler {
   bool current(std::size_t k) const { return stamp_[k] == sample_count_; }
   void make_splats(const ParticleFields& p);
   void cut_strips(std::size_t strips);
+  void collect_strip(std::size_t s);
   template <bool kVelocity>
   void scatter_strip(std::size_t s);
 
@@ -130,6 +132,7 @@ class GridSampler {
   std::uint32_t sample_count_ = 0;
   bool velocity_ = true;  // the last sample summed u and v
   std::vector<Splat> splats_;
+  std::vector<std::array<int, 2>> box_rows_;          // per particle: r0, r1 of its box (compact copy)
   std::vector<double> row_work_;                      // cells in the boxes per row, then cumulative
   std::vector<int> strip_first_row_;                  // strip s: rows [first[s], first[s + 1])
   std::vector<std::vector<std::uint32_t>> strip_particles_;  // ascending index
