@@ -14,10 +14,10 @@ double fastest_signal_per_support(const ParticleFields& f) {
   double r = 0.0;
   const auto n = static_cast<std::ptrdiff_t>(f.x.size());
   // max is exact, so the reduction gives the same value for any thread count.
-#pragma omp parallel for schedule(static) reduction(max : r) if (f.x.size() > swe::kParallelMin)
+#pragma omp parallel for simd schedule(static) reduction(max : r) if (f.x.size() > swe::kParallelMin)
   for (std::ptrdiff_t j = 0; j < n; ++j) {
     const double d = std::max(f.rho[j] / kWaterDensity, 0.0);
-    // sqrt, not hypot: the loop vectorises (no overflow at flood speeds to guard against).
+    // sqrt, not hypot, and an OpenMP simd max: the loop vectorises.
     r = std::max(r, (std::sqrt(f.u[j] * f.u[j] + f.v[j] * f.v[j]) + std::sqrt(kGravity * d)) / f.h0[j]);
   }
   return r;

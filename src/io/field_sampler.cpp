@@ -22,6 +22,10 @@ constexpr double kParallelCells = 65536.0;
 constexpr std::size_t kParallelParticles = 2048;
 constexpr int kStripsPerThread = 4;  // dynamic claims even out strips whose work was misjudged
 constexpr int kLanes = 4;  // doubles per vector of the weight loop (AVX2 width; AVX-512 runs two)
+
+// |v| by sqrt rather than hypot (several times faster; flood speeds cannot overflow), the same
+// in the grid's splats and in the point samples of gauges and receptors.
+inline double flow_speed(double u, double v) { return std::sqrt(u * u + v * v); }
 }  // namespace
 
 GridSampler::GridSampler(const terrain::GeoReference& grid, std::vector<double> bed, double dry_depth,
@@ -64,7 +68,7 @@ void GridSampler::make_splats(const ParticleFields& p) {
     s.h = hj;
     s.volume = p.mass[j] / p.rho[j];
     s.water = p.mass[j] / kWaterDensity;
-    s.speed = std::hypot(p.u[j], p.v[j]);
+    s.speed = flow_speed(p.u[j], p.v[j]);
     s.u = p.u[j];
     s.v = p.v[j];
     s.conc = p.conc[j];
@@ -265,7 +269,7 @@ PointSample sample_point(const ParticleFields& p, std::span<const std::uint32_t>
     sum += p.mass[j] / kWaterDensity * kw;
     weight += vw;
     surface += vw * (p.bed[j] + p.rho[j] / kWaterDensity);
-    speed += vw * std::hypot(p.u[j], p.v[j]);
+    speed += vw * flow_speed(p.u[j], p.v[j]);
     conc += vw * p.conc[j];
   }
   PointSample s;

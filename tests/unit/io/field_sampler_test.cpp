@@ -125,7 +125,7 @@ Sample brute_force(const terrain::GeoReference& g, const std::vector<double>& be
         sum += p.mass[j] / kWaterDensity * kw;
         weight += volume * kw;
         surface += volume * kw * (p.bed[j] + p.rho[j] / kWaterDensity);
-        speed += volume * kw * std::hypot(p.u[j], p.v[j]);
+        speed += volume * kw * std::sqrt(p.u[j] * p.u[j] + p.v[j] * p.v[j]);  // the sampler's |v|
         conc += volume * kw * p.conc[j];
       }
       const double b = bed[static_cast<std::size_t>(r) * g.width + c];
@@ -311,7 +311,7 @@ io::PointSample point_brute_force(const Particles& p, Vec2 q, double bed, double
     sum += p.mass[j] / kWaterDensity * kw;
     weight += vw;
     surface += vw * (p.bed[j] + p.rho[j] / kWaterDensity);
-    speed += vw * std::hypot(p.u[j], p.v[j]);
+    speed += vw * std::sqrt(p.u[j] * p.u[j] + p.v[j] * p.v[j]);  // the sampler's |v|
     conc += vw * p.conc[j];
   }
   io::PointSample s;
