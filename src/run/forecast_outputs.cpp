@@ -43,8 +43,7 @@ void Forecast::write_outputs(double t) {
     io::write_qml(path, ramp, lo, hi > lo ? hi : lo + 1.0);
   };
   const double c_top = std::max(c_max_, 1e-12);
-  // The rasters and the quick look with GDAL side by side; then forecast.nc and the particle
-  // snapshot on this thread (the HDF5 library under both is not built for threads).
+  // The rasters, the quick looks, forecast.nc and the particle snapshot side by side.
   const auto depth_top = io::value_range(depth).second, speed_top = io::value_range(speed).second;
   for (const auto& [name, top] : {std::pair{"concentration", c_top}, {"depth", depth_top}, {"speed", speed_top}}) {
     SeriesStyle& style = series_style_[name];
@@ -89,14 +88,18 @@ void Forecast::write_outputs(double t) {
                   name + " concentration t = " + format_number(t, 8) + " s", name + " concentration", top);
       });
   }
+  // forecast.nc and the particle snapshot in one job of their own, beside the GDAL ones: the
+  // HDF5 library under both is not built for threads, so they never run side by side.
+  jobs.emplace_back([&] {
+    // The record's index is the count of outputs before it, which a resumed run restores.
+    if (netcdf_) {
+      std::vector<std::span<const float>> stack = {depth.values, speed.values, u.values, v.values, conc.values};
+      for (const auto& m : more) stack.emplace_back(m.values);
+      netcdf_->write(outputs_written_.size(), t, stack);
+    }
+    if (particles) write_particles(tag, t);
+  });
   run_jobs(jobs);
-  // The record's index is the count of outputs before it, which a resumed run restores.
-  if (netcdf_) {
-    std::vector<std::span<const float>> stack = {depth.values, speed.values, u.values, v.values, conc.values};
-    for (const auto& m : more) stack.emplace_back(m.values);
-    netcdf_->write(outputs_written_.size(), t, stack);
-  }
-  if (particles) write_particles(tag, t);
   gauges_->record(fields(), t);
   outputs_written_.push_back(t);
   const auto rc = sim_->take_refinement_counts();  // splits and merges since the last output
