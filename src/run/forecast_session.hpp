@@ -35,6 +35,10 @@ using text::format_number;
 
 class Forecast {
  public:
+  // Wall seconds per phase of the run (the solver's own phases are integrate::PhaseTimes).
+  struct Phases {
+    double setup = 0.0, solver = 0.0, observers = 0.0, outputs = 0.0, checkpoint = 0.0;
+  };
   Forecast(const ForecastRequest& rq, scene::Scene sc, fs::path out, fs::path scene_file)
       : rq_(rq),
         sc_(std::move(sc)),
@@ -120,9 +124,7 @@ class Forecast {
   double initial_water_ = 0.0;
   // Wall seconds per phase, earlier sessions of a resumed run included; the solver's own phases
   // of earlier sessions are in solver_before_ (this session's are the Simulation's timers).
-  struct Phases {
-    double setup = 0.0, solver = 0.0, observers = 0.0, outputs = 0.0, checkpoint = 0.0;
-  } phases_;
+  Phases phases_;
   integrate::PhaseTimes solver_before_;
   double particle_steps_ = 0.0;  // sum over the steps of the fluid particles stepped
 };

@@ -266,6 +266,9 @@ TEST_F(Run, InterruptedAndResumedRunEqualsTheUninterruptedOne) {
   ASSERT_EQ(resumed.code, 0) << resumed.output;
   EXPECT_EQ(summary(b)["status"], "completed");
   EXPECT_EQ(summary(a)["steps"], summary(b)["steps"]);
+  // The first session's tallies came through the checkpoint by name: the particle-steps of
+  // both sessions add up to the uninterrupted run's (whole counts, exact).
+  EXPECT_EQ(summary(a)["particle_steps"].get<double>(), summary(b)["particle_steps"].get<double>());
   // The receptors' passages were in the checkpoint: the same receptors.json, byte for byte.
   const auto text_of = [](const fs::path& p) {
     std::ifstream in(p);
