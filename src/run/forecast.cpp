@@ -159,7 +159,7 @@ std::string Forecast::write_last_good() const {
 }
 
 int Forecast::run(bool resume) {
-  const int threads = static_cast<int>(sc_.integer("run.threads"));
+  const int threads = in_.threads;
   if (threads > 0) omp_set_num_threads(threads);
   std::vector<double> bed_at_pixels(static_cast<std::size_t>(in_.grid.width) * in_.grid.height,
                                     std::numeric_limits<double>::quiet_NaN());
@@ -224,7 +224,7 @@ int Forecast::run(bool resume) {
   write_summary("running", "");
 
   Progress progress(in_.duration, rq_.progress);
-  const double interrupt_after = sc_.number("run.interrupt_after_s");
+  const double interrupt_after = in_.interrupt_after;
   double session_particle_steps = 0.0;  // the progress line's rate is this session's
   try {
     while (sim_->time() < in_.duration) {

@@ -354,6 +354,10 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file, const For
   in.depth_threshold = sc.number("output.depth_threshold_m");
   in.dry_depth = sc.number("output.dry_depth_m");
   in.envelope_travel = sc.number("output.envelope_travel");
+  in.write = {sc.boolean("output.snapshots"), sc.boolean("output.quicklooks"), sc.boolean("output.particles"),
+              sc.boolean("output.netcdf"), sc.boolean("output.qgis_project")};
+  in.threads = static_cast<int>(sc.integer("run.threads"));
+  in.interrupt_after = sc.number("run.interrupt_after_s");
   in.gauges = parse_gauges(sc.string("output.gauges"), sc.string("output.gauges_file"), in.dem);
   if (!scene_file.empty()) in.receptor_specs = scene::load_receptors(scene_file);
   in.receptor_specs.insert(in.receptor_specs.end(), rq.flag_receptors.begin(), rq.flag_receptors.end());

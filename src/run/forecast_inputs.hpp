@@ -28,6 +28,15 @@
 
 namespace sphflood::run::detail {
 
+// Which files the run writes (the output.* switches).
+struct OutputSwitches {
+  bool snapshots = true;     // rasters per output time
+  bool quicklooks = true;    // PNG maps
+  bool particles = true;     // particle snapshots (HDF5 + XDMF)
+  bool netcdf = true;        // forecast.nc
+  bool qgis_project = true;  // forecast.qgz
+};
+
 // Everything the run needs, read and checked before any output is written.
 struct Inputs {
   terrain::Dem dem;
@@ -54,6 +63,9 @@ struct Inputs {
   std::int64_t start_s = 0;  // calendar time of t = 0, seconds since 1970 (UTC): run.start_time
   double arrival_threshold = 0.0, depth_threshold = 0.0, dry_depth = 0.0;
   double envelope_travel = 0.0;  // output.envelope_travel: the envelopes' sampling cadence
+  OutputSwitches write;
+  int threads = 0;               // run.threads (0: OpenMP's default)
+  double interrupt_after = 0.0;  // run.interrupt_after_s (tests: stop as a signal would)
   terrain::GeoReference grid;
 };
 

@@ -24,68 +24,39 @@ void Forecast::write_outputs(double t) {
   // The step's sample again, with the velocity the rasters need (same particles, same sums).
   grid_->sample(fields(), {}, io::GridSampler::Fields::kWithVelocity);
   const auto& g = *grid_;
-  io::RasterGrid depth, speed, u, v, conc;
-  depth.geo = speed.geo = u.geo = v.geo = conc.geo = in_.grid;
-  depth.values.assign(g.size(), io::kNodata);
-  speed.values = u.values = v.values = conc.values = depth.values;
+  const auto& table = snapshot_fields_;
+  std::vector<io::RasterGrid> rasters(table.size());
+  for (auto& r : rasters) {
+    r.geo = in_.grid;
+    r.values.assign(g.size(), io::kNodata);
+  }
   for (std::size_t k = 0; k < g.size(); ++k)
-    if (g.wet(k)) {
-      depth.values[k] = static_cast<float>(g.depth(k));
-      speed.values[k] = static_cast<float>(g.speed(k));
-      u.values[k] = static_cast<float>(g.u(k));
-      v.values[k] = static_cast<float>(g.v(k));
-      conc.values[k] = static_cast<float>(g.conc(k));
-    }
+    if (g.wet(k))
+      for (std::size_t f = 0; f < table.size(); ++f) rasters[f].values[k] = static_cast<float>(snapshot_value(table[f], g, k));
   const auto write = [&](const std::string& name, const io::RasterGrid& r, const io::RasterMeta& meta,
                          io::ColourRamp ramp, double lo, double hi) {
     const fs::path path = out_ / (name + "_" + tag + ".tif");
     io::write_geotiff(path, r, meta);
     io::write_qml(path, ramp, lo, hi > lo ? hi : lo + 1.0);
   };
-  const double c_top = std::max(c_max_, 1e-12);
-  // The rasters, the quick looks, forecast.nc and the particle snapshot side by side.
-  const auto depth_top = io::value_range(depth).second, speed_top = io::value_range(speed).second;
-  for (const auto& [name, top] : {std::pair{"concentration", c_top}, {"depth", depth_top}, {"speed", speed_top}}) {
-    SeriesStyle& style = series_style_[name];
-    style.ramp = series_ramp(name);
-    style.top = std::max(style.top, top);
-  }
-  const bool particles = sc_.boolean("output.particles");
+  // The rasters, the quick looks, forecast.nc and the particle snapshot side by side. A
+  // concentration's colour range is its largest C so far, a flow field's this snapshot's.
   std::vector<std::function<void()>> jobs;
-  if (sc_.boolean("output.snapshots"))
-    jobs = {
-      [&] {
-        write("concentration", conc, {pollutant_label() + " concentration", "kg m-3"}, io::ColourRamp::kConcentration,
-              0.0, c_top);
-      },
-      [&] { write("depth", depth, {"water depth", "m"}, io::ColourRamp::kDepth, 0.0, depth_top); },
-      [&] { write("speed", speed, {"flow speed", "m s-1"}, io::ColourRamp::kDepth, 0.0, speed_top); }};
-  if (sc_.boolean("output.quicklooks"))
-    jobs.emplace_back([&] {
-      quicklook(out_ / ("concentration_" + tag + ".png"), conc, "concentration t = " + format_number(t, 8) + " s",
-                "concentration", c_top);
-    });
-  // Species 1, 2, ...: their own snapshots and quick looks, the species name in file and band.
-  std::vector<io::RasterGrid> more(g.species_count());
-  for (std::size_t q = 0; q < more.size(); ++q) {
-    more[q].geo = in_.grid;
-    more[q].values.assign(g.size(), io::kNodata);
-    for (std::size_t k = 0; k < g.size(); ++k)
-      if (g.wet(k)) more[q].values[k] = static_cast<float>(g.species_conc(q, k));
-    const std::string name = in_.config.species[q + 1].name;
-    const double top = std::max(species_c_max_[q], 1e-12);
-    SeriesStyle& style = series_style_["concentration_" + name];
-    style.ramp = io::ColourRamp::kConcentration;
+  for (std::size_t f = 0; f < table.size(); ++f) {
+    const SnapshotField& field = table[f];
+    if (!field.raster) continue;
+    const double top = field.species < 0 ? io::value_range(rasters[f]).second
+                       : field.species == 0 ? std::max(c_max_, 1e-12)
+                                            : std::max(species_c_max_[static_cast<std::size_t>(field.species) - 1], 1e-12);
+    SeriesStyle& style = series_style_[field.name];
+    style.ramp = field.ramp;
     style.top = std::max(style.top, top);
-    if (sc_.boolean("output.snapshots"))
-      jobs.emplace_back([&, q, name, top] {
-        write("concentration_" + name, more[q], {name + " concentration", "kg m-3"}, io::ColourRamp::kConcentration,
-              0.0, top);
-      });
-    if (sc_.boolean("output.quicklooks"))
-      jobs.emplace_back([&, q, name, top] {
-        quicklook(out_ / ("concentration_" + name + "_" + tag + ".png"), more[q],
-                  name + " concentration t = " + format_number(t, 8) + " s", name + " concentration", top);
+    if (in_.write.snapshots)
+      jobs.emplace_back([&, f, top] { write(table[f].name, rasters[f], table[f].band, table[f].ramp, 0.0, top); });
+    if (in_.write.quicklooks && field.species >= 0)
+      jobs.emplace_back([&, f, top] {
+        quicklook(out_ / (table[f].name + "_" + tag + ".png"), rasters[f],
+                  table[f].legend + " t = " + format_number(t, 8) + " s", table[f].legend, top);
       });
   }
   // forecast.nc and the particle snapshot in one job of their own, beside the GDAL ones: the
@@ -93,11 +64,11 @@ void Forecast::write_outputs(double t) {
   jobs.emplace_back([&] {
     // The record's index is the count of outputs before it, which a resumed run restores.
     if (netcdf_) {
-      std::vector<std::span<const float>> stack = {depth.values, speed.values, u.values, v.values, conc.values};
-      for (const auto& m : more) stack.emplace_back(m.values);
+      std::vector<std::span<const float>> stack;
+      for (const auto& r : rasters) stack.emplace_back(r.values);
       netcdf_->write(outputs_written_.size(), t, stack);
     }
-    if (particles) write_particles(tag, t);
+    if (in_.write.particles) write_particles(tag, t);
   });
   run_jobs(jobs);
   gauges_->record(fields(), t);
@@ -127,27 +98,11 @@ void Forecast::write_particles(const std::string& tag, double t) const {
   io::write_particle_snapshot(out_ / ("particles_" + tag + ".h5"), snap);
 }
 
-// The fields of forecast.nc, in the order write_outputs hands them over.
-// The fields of forecast.nc: the flow, the first species as `concentration`, and each further
-// species as `concentration_<name>`.
-static std::vector<io::StackVariable> netcdf_variables(const std::vector<transport::Species>& species) {
-  std::vector<io::StackVariable> v = {
-      {"depth", "water depth", "m", ""},
-      {"speed", "flow speed", "m s-1", ""},
-      {"u", "flow velocity along x (grid east)", "m s-1", ""},
-      {"v", "flow velocity along y (grid north)", "m s-1", ""},
-      {"concentration", "pollutant concentration (mass per volume of water)", "kg m-3", ""}};
-  for (std::size_t q = 1; q < species.size(); ++q)
-    v.push_back({"concentration_" + species[q].name, species[q].name + " concentration (mass per volume of water)",
-                 "kg m-3", ""});
-  return v;
-}
-
 // forecast.nc: a new file, or on --resume the temporary one the interrupted session left.
 void Forecast::open_netcdf(bool resume) {
-  if (!sc_.boolean("output.netcdf")) return;
+  if (!in_.write.netcdf) return;
   const swe::PhaseTimer timer(phases_.outputs);
-  netcdf_.emplace(out_ / "forecast.nc", in_.grid, netcdf_variables(in_.config.species),
+  netcdf_.emplace(out_ / "forecast.nc", in_.grid, netcdf_variables(snapshot_fields_),
                   in_.start_s, resume ? io::NetcdfStack::Mode::kAppend : io::NetcdfStack::Mode::kCreate);
 }
 
@@ -179,7 +134,7 @@ void Forecast::write_envelopes() {
   const swe::PhaseTimer timer(phases_.outputs);
   envelopes_->write(out_, in_.grid);
   hazard_->write(out_, in_.grid);
-  if (sc_.boolean("output.quicklooks")) {
+  if (in_.write.quicklooks) {
     io::RasterGrid r;
     r.geo = in_.grid;
     r.values.resize(envelopes_->max_conc().size());
@@ -246,7 +201,7 @@ void Forecast::write_envelopes() {
 void Forecast::write_species_envelopes() {
   if (species_envelopes_->empty()) return;
   species_envelopes_->write(out_, in_.grid);
-  if (!sc_.boolean("output.quicklooks")) return;
+  if (!in_.write.quicklooks) return;
   std::vector<std::function<void()>> jobs;
   std::vector<io::RasterGrid> grids(species_envelopes_->names().size());
   for (std::size_t q = 0; q < grids.size(); ++q) {
@@ -287,10 +242,10 @@ void Forecast::write_results_so_far(const std::string& note) {
 // forecast.qgz with dem.tif (output.qgis_project), once every file the project shows is written;
 // `note` (empty for a completed run) goes into the project's title.
 void Forecast::write_project(const std::string& note) {
-  if (!sc_.boolean("output.qgis_project")) return;
+  if (!in_.write.qgis_project) return;
   const swe::PhaseTimer timer(phases_.outputs);
   // Without snapshot rasters (output.snapshots = false) the project has no time series to show.
-  const std::vector<double> series = sc_.boolean("output.snapshots") ? outputs_written_ : std::vector<double>{};
+  const std::vector<double> series = in_.write.snapshots ? outputs_written_ : std::vector<double>{};
   detail::write_forecast_project(out_, {&in_.dem, in_.grid, &envelopes_->max_depth(), series, time_tag_,
                                         in_.every, in_.start_s, !gauges_->empty(), !receptors_->empty(),
                                         species_envelopes_->names(), note});

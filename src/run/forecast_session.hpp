@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "forecast_inputs.hpp"
+#include "snapshot_fields.hpp"
 
 #include "sphflood/core/text.hpp"
 #include "sphflood/integrate/simulation.hpp"
@@ -45,7 +46,8 @@ class Forecast {
         out_(std::move(out)),
         in_(load_inputs(sc_, scene_file, rq)),
         time_tag_(in_.every, in_.duration),
-        cadence_(in_.envelope_travel) {
+        cadence_(in_.envelope_travel),
+        snapshot_fields_(snapshot_fields(in_.config.species, pollutant_label())) {
     // Placed here, with the inputs, so that a receptor off the DEM stops the run before anything is written.
     std::vector<std::string> species;
     for (const auto& sp : in_.config.species) species.push_back(sp.name);
@@ -89,8 +91,9 @@ class Forecast {
   // Set before the inputs are read: the run's wall time and its set-up phase start here.
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   Inputs in_;
-  io::TimeTag time_tag_;
-  io::EnvelopeCadence cadence_;  // when observe() samples the output grid  // the t000400 / t000001.500 part of the per-output file names
+  io::TimeTag time_tag_;  // the t000400 / t000001.500 part of the per-output file names
+  io::EnvelopeCadence cadence_;  // when observe() samples the output grid
+  std::vector<SnapshotField> snapshot_fields_;  // what write_outputs writes at each output time
   std::optional<integrate::Simulation> sim_;
   // The particles after the last step that passed the stability watch, written as
   // last_good_particles.h5 when a later step fails (copied every step: nine arrays, reusing
