@@ -302,11 +302,8 @@ void BufferZone::restore(const StateRecord& r, const std::string& prefix) {
       {"interior_omega", &interior_omega_}};
   // x first: every other array has its length.
   for (auto& [name, a] : arrays) *a = r.array(prefix + name, a == &p_.x ? StateRecord::kAnyLength : p_.x.size());
-  // Checkpoints from before dormant buffer particles have every particle active.
-  if (const auto it = r.integers.find(prefix + "active"); it != r.integers.end() && it->second.size() == p_.size())
-    p_.active.assign(it->second.begin(), it->second.end());
-  else
-    p_.active.assign(p_.size(), 1);
+  const auto& active = r.integer_list(prefix + "active", p_.size());
+  p_.active.assign(active.begin(), active.end());
   auto& l = ledger_;
   l.volume_in = r.scalar(prefix + "ledger/volume_in");
   l.volume_out = r.scalar(prefix + "ledger/volume_out");

@@ -38,6 +38,15 @@ void GhostBuffer::reserve(std::size_t n) {
   wall.reserve(n);
 }
 
+void GhostBuffer::resize(std::size_t n) {
+  x.resize(n);
+  y.resize(n);
+  u.resize(n);
+  v.resize(n);
+  mass.resize(n);
+  wall.resize(n);
+}
+
 std::array<Ghost, 2> mvbp_ghost_pair(const VirtualParticle& vp, const FluidPoint& i,
                                      WallSlip slip) {
   const Vec2& n = vp.n;

@@ -267,18 +267,40 @@ void SweSolver::generate_virtual_ghosts(const particles::FluidParticles& f) {
   // record useful.
   constexpr double kNever = std::numeric_limits<double>::quiet_NaN();  // equal to no position
   wall_clearance_.resize(n_fluid_, {kNever, kNever, 0.0});
-  for (std::size_t i = 0; i < n_fluid_; ++i) {
-    WallClearance& c = wall_clearance_[i];
-    const double reach = 2.0 * f.h[i];
-    if (f.x[i] == c.x && f.y[i] == c.y && reach * reach <= c.r2) {
-      vghost_offsets_[i + 1] = vghosts_.size();
-      continue;
+  // Blocks of particles walked side by side, each into a buffer of its own, then joined in
+  // block order: the same ghosts in the same order for any thread count.
+  constexpr std::size_t kBlock = 1024;
+  const std::size_t blocks = (n_fluid_ + kBlock - 1) / kBlock;
+  if (block_ghosts_.size() < blocks) block_ghosts_.resize(blocks);
+#pragma omp parallel for schedule(dynamic, 1) if (n_fluid_ > kParallelMin)
+  for (std::size_t b = 0; b < blocks; ++b) {
+    boundaries::GhostBuffer& out = block_ghosts_[b];
+    out.clear();
+    for (std::size_t i = b * kBlock; i < std::min(n_fluid_, (b + 1) * kBlock); ++i) {
+      WallClearance& c = wall_clearance_[i];
+      const double reach = 2.0 * f.h[i];
+      if (!(f.x[i] == c.x && f.y[i] == c.y && reach * reach <= c.r2)) {
+        const boundaries::FluidPoint p{Vec2(f.x[i], f.y[i]), Vec2(f.u_full[i], f.v_full[i]), f.h[i],
+                                       f.h0[i], f.mass[i]};
+        c = {f.x[i], f.y[i], virtual_walls_->append_ghosts_probing(p, virtual_slip_, p_.search_margin * reach, out)};
+      }
+      vghost_offsets_[i + 1] = out.size();  // within the block, shifted below
     }
-    const boundaries::FluidPoint p{Vec2(f.x[i], f.y[i]), Vec2(f.u_full[i], f.v_full[i]), f.h[i],
-                                   f.h0[i], f.mass[i]};
-    c = {f.x[i], f.y[i],
-         virtual_walls_->append_ghosts_probing(p, virtual_slip_, p_.search_margin * reach, vghosts_)};
-    vghost_offsets_[i + 1] = vghosts_.size();
+  }
+  std::vector<std::size_t> start(blocks + 1, 0);
+  for (std::size_t b = 0; b < blocks; ++b) start[b + 1] = start[b] + block_ghosts_[b].size();
+  vghosts_.resize(start[blocks]);
+#pragma omp parallel for schedule(static) if (n_fluid_ > kParallelMin)
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const boundaries::GhostBuffer& from = block_ghosts_[b];
+    const auto at = static_cast<std::ptrdiff_t>(start[b]);
+    std::copy(from.x.begin(), from.x.end(), vghosts_.x.begin() + at);
+    std::copy(from.y.begin(), from.y.end(), vghosts_.y.begin() + at);
+    std::copy(from.u.begin(), from.u.end(), vghosts_.u.begin() + at);
+    std::copy(from.v.begin(), from.v.end(), vghosts_.v.begin() + at);
+    std::copy(from.mass.begin(), from.mass.end(), vghosts_.mass.begin() + at);
+    std::copy(from.wall.begin(), from.wall.end(), vghosts_.wall.begin() + at);
+    for (std::size_t i = b * kBlock; i < std::min(n_fluid_, (b + 1) * kBlock); ++i) vghost_offsets_[i + 1] += start[b];
   }
 }
 

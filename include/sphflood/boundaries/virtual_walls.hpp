@@ -60,6 +60,7 @@ struct GhostBuffer {
   void clear();
   void push_back(const Ghost& g, std::uint32_t virtual_index);
   void reserve(std::size_t n);
+  void resize(std::size_t n);
 };
 
 // Ghost constants of formulation §4.1 [CODE].

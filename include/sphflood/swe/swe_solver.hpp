@@ -305,6 +305,7 @@ class SweSolver {
     double x, y, r2;
   };
   std::vector<WallClearance> wall_clearance_;
+  std::vector<boundaries::GhostBuffer> block_ghosts_;  // generate_virtual_ghosts' per-block scratch
 
   neighbors::CellGrid grid_;
   neighbors::NeighborList list_;

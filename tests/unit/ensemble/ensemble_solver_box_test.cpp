@@ -167,8 +167,7 @@ SweepBands measure_sweep_bands(const fs::path& out, int m) {
 void expect_map_within_the_bands(const std::vector<double>& p, const SweepBands& b, int m) {
   using C = BoxChannel;
   ASSERT_EQ(p.size(), static_cast<std::size_t>(C::cols * C::rows));
-  int uncertain = 0, beyond = 0;
-  double worst = 0.0;
+  StandardErrorTally tally;
   for (int k = 0; k < C::rows; ++k)
     for (int col = 0; col < C::cols; ++col) {
       const double xc = C::x(col), got = p[static_cast<std::size_t>(k) * C::cols + col];
@@ -181,16 +180,13 @@ void expect_map_within_the_bands(const std::vector<double>& p, const SweepBands&
       EXPECT_GE(got, lo - 3.0 * binomial_se(lo, m) - 1e-12) << "x " << xc << " row " << k << " exact " << exact;
       EXPECT_LE(got, hi + 3.0 * binomial_se(hi, m) + 1e-12) << "x " << xc << " row " << k << " exact " << exact;
       if (exact > 0.0 && exact < 1.0) {
-        ++uncertain;
-        const double z = std::abs(got - exact) / binomial_se(exact, m);
-        worst = std::max(worst, z);
-        beyond += z > 3.0;
+        tally.add(got, exact, m);
       }
     }
   std::printf("[ measured ] box advection through the solver, Monte Carlo M = %d: %d uncertain cells, %d beyond 3 "
               "standard errors of the exact fraction (largest %.2f)\n",
-              m, uncertain, beyond, worst);
-  EXPECT_GT(uncertain, 100);
+              m, tally.uncertain, tally.beyond, tally.worst);
+  EXPECT_GT(tally.uncertain, 100);
 }
 
 TEST(EnsembleValidation, BoxAdvectedByUniformFlowMatchesTheExactCoveredFraction) {

@@ -205,8 +205,7 @@ void expect_map_matches_the_closed_form(const fs::path& out, const DiscPuff& puf
         EXPECT_EQ(p[static_cast<std::size_t>(rr) * P::cells + cc], 1.0) << "inside the disc, col " << cc << " row " << rr;
       }
     }
-  int uncertain = 0, beyond = 0;
-  double worst = 0.0;
+  StandardErrorTally tally;
   for (const Cell& cell : ring) {
     const double got = p[cell.k];
     const double exact = puff.probability(cell.x, cell.y, cell.tau_peak, P::c_star);
@@ -215,16 +214,13 @@ void expect_map_matches_the_closed_form(const fs::path& out, const DiscPuff& puf
     EXPECT_GE(got, lo - 3.0 * binomial_se(lo, m) - 1e-12) << "x " << cell.x << " y " << cell.y << " exact " << exact;
     EXPECT_LE(got, hi + 3.0 * binomial_se(hi, m) + 1e-12) << "x " << cell.x << " y " << cell.y << " exact " << exact;
     if (exact > 1e-3 && exact < 1.0 - 1e-3) {
-      ++uncertain;
-      const double z = std::abs(got - exact) / binomial_se(exact, m);
-      worst = std::max(worst, z);
-      beyond += z > 3.0;
+      tally.add(got, exact, m);
     }
   }
   std::printf("[ measured ] puff with lognormal D through the solver, Monte Carlo M = %d: %d uncertain cells, %d "
               "beyond 3 standard errors of the exact probability (largest %.2f)\n",
-              m, uncertain, beyond, worst);
-  EXPECT_GT(uncertain, 200);
+              m, tally.uncertain, tally.beyond, tally.worst);
+  EXPECT_GT(tally.uncertain, 200);
 }
 
 // P10, P50 and P90 of C at the gauge at T from gauges_quantiles.csv (empty when missing).

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -49,6 +50,19 @@ inline std::vector<double> values_or_zero(const std::filesystem::path& path) {
 
 // The binomial standard error sqrt(p (1 - p) / M) of a share p estimated from M members.
 inline double binomial_se(double p, std::int64_t m) { return std::sqrt(p * (1.0 - p) / static_cast<double>(m)); }
+
+// A map's fraction against the exact one, in binomial standard errors of its M members: the
+// cells tallied (where the exact fraction is uncertain), those beyond 3 SE, and the largest.
+struct StandardErrorTally {
+  int uncertain = 0, beyond = 0;
+  double worst = 0.0;
+  void add(double got, double exact, std::int64_t m) {
+    ++uncertain;
+    const double z = std::abs(got - exact) / binomial_se(exact, m);
+    worst = std::max(worst, z);
+    beyond += z > 3.0;
+  }
+};
 
 // The probability map of `members` alone, through the ensemble's own reduction: a folder in
 // `scratch` whose members/ links to the ensemble's, reduced there.
