@@ -234,29 +234,42 @@ void GridSampler::sample(const ParticleFields& p, const StripVisitor& visit, Fie
   }
 }
 
+namespace {
+constexpr std::size_t kRun = 256;  // particles per run of ParticleBins
+}  // namespace
+
 void ParticleBins::build(const ParticleFields& p) {
   const std::size_t n = p.x.size();
-  h_.resize(n);
-  // Cells of 2 max_j H_j, widened a little so that rounding in the cell index never puts a
-  // particle that reaches the point two cells away from it.
-  for (std::size_t j = 0; j < n; ++j) h_[j] = sampling_h(p, j) * (1.0 + 1e-7);
-  neighbors::CellGridOptions options;
-  options.h_quantile = 1.0;
-  grid_.build(p.x, p.y, h_, 2, options);
+  x_ = p.x;
+  y_ = p.y;
+  reach_.resize(n);
+  runs_.resize((n + kRun - 1) / kRun);
+  const auto runs = static_cast<std::ptrdiff_t>(runs_.size());
+#pragma omp parallel for schedule(static) if (n >= kParallelParticles)
+  for (std::ptrdiff_t r = 0; r < runs; ++r) {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    Box b{kInf, -kInf, kInf, -kInf};
+    for (std::size_t j = static_cast<std::size_t>(r) * kRun; j < std::min(n, (static_cast<std::size_t>(r) + 1) * kRun); ++j) {
+      // Wider than 2 H_j by a relative 1e-7: a point the kernel reaches is never outside the box.
+      reach_[j] = Kernel::kSupport * sampling_h(p, j) * (1.0 + 1e-7);
+      b.x0 = std::min(b.x0, p.x[j] - reach_[j]);
+      b.x1 = std::max(b.x1, p.x[j] + reach_[j]);
+      b.y0 = std::min(b.y0, p.y[j] - reach_[j]);
+      b.y1 = std::max(b.y1, p.y[j] + reach_[j]);
+    }
+    runs_[static_cast<std::size_t>(r)] = b;
+  }
 }
 
 void ParticleBins::candidates(Vec2 q, std::vector<std::uint32_t>& out) const {
   out.clear();
-  if (grid_.particle_count() == 0) return;
-  const int cx = grid_.cell_x(q.x()), cy = grid_.cell_y(q.y());
-  const auto order = grid_.order();
-  const auto start = grid_.cell_start();
-  for (int y = std::max(0, cy - 1); y <= std::min(grid_.cells_y() - 1, cy + 1); ++y)
-    for (int x = std::max(0, cx - 1); x <= std::min(grid_.cells_x() - 1, cx + 1); ++x) {
-      const std::size_t c = grid_.cell_index(x, y);
-      out.insert(out.end(), order.begin() + start[c], order.begin() + start[c + 1]);
-    }
-  std::sort(out.begin(), out.end());
+  for (std::size_t r = 0; r < runs_.size(); ++r) {
+    const Box& b = runs_[r];
+    if (q.x() < b.x0 || q.x() > b.x1 || q.y() < b.y0 || q.y() > b.y1) continue;
+    for (std::size_t j = r * kRun; j < std::min(x_.size(), (r + 1) * kRun); ++j)
+      if (std::abs(q.x() - x_[j]) < reach_[j] && std::abs(q.y() - y_[j]) < reach_[j])
+        out.push_back(static_cast<std::uint32_t>(j));
+  }
 }
 
 PointSample sample_point(const ParticleFields& p, std::span<const std::uint32_t> near, Vec2 q, double bed,

@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "sphflood/core/types.hpp"
-#include "sphflood/neighbors/cell_grid.hpp"
 #include "sphflood/terrain/geo_reference.hpp"
 
 namespace sphflood::io {
@@ -139,17 +138,23 @@ class GridSampler {
   std::vector<std::vector<std::size_t>> reached_;
 };
 
-// Particles binned on square cells at least as wide as every particle's support 2 H_j, so that
-// the particles reaching a point lie in the 3 x 3 cells around it (built once per step).
+// The particles reaching a point, for gauges and receptors: runs of consecutive particles with
+// the box that holds all their supports (2 H_j either way), built once per step. The particles
+// are kept in cell order, so a run covers a small patch and a point meets few runs' boxes. The
+// fields passed to build must stay alive while candidates are asked for.
 class ParticleBins {
  public:
   void build(const ParticleFields& p);
-  // The particles in the 3 x 3 cells around q, ascending index, into `out` (cleared first).
+  // Every particle whose support box holds q, ascending index, into `out` (cleared first).
   void candidates(Vec2 q, std::vector<std::uint32_t>& out) const;
 
  private:
-  neighbors::CellGrid grid_;
-  std::vector<double> h_;
+  struct Box {
+    double x0, x1, y0, y1;
+  };
+  std::span<const double> x_, y_;
+  std::vector<double> reach_;  // 2 H_j, widened a little against rounding
+  std::vector<Box> runs_;      // run r: particles [r kRun, (r + 1) kRun)
 };
 
 // One point with bed elevation `bed` (gauges) from the particles `near` (ascending indices
