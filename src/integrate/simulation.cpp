@@ -3,13 +3,23 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "sphflood/core/error.hpp"
+#include "sphflood/refine/density_fit.hpp"
 #include "sphflood/core/types.hpp"
 #include "sphflood/integrate/leapfrog.hpp"
 #include "sphflood/integrate/wall_reflection.hpp"
 
 namespace sphflood::integrate {
+
+namespace {
+// The density fit's reach (rings of neighbours round the changed particles) and rounds. Twelve
+// rings free the whole of the verify lakes (their edge defect reaches the walls: measured 1.25 m
+// lake max|u| 4.8e-3 m/s with 3 rings, 4.3e-4 with 6 and 12).
+constexpr int kFitRings = 12;
+constexpr int kFitRounds = 4;
+}  // namespace
 
 namespace {
 
@@ -217,10 +227,10 @@ void Simulation::step(double t_end) {
   ++steps_;
   dt_prev_ = dt;
   exchange_open_boundaries();
-  const bool refined = refine_particles();
+  const Refinement refined = refine_particles(dt);
   const bool spilled = release_spills(lands);
   remove_particles();
-  update_density(dt, refined || spilled);
+  update_density(dt, refined.changed || spilled, refined.fitted);
   update_buffer_states();
   solver_.compute_accelerations(f_);
   {
@@ -268,10 +278,104 @@ void Simulation::exchange_open_boundaries() {
 
 // Splits and merges after the drift [formulation §6, §5 step 7]; the neighbour search, bed
 // sampling and density solve that follow treat the new particles like any other.
-bool Simulation::refine_particles() {
-  if (!refinement_.enabled()) return false;
+Simulation::Refinement Simulation::refine_particles(double dt) {
+  if (!refinement_.enabled()) return {};
   solver_.strip_ghosts(f_);
-  return refinement_.apply(f_);
+  if (!refinement_.apply(f_)) return {};
+  // The hexagon (refine.pattern = "hexagon7") is kept as §6.1 publishes it, for comparison.
+  const auto& s = refinement_.settings();
+  return {true, s.fit_density && s.pattern != refine::SplitPattern::kHexagon7 && fit_refined_density(dt)};
+}
+
+// The density fit after a split or merge in still water (refine::fit_density). Targets: the
+// predicted density rho (1 + dt psi) of a particle the refinement left alone; for one it made
+// or changed, the surface it carries (its parent's predicted level) over the bed at its own
+// position. Free: the still particles the refinement made or changed and every still particle
+// within kFitRings rings of them; moving particles are left out (their surface is not at
+// rest: a dam-break front thins faster than any h can follow). The free rows take references
+// h0 = h, rho0 = target, so that the density solve keeps what the fit found. Returns whether
+// it ran (the densities are then solved at the drifted positions).
+bool Simulation::fit_refined_density(double dt) {
+  std::vector<std::uint8_t> changed(refinement_.changed_rows().begin(), refinement_.changed_rows().end());
+  bool any = false;
+  for (std::size_t i = 0; i < changed.size(); ++i) {
+    changed[i] = changed[i] && refine::is_still(f_, i);
+    any = any || changed[i];
+  }
+  if (!any) return false;
+  std::vector<double> target(f_.size());
+  for (std::size_t i = 0; i < f_.size(); ++i) {
+    const double rho = f_.rho[i] * (1.0 + dt * f_.psi[i]);
+    target[i] = changed[i] ? rho + kWaterDensity * f_.bed[i] : rho;
+  }
+  solver_.sample_bed(f_);
+  for (std::size_t i = 0; i < f_.size(); ++i)
+    if (changed[i]) target[i] -= kWaterDensity * f_.bed[i];
+  solver_.prepare(f_, false);
+  solver_.predict_density(f_, dt);
+  solve_density();
+  std::vector<std::uint8_t> roles;
+  const auto view = [this] {
+    return refine::PairView{solver_.fluid_count(), solver_.neighbour_offsets(), solver_.neighbour_pairs(),
+                            solver_.ghost_source()};
+  };
+  refine::mark_free_rows(f_, view(), changed, kFitRings, roles);
+  // Left out too: a daughter the bed lifts above its parent's surface (a shore), whose target
+  // no h can reach.
+  for (std::size_t i = 0; i < roles.size(); ++i)
+    if (!refine::is_still(f_, i) || !(target[i] > 0.0)) roles[i] = refine::kLeftOut;
+  fit_rounds(target, roles, view);
+  return true;
+}
+
+// Rounds of the fit: one that grows an h to the neighbour candidates' reach (the solver's search
+// margin) is fitted again on lists rebuilt for the new h. The best round is kept, so that the
+// fit never leaves the density further from its targets than the split did.
+void Simulation::fit_rounds(std::span<const double> target, std::span<const std::uint8_t> roles,
+                            const std::function<refine::PairView()>& view) {
+  const std::size_t n = roles.size();
+  const auto worst_error = [&] {
+    double w = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (roles[i] != refine::kLeftOut) w = std::max(w, std::abs(f_.rho[i] / target[i] - 1.0));
+    return w;
+  };
+  struct Lengths {
+    std::vector<double> h, h0, rho0;
+  } best;
+  const auto keep = [&](Lengths& k) {
+    k.h.assign(f_.h.begin(), f_.h.begin() + static_cast<std::ptrdiff_t>(n));
+    k.h0.assign(f_.h0.begin(), f_.h0.begin() + static_cast<std::ptrdiff_t>(n));
+    k.rho0.assign(f_.rho0.begin(), f_.rho0.begin() + static_cast<std::ptrdiff_t>(n));
+  };
+  keep(best);
+  double best_error = worst_error();
+  refine::DensityFitSettings settings;
+  settings.max_growth = config_.swe.search_margin;
+  bool last_is_best = true;
+  for (int round = 0; round < kFitRounds; ++round) {
+    if (round > 0) solver_.prepare(f_, false);
+    const refine::DensityFitResult fit = refine::fit_density(f_, view(), target, roles, settings);
+    for (std::size_t i = 0; i < n; ++i)
+      if (roles[i] == refine::kFree) {
+        f_.h0[i] = f_.h[i];
+        f_.rho0[i] = f_.rho[i] = target[i];
+      }
+    solver_.refresh_ghosts(f_);
+    solve_density();
+    const double error = worst_error();
+    last_is_best = error < best_error;
+    if (!last_is_best) break;
+    best_error = error;
+    keep(best);
+    if (!fit.capped && fit.after <= settings.round_tolerance) break;
+  }
+  if (last_is_best) return;
+  std::copy(best.h.begin(), best.h.end(), f_.h.begin());
+  std::copy(best.h0.begin(), best.h0.end(), f_.h0.begin());
+  std::copy(best.rho0.begin(), best.rho0.end(), f_.rho0.begin());
+  solver_.prepare(f_, false);
+  solve_density();
 }
 
 // The liquid the spills owe by now joins the fluid; `settle` releases all of it.
@@ -293,9 +397,10 @@ void Simulation::remove_particles() {
 
 // Neighbours, then the density predictor with a full Newton-Raphson solve every nr_every steps
 // and whenever new particles came (their rho is only the parent's) [formulation §1.4, §5 step 10].
-void Simulation::update_density(double dt, bool new_particles) {
+// `predicted`: the densities were solved at these positions already (the density fit).
+void Simulation::update_density(double dt, bool new_particles, bool predicted) {
   solver_.prepare(f_, steps_ % config_.reorder_every == 0);
-  solver_.predict_density(f_, dt);
+  if (!predicted) solver_.predict_density(f_, dt);
   if (steps_ % config_.swe.nr_every == 0 || new_particles) solve_density();
   else solver_.finish_density(f_);
 }

@@ -1,4 +1,5 @@
-// Particle splitting and merging: the square and §6 hexagon daughter patterns, coalescing of
+// Particle splitting and merging: the square and §6 hexagon daughter patterns (and the choice
+// between them by the water's speed), coalescing of
 // nearest pairs, selection.
 #include "sphflood/refine/refinement.hpp"
 
@@ -26,10 +27,22 @@ SplitCriterion split_criterion_from_name(const std::string& name) {
 SplitPattern split_pattern_from_name(const std::string& name) {
   if (name == "square4") return SplitPattern::kSquare4;
   if (name == "hexagon7") return SplitPattern::kHexagon7;
-  throw InputError("refine.pattern: unknown pattern \"" + name + "\" (use square4 or hexagon7)");
+  if (name == "auto") return SplitPattern::kAuto;
+  throw InputError("refine.pattern: unknown pattern \"" + name + "\" (use auto, square4 or hexagon7)");
 }
 
-std::string to_string(SplitPattern pattern) { return pattern == SplitPattern::kSquare4 ? "square4" : "hexagon7"; }
+std::string to_string(SplitPattern pattern) {
+  switch (pattern) {
+    case SplitPattern::kSquare4: return "square4";
+    case SplitPattern::kHexagon7: return "hexagon7";
+    case SplitPattern::kAuto: return "auto";
+  }
+  return "auto";
+}
+
+bool is_still(const particles::FluidParticles& f, std::size_t i) {
+  return std::hypot(f.u_full[i], f.v_full[i]) <= kStillSpeed;
+}
 
 std::string to_string(SplitCriterion criterion) {
   switch (criterion) {
@@ -166,12 +179,16 @@ double Refiner::split_threshold(Vec2 p) const {
   return t;
 }
 
-double Refiner::daughter_distance(double h) const {
-  return s_.pattern == SplitPattern::kHexagon7 ? s_.epsilon * h : std::sqrt(2.0) * 0.25 * h / s_.kappa;
+bool Refiner::uses_hexagon(const particles::FluidParticles& f, std::size_t i) const {
+  return s_.pattern == SplitPattern::kHexagon7 || (s_.pattern == SplitPattern::kAuto && !is_still(f, i));
 }
 
-double Refiner::placement_reach(double h) const {
-  return s_.pattern == SplitPattern::kHexagon7 ? s_.epsilon * h : 1.5 * 0.25 * h / s_.kappa;
+double Refiner::daughter_distance(double h, bool hexagon) const {
+  return hexagon ? s_.epsilon * h : std::sqrt(2.0) * 0.25 * h / s_.kappa;
+}
+
+double Refiner::placement_reach(double h, bool hexagon) const {
+  return hexagon ? s_.epsilon * h : 1.5 * 0.25 * h / s_.kappa;
 }
 
 double Refiner::merge_limit(Vec2 p) const {
@@ -216,14 +233,25 @@ std::size_t Refiner::merge_step(particles::FluidParticles& f) {
     if (!(h_eq <= merge_limit(xm))) continue;
     merge_particles(f, a, b);
     keep_[b] = 0;
+    changed_[a] = 1;
     ++merges;
   }
-  if (merges > 0) f.compact(keep_);
+  if (merges > 0) compact_all(f);
   return merges;
+}
+
+// Removes the rows with keep_ == 0 from the particles and from changed_.
+void Refiner::compact_all(particles::FluidParticles& f) {
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < keep_.size(); ++i)
+    if (keep_[i]) changed_[k++] = changed_[i];
+  changed_.resize(k);
+  f.compact(keep_);
 }
 
 RefinementCounts Refiner::apply(particles::FluidParticles& f, const PlacementCheck& can_place, const WallGap& wall_gap) {
   RefinementCounts counts;
+  changed_.assign(f.size(), 0);
   if (s_.merge) counts.merges = static_cast<long>(merge_step(f));
   const std::size_t n = f.size();  // daughters appended below are not candidates again
   split_rows_.clear();
@@ -231,7 +259,7 @@ RefinementCounts Refiner::apply(particles::FluidParticles& f, const PlacementChe
     if (!(f.depth[i] > s_.depth_min)) continue;
     const Vec2 p(f.x[i], f.y[i]);
     if (!(equivalent_h(f, i, s_.kappa) > split_threshold(p))) continue;
-    if (!can_place(p.x(), p.y(), placement_reach(f.h[i]))) continue;
+    if (!can_place(p.x(), p.y(), placement_reach(f.h[i], uses_hexagon(f, i)))) continue;
     split_rows_.push_back(i);
   }
   if (split_rows_.empty()) return counts;
@@ -240,7 +268,8 @@ RefinementCounts Refiner::apply(particles::FluidParticles& f, const PlacementChe
   // plus joining distance): the 3 x 3 cells round a daughter hold every particle it could join.
   // Daughters are added as they are placed.
   double cell = 0.0;
-  for (const std::size_t i : split_rows_) cell = std::max(cell, (1.0 + kCoincidence) * daughter_distance(f.h[i]));
+  for (const std::size_t i : split_rows_)
+    cell = std::max(cell, (1.0 + kCoincidence) * daughter_distance(f.h[i], uses_hexagon(f, i)));
   const auto key = [cell](double x, double y, int di = 0, int dj = 0) {
     const auto cx = static_cast<std::int64_t>(std::floor(x / cell)) + di;
     const auto cy = static_cast<std::int64_t>(std::floor(y / cell)) + dj;
@@ -255,8 +284,9 @@ RefinementCounts Refiner::apply(particles::FluidParticles& f, const PlacementChe
     if (it != cells_.end()) it->second.push_back(j);
   }
   keep_.assign(n, 1);
-  const int new_rows = s_.pattern == SplitPattern::kHexagon7 ? kDaughters : kSquareDaughters;
   for (const std::size_t i : split_rows_) {
+    const bool hexagon = uses_hexagon(f, i);
+    const int new_rows = hexagon ? kDaughters : kSquareDaughters;
     if (f.size() + new_rows - 1 > s_.max_particles) {
       ++counts.refused;
       if (!warned_) {
@@ -266,11 +296,12 @@ RefinementCounts Refiner::apply(particles::FluidParticles& f, const PlacementChe
       }
       continue;
     }
-    const double radius = daughter_distance(f.h[i]), join = kCoincidence * radius;
-    const bool hexagon = s_.pattern == SplitPattern::kHexagon7;
+    const double radius = daughter_distance(f.h[i], hexagon), join = kCoincidence * radius;
     const std::size_t first = hexagon ? split_hexagon(f, i, s_.epsilon, s_.alpha) : split_square(f, i, s_.kappa);
     ++counts.splits;
     keep_.resize(f.size(), 1);
+    changed_.resize(f.size(), 1);
+    changed_[i] = 1;
     // The square's first daughter (row i) is off the parent's position: it too may land on a
     // particle, but it is the row the others would join, so it is only recorded in the cells.
     if (!hexagon) cells_[key(f.x[i], f.y[i])].push_back(i);
@@ -296,10 +327,11 @@ RefinementCounts Refiner::apply(particles::FluidParticles& f, const PlacementChe
       }
       merge_particles(f, onto, d);
       keep_[d] = 0;
+      changed_[onto] = 1;
       ++counts.joined;
     }
   }
-  if (counts.joined > 0) f.compact(keep_);
+  if (counts.joined > 0) compact_all(f);
   return counts;
 }
 

@@ -36,20 +36,24 @@ TEST(SplittingCylindrical, KeepsRadialSymmetryMassAndMomentum) {
   EXPECT_LT(r.metric("bore_radius_spread"), 0.1);
 }
 
-// Target max|u| <= 1e-3 m/s: met over the last 5 s, not yet at the peak of the first seconds
-// (the edge of the zone, where split and unsplit particles meet). The other bounds guard the
-// measured values against regressions.
-TEST(SplittingLakeAtRest, SplitParticlesStayNearlyAtRest) {
-  const verify::CaseRecord zone = validation::run_case("lake-at-rest-split", 0.5);  // 25 x 5 m, zone 8-12 m
+// Issue 28's targets, max|u| <= 1e-3 m/s and max|eta - eta0| <= 1e-3 m over the whole run: met
+// at 1 m by the zone (and at 1.25 m, verify), and by the basin split whole. At 0.5 m the zone's
+// peak speed stays above the target (measured 2.56e-3 m/s; the density fit stalls there, see
+// splitting_cases.cpp); the bounds there guard the measured values against regressions.
+TEST(SplittingLakeAtRest, SplitParticlesStayAtRest) {
+  const verify::CaseRecord zone = validation::run_case("lake-at-rest-split", 1.0);  // 25 x 5 m, zone 8-12 m
   validation::expect_passed(zone);
   EXPECT_GT(zone.metric("splits"), 0);
-  EXPECT_LE(zone.metric("max_u_0_20s"), 4e-3);          // measured 3.15e-3
-  EXPECT_LE(zone.metric("max_u_15_20s"), 1e-3);         // the target; measured 6.2e-4
-  EXPECT_LE(zone.metric("max_eta_error_0_20s"), 3.5e-3);  // measured 2.65e-3
+  EXPECT_LE(zone.metric("max_u_0_20s"), 1e-3);          // measured 6.3e-4
+  EXPECT_LE(zone.metric("max_eta_error_0_20s"), 1e-3);  // measured 4.0e-4
+  const verify::CaseRecord fine = validation::run_case("lake-at-rest-split", 0.5);
+  EXPECT_LE(fine.metric("max_u_0_20s"), 3e-3);            // measured 2.56e-3 (hexagon7: 3.1e-3)
+  EXPECT_LE(fine.metric("max_eta_error_0_20s"), 1e-3);    // measured 7.6e-4 (hexagon7: 2.6e-3)
+  EXPECT_LE(fine.mass_error, 1e-12);
   const verify::CaseRecord all = validation::run_case("lake-at-rest-split-all", 0.5);  // 10 x 3 m flat
   validation::expect_passed(all);
   EXPECT_EQ(all.metric("splits"), 120);
-  EXPECT_LE(all.metric("max_u_0_20s"), 2.5e-2);  // measured 1.86e-2
+  EXPECT_LE(all.metric("max_u_0_20s"), 1e-3);  // measured 2.3e-15
 }
 
 // Doubly periodic 120 m x 60 m box, depth 1 m, u = 1 m/s, dx 3 m, disc R 10 m, D = 1 m^2/s; the

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <optional>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -31,6 +32,7 @@ class RefinementOperator {
   RefinementOperator(refine::RefinementSettings settings, int dim, PlacementLimits limits);
 
   bool enabled() const { return settings_.enabled; }
+  const refine::RefinementSettings& settings() const { return settings_; }
   // Sets the reference resolution from the largest initial particle area `area` (m^2): h_ref =
   // kappa sqrt(area), of which §6.1's split threshold is a multiple.
   void start(double area);
@@ -38,6 +40,10 @@ class RefinementOperator {
   // Merges, then splits, on the fluid rows (ghosts stripped) after the drift; daughters across a
   // periodic side re-enter through the other one. Returns whether any particle changed.
   bool apply(particles::FluidParticles& f);
+  // The rows the last apply() made or changed (refine::Refiner::changed_rows), empty when disabled.
+  std::span<const std::uint8_t> changed_rows() const {
+    return refiner_ ? refiner_->changed_rows() : std::span<const std::uint8_t>();
+  }
 
   // Splits and merges since the start of the run, and since the last take_counts() (which
   // resets that second count: one call per output interval).

@@ -2,9 +2,11 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -20,6 +22,7 @@
 #include "sphflood/integrate/stability_watch.hpp"
 #include "sphflood/integrate/transport_operator.hpp"
 #include "sphflood/particles/fluid_particles.hpp"
+#include "sphflood/refine/density_fit.hpp"
 #include "sphflood/refine/refinement.hpp"
 #include "sphflood/swe/swe_solver.hpp"
 #include "sphflood/transport/decay.hpp"
@@ -180,10 +183,17 @@ class Simulation {
   double next_dt(double t_end) const;
   void reflect_at_walls(std::size_t n);
   void exchange_open_boundaries();
-  bool refine_particles();
+  // Whether a step's refinement changed any particle, and whether the density fit followed.
+  struct Refinement {
+    bool changed = false, fitted = false;
+  };
+  Refinement refine_particles(double dt);
+  bool fit_refined_density(double dt);
+  void fit_rounds(std::span<const double> target, std::span<const std::uint8_t> roles,
+                  const std::function<refine::PairView()>& view);
   bool release_spills(bool settle);
   void remove_particles();
-  void update_density(double dt, bool new_particles);
+  void update_density(double dt, bool new_particles, bool predicted);
   void update_buffer_states();
   double stable_dt() const;
   std::optional<double> manning_of_new_particles() const;

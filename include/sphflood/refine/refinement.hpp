@@ -39,17 +39,23 @@ double equivalent_h(const particles::FluidParticles& f, std::size_t i, double ka
 //    and no daughter lands on a neighbour's. [After the refinement of a regular lattice into
 //    its sub-cells, as in the adaptive particle refinement of Feldman & Bonet 2007, IJNME
 //    72:295, whose daughter masses minimise the change of the density field.]
-//  - kHexagon7 (default): the pattern of formulation §6.1 [SWE-SPHysics refinement_2D.f; Vacondio, Rogers
+//  - kHexagon7: the pattern of formulation §6.1 [SWE-SPHysics refinement_2D.f; Vacondio, Rogers
 //    & Stansby 2012, IJNMF 69:1377]: a centre daughter and six on a hexagon of radius epsilon h,
 //    with alpha h.
-// The square's daughters have half the parent's h, so the edge between split and unsplit
-// particles changes the scatter density sums of both sides there by ~10 %: a split zone in a
-// lake at rest, and the edge of the split region of a cylindrical dam break at 4 m, pile water
-// up. Hence the hexagon (h 0.9 h, the parent's density field nearly kept) stays the default.
-enum class SplitPattern { kSquare4, kHexagon7 };
+//  - kAuto (default): the square where the parent is still (|v| <= kStillSpeed), the hexagon
+//    where it moves. The square fits the lattice a lake is seeded on, and the density fit
+//    (refine::fit_density) mends its edge, where its h / 2 daughters change the scatter density
+//    of both sides by up to 25 %; in moving water the fit has no still surface to restore and
+//    the square's edge piles water up (a cylindrical dam break at 4 m stops), while the hexagon
+//    (h 0.9 h, the parent's density field nearly kept) stays stable.
+enum class SplitPattern { kSquare4, kHexagon7, kAuto };
 SplitPattern split_pattern_from_name(const std::string& name);
 std::string to_string(SplitPattern pattern);
 inline constexpr int kSquareDaughters = 4;
+// Water slower than this (m/s) is still: the auto pattern splits it into squares and the split
+// is followed by the density fit.
+inline constexpr double kStillSpeed = 0.01;
+bool is_still(const particles::FluidParticles& f, std::size_t i);
 
 // The §6 hexagon mass fractions do not sum to one (0.178705766141917 + 6 x 0.136882287617319 =
 // 0.99999949); the vertex fraction is kept and the centre daughter takes the rest of the mass
@@ -92,7 +98,7 @@ struct RefinementSettings {
   // Only particles deeper than this split (d_min,ref of §6.1): splitting the last millimetres of
   // a front gains nothing and makes the thinnest, least stable particles.
   double depth_min = 0.01;  // m
-  SplitPattern pattern = SplitPattern::kHexagon7;
+  SplitPattern pattern = SplitPattern::kAuto;
   // kHexagon7 only: the hexagon radius epsilon h and the daughters' h = alpha h of the parent [§6.1].
   double epsilon = 0.4;
   double alpha = 0.9;
@@ -104,6 +110,11 @@ struct RefinementSettings {
   // particle room to grow 4 times in area before it splits again.
   bool merge = false;
   double merge_factor = 0.5;
+  // After a split or merge in still water (patterns square4 and auto), fit the smoothing lengths
+  // of the changed particles and of their neighbours so that every density within reach is what
+  // it was (refine::fit_density): the split then leaves the water surface as it found it. Off
+  // only to measure without it.
+  bool fit_density = true;
   // Splitting stops, with one warning, when the fluid particles would exceed this count.
   std::size_t max_particles = 4'000'000;
 
@@ -180,13 +191,19 @@ class Refiner {
   // its centre. Square daughters are placed only where their images across the walls stay half a
   // daughter spacing away (`can_place` within 3/8 of the parent's spacing).
   RefinementCounts apply(particles::FluidParticles& f, const PlacementCheck& can_place, const WallGap& wall_gap = {});
+  // After apply(), per row of `f`: 1 for a particle that apply() made or changed (daughters,
+  // the parent's row, merged particles, particles a daughter joined), 0 for one it left alone.
+  std::span<const std::uint8_t> changed_rows() const { return changed_; }
 
  private:
   std::size_t merge_step(particles::FluidParticles& f);
+  void compact_all(particles::FluidParticles& f);
+  // The pattern particle i splits into (kAuto: the hexagon unless it is still).
+  bool uses_hexagon(const particles::FluidParticles& f, std::size_t i) const;
   // Distance of the pattern's daughters from a parent of smoothing length h (hexagon: the
   // vertices), and the reach `can_place` is asked for (square: 3/8 of the spacing h / kappa).
-  double daughter_distance(double h) const;
-  double placement_reach(double h) const;
+  double daughter_distance(double h, bool hexagon) const;
+  double placement_reach(double h, bool hexagon) const;
 
   RefinementSettings s_;
   double h_ref_ = 0.0;
@@ -196,7 +213,7 @@ class Refiner {
   std::vector<double> cx_, cy_, ch_;
   neighbors::CellGrid grid_;
   neighbors::NeighborList list_;
-  std::vector<std::uint8_t> keep_;
+  std::vector<std::uint8_t> keep_, changed_;
   // Split candidates, and a cell hash of the particles near them for the joining test.
   std::vector<std::size_t> split_rows_;
   std::unordered_map<std::int64_t, std::vector<std::size_t>> cells_;

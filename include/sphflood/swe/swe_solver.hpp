@@ -232,6 +232,8 @@ class SweSolver {
   // no diffusive flux through it, no MUSCL reconstruction from it). Valid from prepare() to
   // the next strip_ghosts()/prepare(); refresh_ghosts() does not change it.
   std::span<const std::int32_t> row_source() const { return row_source_; }
+  // Ghost k (row fluid_count() + k) is an image of fluid row ghost_source()[k] and carries its h.
+  std::span<const std::uint32_t> ghost_source() const { return ghost_source_; }
 
   // With keep_within, after compute_accelerations(): fluid row i's candidates within either
   // support (0 < r_ij < 2 max(h_i, h_j)), in candidate order, at within_candidates()[offsets[i] ..

@@ -244,7 +244,7 @@ struct LakeRun {
 };
 
 LakeRun run_split_lake(double dx, double length, double width, bool bump, double zone_x0, double zone_x1,
-                       refine::SplitPattern pattern = refine::SplitPattern::kHexagon7) {
+                       refine::SplitPattern pattern = refine::SplitPattern::kAuto) {
   const double eta0 = 0.5, t_end = 20.0;
   const int nx = static_cast<int>(std::lround(length / dx)), ny = static_cast<int>(std::lround(width / dx));
   const terrain::Dem dem = terrain::Dem::from_function(nx, ny, dx, [bump](double x, double) {
@@ -313,76 +313,53 @@ CaseRecord lake_record(const std::string& name, const LakeRun& r, double dx, con
   return rec;
 }
 
-// Target max|u| <= 1e-3 m/s: met over the last 5 s, not yet at the peak of the first seconds.
-// Measured on this basin at 0.5 m, zone over the bump (max|u| over the run / over 15-20 s):
-//   gather density, guard 0.4 (h_i + h_j)/2 ........... 7.9e-2 m/s, max|eta - eta0| 1.9e-2 m
-//   scatter density (formulation §1.4, §6.1), same guard  7.9e-2 m/s, 1.8e-2 m
-//   scatter density, guard on the spacing 1.2 sqrt(S V)   5.2e-2 / 7.4e-3 m/s, 9.7e-3 m
-//   + coincident vertices join (refine::kCoincidence) .... 3.2e-3 / 6.2e-4 m/s, 2.7e-3 m (the solver now)
-// On a square lattice facing vertices of neighbouring hexagons would land 0.033 h_parent apart,
-// inside the clumping guard, which pushed them apart from rest; now such a vertex joins the
-// particle it lands on, and one next to a mirror wall joins its centre. Tried and dropped
-// (measured, not better): choosing each hexagon's rotation for the largest clearance (the lattice
-// then loses its regularity: 1.2e-2 m/s), and redistributing the daughters' masses to reproduce the
-// parent's surface (4.4e-3 m/s; the steps left sit at the zone's edge, in unsplit particles). The
-// remaining peak (3.2e-3 m/s) is the edge of the zone, where split and unsplit particles meet.
-// Also tried and dropped: settling each split by moving the particles it disturbed (Jacobi steps
-// on x_i += w (a_i - a_i,before) / kappa_i, kappa_i the fixed-h stiffness, each step a density
-// and force solve). The peak at 0.5 m fell to 9.4e-4 m/s (w = 0.2, 6 steps) and at 1 m from
-// 1.4e-2 to 2.4e-3, but the late creep at 1.25 and 1 m (1.3-2e-3 m/s, a vertex daughter at the
-// zone's edge sliding by ~1 mm/s) stayed, the residual stalled at ~5e-3 m/s^2, moving flows
-// did not converge (the cylindrical bore's sector spread 0.013 -> 0.038) and split-heavy runs
-// cost 2-5 times more; momentum was also no longer conserved to round-off after the moves.
-// Also tried and dropped: splitting gradually. The vertex daughters were born with the parent's
-// h and 1 % of their mass, and over k wave periods h / sqrt(g d) of the parent the rest of their
-// mass moved to them from the centre (velocities and C mixed by mass, so water, momentum and
-// pollutant stayed exact) while every daughter's h went to alpha h, along a smooth step. At
-// 0.5 m, with the vertex joins off in both runs to compare like with like (max|u| over the run /
-// over 15-20 s): at once 5.3e-2 / 7.1e-3 m/s; k = 4: 1.7e-1 / 6.5e-3; k = 16: 7.2e-2 / 6.7e-3.
-// With joins (a gradual vertex cannot join a daughter still receiving) k = 4 gave 1.6e-1 /
-// 1.2e-2 against 3.2e-3 / 6.2e-4 at once. The light daughters are probes off the lattice that
-// the SPH pressure gradient accelerates as much as full ones, so a slow ramp moves them more, not
-// less.
-// The peak bounds guard the measured values against regressions at the spacing they were
-// measured at. refine.pattern = square4 (daughters h / 2) piles water up at the zone's edge
-// (the run stops at 1-6 s at every spacing), so this case keeps the hexagon.
+// Targets of issue 28 at every spacing and over the whole run: max|u| <= 1e-3 m/s and
+// max|eta - eta0| <= 1e-3 m. The default pattern (auto: squares in still water, then the density
+// fit of refine/density_fit.hpp) measured max|u| over 0-20 s 5.1e-4 / 6.3e-4 / 2.6e-3 m/s and
+// max|eta - eta0| 3.6e-4 / 4.0e-4 / 7.6e-4 m at 1.25 / 1 / 0.5 m; the hexagon of formulation §6.1
+// (kept in the metrics for comparison) 2.5e-2 / 1.4e-2 / 3.1e-3 m/s. At 0.5 m the fit stalls at a
+// relative density error of 1.8e-3 spread over the whole basin (every unsplit h shrinks towards
+// 0.45 m from 0.6 m: the nearly singular mean mode), which leaves the peak above the target.
+// The history of what was tried before is in docs/decisions.md (2026-12-24, 2026-12-25).
 CaseRecord lake_split_zone(double dx) {
   const Stopwatch clock;
   const LakeRun r = run_split_lake(dx, 25.0, 5.0, true, 8.0, 12.0);
+  const LakeRun hexagon = run_split_lake(dx, 25.0, 5.0, true, 8.0, 12.0, refine::SplitPattern::kHexagon7);
   CaseRecord rec = lake_record("lake-at-rest-split", r, dx, clock);
+  rec.metrics.insert(rec.metrics.end(), {{"max_u_0_20s_hexagon7", hexagon.max_u},
+                                         {"max_eta_error_0_20s_hexagon7", hexagon.max_eta}});
+  rec.wall_s = clock.seconds();
   Checks c(rec);
   c.above("splits", static_cast<double>(r.splits), 0.0);
-  c.at_most("max|u| over 15-20 s (m/s)", r.max_u_end, 1e-3);  // the target; measured 6.2e-4 at 0.5 m
-  if (dx == 0.5) {
-    c.at_most("max|u| over 0-20 s (m/s)", r.max_u, 4e-3);                // measured 3.15e-3
-    c.at_most("max|eta - eta0| over 0-20 s (m)", r.max_eta, 3.5e-3);  // measured 2.65e-3
-  }
+  c.at_most("max|u| over 0-20 s (m/s)", r.max_u, 1e-3);
+  c.at_most("max|eta - eta0| over 0-20 s (m)", r.max_eta, 1e-3);
+  c.at_most("water mass change", r.mass_error, 1e-12);
   c.finish();
   return rec;
 }
 
 // A whole flat basin split at once (10 m x 3 m, every particle split, two thirds of them beside
-// a wall) stays at 1.9e-2 m/s at 0.5 m with the default hexagon and the clumping guard, as before
-// joining; without the guard, 1.9e-2 m/s too (it was 5e-3 before joining, the wall joins now
-// change the wall rows). The square pattern makes the lattice of half the spacing, every
-// density sum unchanged: measured max|u| 6e-15 / 9e-15 / 2.6e-14 m/s and max|eta - eta0|
-// 5e-16 / 8e-16 / 3e-15 m at 1.5 / 1 / 0.5 m, so the issue's 1e-3 holds with round-off to spare.
+// a wall). The default pattern splits still water into squares, the lattice of half the spacing
+// with every density sum unchanged: measured max|u| 1.6e-15 / 1.6e-15 / 2.3e-15 m/s and
+// max|eta - eta0| 3.3e-16 m at 1.5 / 1 / 0.5 m, so the issue's 1e-3 holds with round-off to
+// spare. The hexagon of formulation §6.1 (kept for comparison in the metrics) reaches 1.9e-2 m/s
+// at 0.5 m.
 CaseRecord lake_split_all(double dx) {
   const Stopwatch clock;
   const LakeRun r = run_split_lake(dx, 10.0, 3.0, false, -1.0, 26.0);
-  const LakeRun square = run_split_lake(dx, 10.0, 3.0, false, -1.0, 26.0, refine::SplitPattern::kSquare4);
+  const LakeRun hexagon = run_split_lake(dx, 10.0, 3.0, false, -1.0, 26.0, refine::SplitPattern::kHexagon7);
   CaseRecord rec = lake_record("lake-at-rest-split-all", r, dx, clock);
-  rec.metrics.insert(rec.metrics.end(), {{"max_u_0_20s_square4", square.max_u},
-                                         {"max_eta_error_0_20s_square4", square.max_eta},
-                                         {"mass_error_square4", square.mass_error}});
+  rec.metrics.insert(rec.metrics.end(), {{"max_u_0_20s_hexagon7", hexagon.max_u},
+                                         {"max_eta_error_0_20s_hexagon7", hexagon.max_eta},
+                                         {"mass_error_hexagon7", hexagon.mass_error}});
   rec.wall_s = clock.seconds();
   Checks c(rec);
   c.equal("splits (every particle once)", static_cast<double>(r.splits), static_cast<double>(r.cells));
-  if (dx == 0.5) c.at_most("max|u| over 0-20 s (m/s)", r.max_u, 2.5e-2);  // measured 1.86e-2
-  c.equal("square4 splits (every particle once)", static_cast<double>(square.splits), static_cast<double>(r.cells));
-  c.at_most("square4: max|u| over 0-20 s (m/s)", square.max_u, 1e-3);           // issue 28's target
-  c.at_most("square4: max|eta - eta0| over 0-20 s (m)", square.max_eta, 1e-3);  // issue 28's target
-  c.at_most("square4: water mass change", square.mass_error, 1e-12);
+  c.at_most("max|u| over 0-20 s (m/s)", r.max_u, 1e-3);           // issue 28's target
+  c.at_most("max|eta - eta0| over 0-20 s (m)", r.max_eta, 1e-3);  // issue 28's target
+  c.at_most("water mass change", r.mass_error, 1e-12);
+  c.equal("hexagon7 splits (every particle once)", static_cast<double>(hexagon.splits), static_cast<double>(r.cells));
+  c.at_most("hexagon7: water mass change", hexagon.mass_error, 1e-12);
   c.finish();
   return rec;
 }

@@ -253,6 +253,7 @@ TEST(Refiner, SplitsOnlyAboveTheRelativeThresholdAndDeeperThanDepthMin) {
   s.enabled = true;
   s.factor = 1.5;
   s.depth_min = 0.01;
+  s.pattern = refine::SplitPattern::kHexagon7;  // the hexagon's counts
   refine::Refiner r(s, 2, 1.2);
   EXPECT_DOUBLE_EQ(r.split_threshold(Vec2(0, 0)), 1.8);
   const Totals before = totals(f);
@@ -293,6 +294,7 @@ TEST(Refiner, MaxParticlesStopsSplitting) {
   refine::RefinementSettings s;
   s.enabled = true;
   s.max_particles = 130;
+  s.pattern = refine::SplitPattern::kHexagon7;  // the hexagon's counts
   refine::Refiner r(s, 2, 1.2);
   const auto c = r.apply(f, anywhere);
   EXPECT_EQ(c.splits, 5);  // 100 + 5 x 6 = 130
@@ -309,6 +311,7 @@ TEST(Refiner, MergesWhereRefinementIsNoLongerAskedForButNeverUndoesASplit) {
   s.criterion = refine::SplitCriterion::kNone;
   s.merge = true;
   s.zones.push_back({transport::Disc{Vec2(5, 5), 100.0}, 1.2});
+  s.pattern = refine::SplitPattern::kHexagon7;  // the hexagon's joins
   {
     refine::Refiner r(s, 2, 1.2);
     const auto split = r.apply(f, anywhere);
@@ -357,6 +360,7 @@ TEST(Refiner, FacingVerticesJoinInsteadOfSittingOnEachOther) {
   s.enabled = true;
   s.criterion = refine::SplitCriterion::kNone;
   s.zones.push_back({transport::Disc{Vec2(5, 5), 100.0}, 1.2});
+  s.pattern = refine::SplitPattern::kHexagon7;  // the pattern whose vertices face each other
   refine::Refiner r(s, 2, 1.2);
   const Totals before = totals(f);
   const auto c = r.apply(f, anywhere);
