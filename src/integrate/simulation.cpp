@@ -6,10 +6,10 @@
 #include <limits>
 
 #include "sphflood/core/error.hpp"
-#include "sphflood/refine/density_fit.hpp"
 #include "sphflood/core/types.hpp"
 #include "sphflood/integrate/leapfrog.hpp"
 #include "sphflood/integrate/wall_reflection.hpp"
+#include "sphflood/refine/density_fit.hpp"
 
 namespace sphflood::integrate {
 
@@ -19,9 +19,6 @@ namespace {
 // lake max|u| 4.8e-3 m/s with 3 rings, 4.3e-4 with 6 and 12).
 constexpr int kFitRings = 12;
 constexpr int kFitRounds = 4;
-}  // namespace
-
-namespace {
 
 // Splitting puts particles of unequal h side by side: the density is then the scatter sum
 // [formulation §1.4, §6.1].

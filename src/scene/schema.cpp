@@ -104,12 +104,13 @@ std::vector<KeySpec> all_keys() {
        "Particle splitting [formulation §6]: a particle whose equivalent smoothing length h_eq = "
        "1.2 sqrt(m / rho) exceeds the threshold splits (refine.pattern), conserving water, momentum "
        "and pollutant exactly, so thin spreading floods keep their resolution."},
-      {"refine.pattern", KeyType::kWord, "", std::string{"auto"},
-       "Daughter pattern: `auto` (`square4` where the parent is still, below 0.01 m/s, then the "
-       "smoothing lengths around the split fitted so that the water surface stays as it was; "
-       "`hexagon7` where it moves), `square4` (4 daughters of m/4 and h/2 on the parent's lattice "
-       "sub-cell, with the same fit in still water) or `hexagon7` (formulation §6.1: a centre and 6 "
-       "on a hexagon of radius 0.4 h, each with h 0.9 h, no fit). See docs/decisions.md.",
+      {"refine.pattern", KeyType::kWord, "", std::string{"hexagon7"},
+       "Daughter pattern: `hexagon7` (formulation §6.1: a centre and 6 on a hexagon of radius 0.4 h, "
+       "each with h 0.9 h), `auto` (`square4` where the parent is still, below 0.01 m/s, then the "
+       "smoothing lengths around the split fitted so that the water surface stays as it was, which "
+       "keeps a lake over relief at rest; `hexagon7` where it moves) or `square4` (4 daughters of "
+       "m/4 and h/2 on the parent's lattice sub-cell, with the same fit in still water). See "
+       "docs/decisions.md.",
        {"auto", "hexagon7", "square4"}},
       {"refine.criterion", KeyType::kWord, "", std::string{"relative"},
        "Split threshold: `relative` (h_eq > refine.factor x the initial h), `absolute` (h_eq > "

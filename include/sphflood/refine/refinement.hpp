@@ -39,15 +39,19 @@ double equivalent_h(const particles::FluidParticles& f, std::size_t i, double ka
 //    and no daughter lands on a neighbour's. [After the refinement of a regular lattice into
 //    its sub-cells, as in the adaptive particle refinement of Feldman & Bonet 2007, IJNME
 //    72:295, whose daughter masses minimise the change of the density field.]
-//  - kHexagon7: the pattern of formulation §6.1 [SWE-SPHysics refinement_2D.f; Vacondio, Rogers
+//  - kHexagon7 (default): the pattern of formulation §6.1 [SWE-SPHysics refinement_2D.f; Vacondio, Rogers
 //    & Stansby 2012, IJNMF 69:1377]: a centre daughter and six on a hexagon of radius epsilon h,
 //    with alpha h.
-//  - kAuto (default): the square where the parent is still (|v| <= kStillSpeed), the hexagon
-//    where it moves. The square fits the lattice a lake is seeded on, and the density fit
+//  - kAuto: the square where the parent is still (|v| <= kStillSpeed), the hexagon where it
+//    moves. The square fits the lattice a lake is seeded on, and the density fit
 //    (refine::fit_density) mends its edge, where its h / 2 daughters change the scatter density
 //    of both sides by up to 25 %; in moving water the fit has no still surface to restore and
 //    the square's edge piles water up (a cylindrical dam break at 4 m stops), while the hexagon
-//    (h 0.9 h, the parent's density field nearly kept) stays stable.
+//    (h 0.9 h, the parent's density field nearly kept) stays stable. The fitted surface is at
+//    rest under the balanced pressure form (a bed with relief), not under the variational one
+//    (a flat bed: a half-split flat lake moved at 5.9e-2 m/s), and a scene run that splits
+//    (tests/unit/refine/refine_run_test.cpp) piled water up at 19.6 s with it, so the hexagon
+//    stays the default.
 enum class SplitPattern { kSquare4, kHexagon7, kAuto };
 SplitPattern split_pattern_from_name(const std::string& name);
 std::string to_string(SplitPattern pattern);
@@ -98,7 +102,7 @@ struct RefinementSettings {
   // Only particles deeper than this split (d_min,ref of §6.1): splitting the last millimetres of
   // a front gains nothing and makes the thinnest, least stable particles.
   double depth_min = 0.01;  // m
-  SplitPattern pattern = SplitPattern::kAuto;
+  SplitPattern pattern = SplitPattern::kHexagon7;
   // kHexagon7 only: the hexagon radius epsilon h and the daughters' h = alpha h of the parent [§6.1].
   double epsilon = 0.4;
   double alpha = 0.9;

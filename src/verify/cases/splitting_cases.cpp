@@ -314,10 +314,10 @@ CaseRecord lake_record(const std::string& name, const LakeRun& r, double dx, con
 }
 
 // Targets of issue 28 at every spacing and over the whole run: max|u| <= 1e-3 m/s and
-// max|eta - eta0| <= 1e-3 m. The default pattern (auto: squares in still water, then the density
-// fit of refine/density_fit.hpp) measured max|u| over 0-20 s 5.1e-4 / 6.3e-4 / 2.6e-3 m/s and
+// max|eta - eta0| <= 1e-3 m. The pattern auto (squares in still water, then the density fit of
+// refine/density_fit.hpp) measured max|u| over 0-20 s 5.1e-4 / 6.3e-4 / 2.6e-3 m/s and
 // max|eta - eta0| 3.6e-4 / 4.0e-4 / 7.6e-4 m at 1.25 / 1 / 0.5 m; the hexagon of formulation §6.1
-// (kept in the metrics for comparison) 2.5e-2 / 1.4e-2 / 3.1e-3 m/s. At 0.5 m the fit stalls at a
+// (the default, in the metrics) 2.5e-2 / 1.4e-2 / 3.1e-3 m/s. At 0.5 m the fit stalls at a
 // relative density error of 1.8e-3 spread over the whole basin (every unsplit h shrinks towards
 // 0.45 m from 0.6 m: the nearly singular mean mode), which leaves the peak above the target.
 // The history of what was tried before is in docs/decisions.md (2026-12-24, 2026-12-25).
@@ -339,11 +339,12 @@ CaseRecord lake_split_zone(double dx) {
 }
 
 // A whole flat basin split at once (10 m x 3 m, every particle split, two thirds of them beside
-// a wall). The default pattern splits still water into squares, the lattice of half the spacing
+// a wall). The pattern auto splits still water into squares, the lattice of half the spacing
 // with every density sum unchanged: measured max|u| 1.6e-15 / 1.6e-15 / 2.3e-15 m/s and
 // max|eta - eta0| 3.3e-16 m at 1.5 / 1 / 0.5 m, so the issue's 1e-3 holds with round-off to
-// spare. The hexagon of formulation §6.1 (kept for comparison in the metrics) reaches 1.9e-2 m/s
-// at 0.5 m.
+// spare (this flat bed takes the variational form, in which a uniform lattice is at rest; the
+// fit does nothing here). The hexagon of formulation §6.1, the default (in the metrics), reaches
+// 1.9e-2 m/s at 0.5 m.
 CaseRecord lake_split_all(double dx) {
   const Stopwatch clock;
   const LakeRun r = run_split_lake(dx, 10.0, 3.0, false, -1.0, 26.0);
