@@ -15,8 +15,9 @@ namespace sphflood::integrate {
 
 namespace {
 // The density fit's reach (rings of neighbours round the changed particles) and rounds. Twelve
-// rings free the whole of the verify lakes (their edge defect reaches the walls: measured 1.25 m
-// lake max|u| 4.8e-3 m/s with 3 rings, 4.3e-4 with 6 and 12).
+// rings free the whole of the verify lakes, whose edge defect spreads to the walls (max|u| of
+// the zone lake at 1.25 / 1 / 0.5 m: 3 rings 4.8e-3 / 4.6e-4 / 1.3e-2 m/s, 6 rings 4.3e-4 /
+// 2.6e-3 / 5.7e-3, 12 rings 5.1e-4 / 6.3e-4 / 2.6e-3).
 constexpr int kFitRings = 12;
 constexpr int kFitRounds = 4;
 
