@@ -47,6 +47,16 @@ void GhostBuffer::resize(std::size_t n) {
   wall.resize(n);
 }
 
+void GhostBuffer::copy_to(GhostBuffer& to, std::size_t at) const {
+  const auto a = static_cast<std::ptrdiff_t>(at);
+  std::copy(x.begin(), x.end(), to.x.begin() + a);
+  std::copy(y.begin(), y.end(), to.y.begin() + a);
+  std::copy(u.begin(), u.end(), to.u.begin() + a);
+  std::copy(v.begin(), v.end(), to.v.begin() + a);
+  std::copy(mass.begin(), mass.end(), to.mass.begin() + a);
+  std::copy(wall.begin(), wall.end(), to.wall.begin() + a);
+}
+
 std::array<Ghost, 2> mvbp_ghost_pair(const VirtualParticle& vp, const FluidPoint& i,
                                      WallSlip slip) {
   const Vec2& n = vp.n;

@@ -81,7 +81,7 @@ int run_bench(const BenchOptions& o) {
     sc.load_file(o.scene);
     for (const auto& a : o.assignments) sc.apply_assignment(a);
     duration = sc.number("run.duration_s");
-    every = sc.number("run.output_every_s") > 0.0 ? sc.number("run.output_every_s") : duration / 10.0;
+    every = run::output_interval(sc);
     scene_sim = std::make_unique<run::SceneSimulation>(sc, o.scene);
     sim = &scene_sim->simulation();
   } else {

@@ -317,6 +317,11 @@ SceneSimulation::SceneSimulation(const scene::Scene& scene, const fs::path& scen
 SceneSimulation::~SceneSimulation() = default;
 integrate::Simulation& SceneSimulation::simulation() { return *parts_->sim; }
 
+double output_interval(const scene::Scene& sc) {
+  const double every = sc.number("run.output_every_s");
+  return every > 0.0 ? every : sc.number("run.duration_s") / 10.0;
+}
+
 int run_forecast(const ForecastRequest& rq) {
   if (!rq.resume.empty()) {
     const fs::path dir = rq.resume;

@@ -346,7 +346,7 @@ Inputs load_inputs(const scene::Scene& sc, const fs::path& scene_file, const For
 
   // Times and thresholds.
   in.duration = sc.number("run.duration_s");
-  in.every = sc.number("run.output_every_s") > 0.0 ? sc.number("run.output_every_s") : in.duration / 10.0;
+  in.every = output_interval(sc);
   const std::string start = sc.string("run.start_time");
   in.start_s = start.empty() ? utc::now_seconds() : utc::parse_iso8601(start, "run.start_time");
   in.arrival_threshold = sc.number("output.arrival_threshold") > 0.0 ? sc.number("output.arrival_threshold")

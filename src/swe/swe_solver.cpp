@@ -292,14 +292,7 @@ void SweSolver::generate_virtual_ghosts(const particles::FluidParticles& f) {
   vghosts_.resize(start[blocks]);
 #pragma omp parallel for schedule(static) if (n_fluid_ > kParallelMin)
   for (std::size_t b = 0; b < blocks; ++b) {
-    const boundaries::GhostBuffer& from = block_ghosts_[b];
-    const auto at = static_cast<std::ptrdiff_t>(start[b]);
-    std::copy(from.x.begin(), from.x.end(), vghosts_.x.begin() + at);
-    std::copy(from.y.begin(), from.y.end(), vghosts_.y.begin() + at);
-    std::copy(from.u.begin(), from.u.end(), vghosts_.u.begin() + at);
-    std::copy(from.v.begin(), from.v.end(), vghosts_.v.begin() + at);
-    std::copy(from.mass.begin(), from.mass.end(), vghosts_.mass.begin() + at);
-    std::copy(from.wall.begin(), from.wall.end(), vghosts_.wall.begin() + at);
+    block_ghosts_[b].copy_to(vghosts_, start[b]);
     for (std::size_t i = b * kBlock; i < std::min(n_fluid_, (b + 1) * kBlock); ++i) vghost_offsets_[i + 1] += start[b];
   }
 }

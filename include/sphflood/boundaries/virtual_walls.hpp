@@ -61,6 +61,8 @@ struct GhostBuffer {
   void push_back(const Ghost& g, std::uint32_t virtual_index);
   void reserve(std::size_t n);
   void resize(std::size_t n);
+  // Copies every ghost into `to` from position `at` on (`to` already holds that many more).
+  void copy_to(GhostBuffer& to, std::size_t at) const;
 };
 
 // Ghost constants of formulation §4.1 [CODE].

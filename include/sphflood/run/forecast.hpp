@@ -41,6 +41,10 @@ inline constexpr int kExitInterrupted = 130;
 // "failed" and throws NumericalError.
 int run_forecast(const ForecastRequest& request);
 
+// The interval between output times: run.output_every_s, or a tenth of run.duration_s when
+// that is 0.
+double output_interval(const scene::Scene& scene);
+
 // The Simulation of a scene, built exactly as run_forecast builds it (inputs read and checked,
 // initial water, sources, walls) together with the inputs it points to, and nothing written
 // (`sphflood bench --scene`). Bad inputs throw InputError.
