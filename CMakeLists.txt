@@ -72,7 +72,7 @@ add_library(sphflood_core STATIC ${CORE_SOURCES})
 # solve's distances are computed in loops GCC vectorises only when std::sqrt need not set errno
 # (it never does for the non-negative squared distances there; the results are the same, a
 # square root is correctly rounded either way).
-set_source_files_properties(src/terrain/bed.cpp src/swe/forces.cpp src/swe/density.cpp
+set_source_files_properties(src/terrain/bed.cpp src/swe/forces.cpp src/swe/gradients.cpp src/swe/density.cpp
   PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 target_include_directories(sphflood_core PUBLIC
   ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)

@@ -95,7 +95,7 @@ void TransportOperator::diffuse(particles::FluidParticles& f, swe::SweSolver& so
   const std::size_t n = solver.fluid_count();
   transport::evaluate_diffusivity(diffusivity_parameters_, f, n, dim_, diffusivity_);
   stats_ = diffusion_.advance(f, n, diffusivity_, solver.neighbour_offsets(), solver.row_source(), dt,
-                              {solver.within_candidates(), solver.within_counts(), solver.within_gradients()});
+                              solver.support_pairs());
   solver.refresh_ghosts(f);
   auto& t = totals_;
   if (stats_.substeps == 0) return;

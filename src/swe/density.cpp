@@ -1,12 +1,11 @@
 // Area density and smoothing length by Newton-Raphson, and the grad-h term Omega [formulation §1.4-1.5].
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "sphflood/core/types.hpp"
 #include "sphflood/kernels/cubic_spline.hpp"
+#include "sphflood/swe/pair_loop.hpp"
 #include "sphflood/swe/swe_solver.hpp"
 
 namespace sphflood::swe {
@@ -17,131 +16,127 @@ double h_of_rho(double h0, double rho0, double rho) {
   return Dim == 1 ? h0 * rho0 / rho : h0 * std::sqrt(rho0 / rho);
 }
 
-}  // namespace
-
 // Per particle, with neighbour positions frozen (gather form, so particles are independent):
 //   S = sum_j m_j W(r_ij, h),  alpha = -sum_j m_j r_ij W'(r_ij, h),  R = rho - S
 //   rho <- rho [1 - d R / (d R + alpha)],  h = h0 (rho0 / rho)^(1/d)
 // [Rodriguez-Paz & Bonet 2005; SWE-SPHysics ac_dw_var_2D.f]. If rho would become <= 0 the
-// particle switches to the fixed point rho <- S with h >= h0.
-//
-// The distances and masses of i's candidates are gathered once into a per-thread buffer, so
-// the iterations stream through two short contiguous arrays instead of recomputing a square
-// root per pair per iteration. A particle that converges (the loop breaks) holds S and alpha
-// at its final h, so Omega and the depth are set right there and alpha_impl is not needed
-// (unless virtual walls regenerate their ghosts with the final h, see solve_density).
+// particle switches to the fixed point rho <- S with h >= h0. The iterations stream through
+// the row's candidate distances and masses, gathered once (PairGeometry::candidate_distances).
+// A particle that converges holds S and alpha at its final h, so Omega and the depth are set
+// right there and alpha_impl is not needed (unless virtual walls regenerate their ghosts with
+// the final h, see solve_density).
+struct NewtonRaphson {
+  double rho = 0.0, h = 0.0, alpha = 0.0;
+  int iterations = 0;
+  bool converged = false, fixed_point = false;
+};
+
+// One particle's solve over its `count` candidates at distances rr with masses mm; ws and wd
+// hold the terms m_j W and m_j r W' of the current iteration.
 template <int Dim>
-DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
+NewtonRaphson newton_raphson(const SweParameters& p, const particles::FluidParticles& f, std::size_t i,
+                             const double* __restrict rr, const double* __restrict mm, double* __restrict ws,
+                             double* __restrict wd, std::size_t count) {
   using K = kernels::CubicSpline<Dim>;
-  DensityStats stats;
+  NewtonRaphson s;
+  double rho = f.rho[i];
+  if (!(rho > 0.0) || !std::isfinite(rho)) {
+    // No usable start (a predictor gone wrong): the fixed point from the reference density.
+    rho = f.rho0[i];
+    s.fixed_point = true;
+  }
+  double h = h_of_rho<Dim>(f.h0[i], f.rho0[i], rho);
+  const double h_floor = p.h_floor * f.h0[i];
+  bool floored = h < h_floor;
+  if (floored) h = h_floor;
+  int it = 0;
+  for (; it <= p.nr_max_iterations; ++it) {
+    const typename K::AtH kernel(h);
+    double S = f.mass[i] * kernel.value(0.0);
+    s.alpha = 0.0;
+    // No test against the support: beyond 2h the branch-free kernel is exactly 0, and adding
+    // +0 leaves the sums as they were. The terms first, in a loop GCC vectorises; then the
+    // sums, in order (the same bits as summing the terms where they are formed).
+    for (std::size_t c = 0; c < count; ++c) {
+      const double r = rr[c];
+      ws[c] = mm[c] * kernel.value(r);
+      wd[c] = mm[c] * r * kernel.derivative(r);
+    }
+    for (std::size_t c = 0; c < count; ++c) {
+      S += ws[c];
+      s.alpha -= wd[c];
+    }
+    const double R = rho - S;
+    if (std::abs(R) <= p.nr_tolerance * rho) {
+      s.converged = true;
+      break;
+    }
+    double next = s.fixed_point || floored ? S : rho * (1.0 - Dim * R / (Dim * R + s.alpha));
+    if (!s.fixed_point && !(next > 0.0)) {
+      s.fixed_point = true;
+      next = S;
+    }
+    rho = next;
+    h = h_of_rho<Dim>(f.h0[i], f.rho0[i], rho);
+    if (s.fixed_point) h = std::max(h, f.h0[i]);
+    if (h < h_floor) {
+      // The smoothing-length floor (see SweParameters::h_floor): h is held and rho is the
+      // plain summation at that h (a fixed point that converges in one more pass).
+      h = h_floor;
+      floored = true;
+    }
+  }
+  s.rho = rho;
+  s.h = h;
+  s.iterations = it;
+  return s;
+}
+
+// The solve's counts over the rows of one thread, merged in any order.
+struct DensityTotals {
   int worst = 0;
   std::size_t fallbacks = 0, unconverged = 0;
   bool outgrown = false;
-  const double* __restrict x = f.x.data();
-  const double* __restrict y = f.y.data();
-  const double* __restrict mass = f.mass.data();
-  alpha_current_.resize(n_fluid_);
-  RowSplit split = pair_loop_split(n_fluid_);
-#pragma omp parallel if (n_fluid_ > kParallelMin) reduction(max : worst) reduction(+ : fallbacks, unconverged) \
-    reduction(|| : outgrown)
-  {
-    static thread_local std::vector<double> buffer;  // grows to the longest list, then stays
-    const int thread = omp_get_thread_num();
-    for (std::size_t i0 = 0, i1 = 0; split.next(thread, i0, i1);)
-    for (std::size_t i = i0; i < i1; ++i) {
-      const std::size_t nb = offsets_[i + 1] - offsets_[i], nv = vghost_offsets_[i + 1] - vghost_offsets_[i];
-      if (buffer.size() < 4 * (nb + nv)) buffer.resize(4 * (nb + nv));
-      double* __restrict rr = buffer.data();
-      double* __restrict mm = rr + nb + nv;
-      double* __restrict ws = mm + nb + nv;  // m_j W(r_ij, h) of the current iteration
-      double* __restrict wd = ws + nb + nv;  // m_j r_ij W'(r_ij, h)
-      std::size_t count = 0;
-      // r^2 gathered first, the roots in a loop of their own that GCC vectorises (this file is
-      // compiled with -fno-math-errno; the same roots).
-      for (std::size_t o = offsets_[i]; o < offsets_[i + 1]; ++o, ++count) {
-        const std::size_t j = pairs_[o];
-        const double dx = x[i] - x[j];
-        rr[count] = Dim == 1 ? std::abs(dx) : dx * dx + (y[i] - y[j]) * (y[i] - y[j]);
-        mm[count] = mass[j];
-      }
-      if constexpr (Dim == 2)
-        for (std::size_t c = 0; c < count; ++c) rr[c] = std::sqrt(rr[c]);
-      for (std::size_t k = vghost_offsets_[i]; k < vghost_offsets_[i + 1]; ++k, ++count) {
-        const double dx = x[i] - vghosts_.x[k], dy = y[i] - vghosts_.y[k];
-        rr[count] = std::sqrt(dx * dx + dy * dy);
-        mm[count] = vghosts_.mass[k];
-      }
-      double rho = f.rho[i];
-      bool fixed_point = false;
-      if (!(rho > 0.0) || !std::isfinite(rho)) {
-        // No usable start (a predictor gone wrong): the fixed point from the reference density.
-        rho = f.rho0[i];
-        fixed_point = true;
-      }
-      double h = h_of_rho<Dim>(f.h0[i], f.rho0[i], rho);
-      const double h_floor = p_.h_floor * f.h0[i];
-      bool floored = h < h_floor;
-      if (floored) h = h_floor;
-      int it = 0;
-      bool converged = false;
-      double alpha = 0.0;
-      for (; it <= p_.nr_max_iterations; ++it) {
-        const typename K::AtH kernel(h);
-        double S = mass[i] * kernel.value(0.0);
-        alpha = 0.0;
-        // No test against the support: beyond 2h the branch-free kernel is exactly 0, and
-        // adding +0 leaves the sums bit for bit as they were. The terms first, in a loop GCC
-        // vectorises (compiled as scalar code, the kernel's choice between its two pieces
-        // became branches, mispredicted for a good share of the pairs); then the sums, in
-        // order (the same bits as summing the terms where they are formed).
-        for (std::size_t c = 0; c < count; ++c) {
-          const double r = rr[c];
-          ws[c] = mm[c] * kernel.value(r);
-          wd[c] = mm[c] * r * kernel.derivative(r);
-        }
-        for (std::size_t c = 0; c < count; ++c) {
-          S += ws[c];
-          alpha -= wd[c];
-        }
-        const double R = rho - S;
-        if (std::abs(R) <= p_.nr_tolerance * rho) {
-          converged = true;
-          break;
-        }
-        double next = fixed_point || floored ? S : rho * (1.0 - Dim * R / (Dim * R + alpha));
-        if (!fixed_point && !(next > 0.0)) {
-          fixed_point = true;
-          next = S;
-        }
-        rho = next;
-        h = h_of_rho<Dim>(f.h0[i], f.rho0[i], rho);
-        if (fixed_point) h = std::max(h, f.h0[i]);
-        if (h < h_floor) {
-          // The smoothing-length floor (see SweParameters::h_floor): h is held and rho is the
-          // plain summation at that h (a fixed point that converges in one more pass).
-          h = h_floor;
-          floored = true;
-        }
-      }
-      f.rho[i] = rho;
-      f.h[i] = h;
-      alpha_current_[i] = converged && nv == 0 ? 1 : 0;
-      if (converged) {
-        // As alpha_impl: an isolated particle (alpha = 0) gets Omega = 1.
-        f.omega[i] = alpha > 0.0 ? alpha / (Dim * rho) : 1.0;
-        f.depth[i] = rho / kWaterDensity;
-      } else {
-        ++unconverged;
-      }
-      worst = std::max(worst, it);
-      if (fixed_point) ++fallbacks;
-      if (h > search_h_[i]) outgrown = true;
-    }
+  void merge(const DensityTotals& o) {
+    worst = std::max(worst, o.worst);
+    fallbacks += o.fallbacks;
+    unconverged += o.unconverged;
+    outgrown = outgrown || o.outgrown;
   }
-  stats.iterations = worst;
-  stats.fallbacks = fallbacks;
-  stats.rebuilt = outgrown;
-  unconverged_ = unconverged;
+};
+
+}  // namespace
+
+template <int Dim>
+DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
+  alpha_current_.resize(n_fluid_);
+  const PairGeometry<Dim> geometry(pair_inputs(f));
+  DensityTotals totals;
+  using Scratch = PairScratch<PairGeometry<Dim>::kDistanceColumns>;
+  for_each_row<Scratch>(n_fluid_, totals, [&](std::size_t i, Scratch& scratch, DensityTotals& mine) {
+    const std::size_t nv = vghost_offsets_[i + 1] - vghost_offsets_[i];
+    const std::size_t count = geometry.candidate_distances(i, f.mass.data(), vghosts_.mass.data(), scratch);
+    const NewtonRaphson s = newton_raphson<Dim>(p_, f, i, scratch.column(0), scratch.column(1), scratch.column(2),
+                                                     scratch.column(3), count);
+    f.rho[i] = s.rho;
+    f.h[i] = s.h;
+    alpha_current_[i] = s.converged && nv == 0 ? 1 : 0;
+    if (s.converged) {
+      // As alpha_impl: an isolated particle (alpha = 0) gets Omega = 1.
+      f.omega[i] = s.alpha > 0.0 ? s.alpha / (Dim * s.rho) : 1.0;
+      f.depth[i] = s.rho / kWaterDensity;
+    } else {
+      ++mine.unconverged;
+    }
+    mine.worst = std::max(mine.worst, s.iterations);
+    if (s.fixed_point) ++mine.fallbacks;
+    if (s.h > search_h_[i]) mine.outgrown = true;
+  });
+  unconverged_ = totals.unconverged;
+  DensityStats stats;
+  stats.iterations = totals.worst;
+  stats.fallbacks = totals.fallbacks;
+  stats.rebuilt = totals.outgrown;
   return stats;
 }
 
@@ -152,14 +147,11 @@ DensityStats SweSolver::solve_density_impl(particles::FluidParticles& f) {
 template <int Dim>
 void SweSolver::alpha_impl(particles::FluidParticles& f, bool only_stale) {
   using K = kernels::CubicSpline<Dim>;
-  const double* __restrict x = f.x.data();
-  const double* __restrict y = f.y.data();
-  const double* __restrict mass = f.mass.data();
-  RowSplit split = pair_loop_split(n_fluid_);
-#pragma omp parallel if (n_fluid_ > kParallelMin)
-  for (std::size_t i0 = 0, i1 = 0; split.next(omp_get_thread_num(), i0, i1);)
-  for (std::size_t i = i0; i < i1; ++i) {
-    if (only_stale && alpha_current_[i] && vghost_offsets_[i + 1] == vghost_offsets_[i]) continue;
+  const double* x = f.x.data();
+  const double* y = f.y.data();
+  const double* mass = f.mass.data();
+  for_each_row<NoScratch>(n_fluid_, [&](std::size_t i, NoScratch&) {
+    if (only_stale && alpha_current_[i] && vghost_offsets_[i + 1] == vghost_offsets_[i]) return;
     const double h = f.h[i], support = 2.0 * h;
     const typename K::AtH kernel(h);
     double alpha = 0.0;
@@ -179,7 +171,7 @@ void SweSolver::alpha_impl(particles::FluidParticles& f, bool only_stale) {
     // time loop removes it.
     f.omega[i] = alpha > 0.0 ? alpha / (Dim * f.rho[i]) : 1.0;
     f.depth[i] = f.rho[i] / kWaterDensity;
-  }
+  });
 }
 
 DensityStats SweSolver::solve_density(particles::FluidParticles& f) {

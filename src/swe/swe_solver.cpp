@@ -17,6 +17,12 @@ RowSplit pair_loop_split(std::size_t rows) {
   return RowSplit(rows, rows > kParallelMin ? omp_get_max_threads() : 1, kRowsPerTask);
 }
 
+PairInputs SweSolver::pair_inputs(const particles::FluidParticles& f) const {
+  return {f.x.data(),      f.y.data(),          f.h.data(),          inv_h_.data(),
+          dw_scale_.data(), offsets_.data(),     pairs_.data(),       vghosts_.x.data(),
+          vghosts_.y.data(), vghost_offsets_.data()};
+}
+
 Stabilisation stabilisation_from_name(const std::string& name) {
   if (name == "lax_friedrichs") return Stabilisation::kLaxFriedrichs;
   if (name == "monaghan") return Stabilisation::kMonaghan;
@@ -400,7 +406,7 @@ void SweSolver::build_neighbours(const particles::FluidParticles& f) {
 void SweSolver::prepare(particles::FluidParticles& f, bool reorder) {
   const PhaseTimer timer(times_.neighbours);
   strip_ghosts(f);
-  within_count_.clear();  // the force pass finds them again for the new positions
+  support_pairs_.clear();  // the force pass finds them again for the new positions
   n_fluid_ = f.size();
   if (reorder && n_fluid_ > 1) {
     // Ordered on the grid that build_neighbours makes of the same rows (the same margin h, so

@@ -20,7 +20,7 @@ namespace {
 // records, copied whole (one 64-byte load and store each), and the terms of the row sums N_i
 // and B_i.
 template <typename Row>
-struct PairScratch {
+struct FluxScratch {
   std::vector<Row> rows;
   std::vector<double> sn, sxx, sxy, syy;
   void fit(std::size_t candidates) {
@@ -234,18 +234,12 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
   double* __restrict aniso = aniso_.data();
   double* __restrict gdx = gdx_.data();
   double* __restrict gdy = gdy_.data();
-  RowSplit split = swe::pair_loop_split(n);
-#pragma omp parallel if (parallel)
-  {
-    static thread_local PairScratch<RowData> w;  // grows to the longest list, then stays
-    const int thread = omp_get_thread_num();
-    for (std::size_t i0 = 0, i1 = 0; split.next(thread, i0, i1);)
-    for (std::size_t i = i0; i < i1; ++i) {
+  swe::for_each_row<FluxScratch<RowData>>(n, [&](std::size_t i, FluxScratch<RowData>& w) {
       const RowData& ri = row[i];
       const double xi = ri.x, yi = ri.y, hi = ri.h;
       const double vi = ri.volume, rdi = ri.rd;
-      // The candidates within either support, as the force pass found them, with its
-      // kernel-gradient factor g = dw / r. Three loops: the neighbours' row records are copied
+      // The candidates within either support and their kernel-gradient factor g = dw / r, as
+      // the pair layer kept them for the force pass (swe::SupportPairs). Three loops: the neighbours' row records are copied
       // whole into the scratch (one 64-byte load and store each, which measured faster than
       // copying their fields one by one or gathering them), the pair terms are formed from it
       // and written in a vectorised loop (GCC transposes the records), and the row sums are
@@ -327,7 +321,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
       }
       row_end_[i] = o + count;
       node_[i].norm = s_.lattice_correction ? std::clamp(Dim / sum, 2.0 / 3.0, 1.5) : 1.0;
-      if (!Tensor) continue;
+      if (!Tensor) return;
       corr_xx_[i] = 1.0;
       corr_xy_[i] = 0.0;
       corr_yy_[i] = 1.0;
@@ -337,8 +331,7 @@ void Diffusion::build_pairs(const particles::FluidParticles& f, std::size_t n,
         corr_xy_[i] = -bxy / (det * beta);
         corr_yy_[i] = bxx / (det * beta);
       }
-    }
-  }
+  });
 
   // Pass 2: the normalisation of the isotropic part, which needs N_j of the neighbours. The
   // sums of the first sub-step need no tau and are formed here with the final weights, by the

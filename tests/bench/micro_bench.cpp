@@ -152,7 +152,7 @@ void BM_Diffusion(benchmark::State& st) {
   const auto once = [&] {
     transport::evaluate_diffusivity(params, p.f, n, 2, field);
     return diffusion.advance(p.f, n, field, p.solver.neighbour_offsets(), p.solver.row_source(), dt,
-                             {p.solver.within_candidates(), p.solver.within_counts(), p.solver.within_gradients()});
+                             p.solver.support_pairs());
   };
   once();  // sizes the work arrays (their first touch would otherwise weigh on few iterations)
   int substeps = 0;

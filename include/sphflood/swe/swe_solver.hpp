@@ -10,7 +10,6 @@
 #include <string>
 #include <vector>
 
-#include "sphflood/core/row_split.hpp"
 #include "sphflood/boundaries/buffer_zone.hpp"
 #include "sphflood/boundaries/mirror_walls.hpp"
 #include "sphflood/boundaries/periodic.hpp"
@@ -18,24 +17,11 @@
 #include "sphflood/neighbors/cell_grid.hpp"
 #include "sphflood/neighbors/neighbor_list.hpp"
 #include "sphflood/particles/fluid_particles.hpp"
+#include "sphflood/swe/pair_loop.hpp"
 #include "sphflood/terrain/bed.hpp"
 #include "sphflood/terrain/bed_line.hpp"
 
 namespace sphflood::swe {
-
-// Below this many particles the loops run on one thread: a parallel region costs more than
-// it saves, and on a loaded machine waiting threads can cost far more.
-inline constexpr std::size_t kParallelMin = 1024;
-
-// Rows per claim of the pair loops, which share their rows out by RowSplit (core/row_split.hpp):
-// each thread works through a contiguous block of its own and steals from the others' backs
-// when it is done, so that the faster of two unequal cores takes more rows. 2048 and 256
-// measured alike (the claims of one thread are consecutive either way).
-inline constexpr std::size_t kRowsPerTask = 2048;
-
-// The share-out of a pair loop over `rows` rows for the team of `#pragma omp parallel if
-// (rows > kParallelMin)`: one block per thread of that team, claims of kRowsPerTask rows.
-RowSplit pair_loop_split(std::size_t rows);
 
 // The stabilisation term Pi_ij of formulation §2.3, chosen by name.
 enum class Stabilisation {
@@ -233,16 +219,12 @@ class SweSolver {
   // the next strip_ghosts()/prepare(); refresh_ghosts() does not change it.
   std::span<const std::int32_t> row_source() const { return row_source_; }
 
-  // With keep_within, after compute_accelerations(): fluid row i's candidates within either
-  // support (0 < r_ij < 2 max(h_i, h_j)), in candidate order, at within_candidates()[offsets[i] ..
-  // offsets[i] + within_counts()[i]). Both are empty without keep_within and from prepare() to
-  // the next compute_accelerations() (the positions may have changed).
-  // At the same slots, within_gradients(): the pair's mean kernel-gradient factor
-  // 0.5 (W'(r, h_i) + W'(r, h_j)) / r (<= 0; the mean of the two kernels' gradients is that
-  // factor times x_i - x_j), so that the diffusion need not evaluate the kernels again.
-  std::span<const neighbors::Index> within_candidates() const { return within_; }
-  std::span<const std::uint32_t> within_counts() const { return within_count_; }
-  std::span<const double> within_gradients() const { return within_grad_; }
+  // With keep_within, after compute_accelerations(): the fluid rows' candidates within either
+  // support and their mean kernel-gradient factors (SupportPairsView, swe/pair_loop.hpp), in
+  // candidate order at the slots of neighbour_offsets(). The counts are empty without
+  // keep_within and from prepare() to the next compute_accelerations() (the positions may have
+  // changed).
+  SupportPairsView support_pairs() const { return support_pairs_.view(); }
 
   // A lower bound on the distance from (x, y) to every virtual wall particle: the distance that
   // the last ghost walk made for row i recorded from the point it walked from, less the distance
@@ -264,7 +246,10 @@ class SweSolver {
   template <int Dim> void alpha_impl(particles::FluidParticles& f, bool only_stale);
   template <int Dim> void gradients_impl(const particles::FluidParticles& f);
   template <int Dim> void forces_impl(particles::FluidParticles& f);
-  template <int Dim> double spill_weight_impl(const particles::FluidParticles& f, std::size_t i) const;
+  template <int Dim> class GradientPass;  // swe/gradients.cpp
+  template <int Dim> class ForcePass;     // swe/forces.cpp
+  // What the pair layer's filters read of the particles and the neighbour lists.
+  PairInputs pair_inputs(const particles::FluidParticles& f) const;
   template <int Dim> void row_terms_impl(const particles::FluidParticles& f);
   void add_ghosts(particles::FluidParticles& f);
   void add_buffer_rows(particles::FluidParticles& f);
@@ -311,9 +296,7 @@ class SweSolver {
   std::vector<double> search_h_;            // h used to build the candidate lists
   std::span<const std::size_t> offsets_;    // candidates of particle i: pairs_[offsets_[i]..[i+1])
   std::span<const neighbors::Index> pairs_;
-  std::vector<neighbors::Index> within_;    // see within_candidates()
-  std::vector<double> within_grad_;         // see within_gradients()
-  std::vector<std::uint32_t> within_count_;
+  SupportPairs support_pairs_;              // see support_pairs()
 
   std::vector<double> grad_u_, grad_v_;     // MUSCL velocity gradients, Dim components each
   std::vector<double> grad_eta_;            // g-free surface gradient (balanced form)

@@ -13,6 +13,7 @@
 #include <Eigen/SparseCore>
 
 #include "sphflood/particles/fluid_particles.hpp"
+#include "sphflood/swe/pair_loop.hpp"
 #include "sphflood/transport/diffusivity.hpp"
 
 namespace sphflood::transport {
@@ -91,11 +92,7 @@ struct DiffusionStats {
 // index[offsets[i] .. offsets[i] + count[i]), in candidate order, and at the same slots of
 // `gradient` the mean kernel-gradient factor 0.5 (W'(r_ij, h_i) + W'(r_ij, h_j)) / r_ij (<= 0):
 // the pair's grad_bar W_ij is that factor times x_i - x_j.
-struct CandidatePairs {
-  std::span<const std::uint32_t> index;
-  std::span<const std::uint32_t> count;
-  std::span<const double> gradient;
-};
+using CandidatePairs = swe::SupportPairsView;
 
 class Diffusion {
  public:
