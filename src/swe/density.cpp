@@ -5,7 +5,7 @@
 
 #include "sphflood/core/types.hpp"
 #include "sphflood/kernels/cubic_spline.hpp"
-#include "sphflood/swe/pair_loop.hpp"
+#include "sphflood/swe/pair_geometry.hpp"
 #include "sphflood/swe/swe_solver.hpp"
 
 namespace sphflood::swe {

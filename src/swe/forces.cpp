@@ -10,12 +10,17 @@
 
 #include "sphflood/core/types.hpp"
 #include "sphflood/kernels/cubic_spline.hpp"
-#include "sphflood/swe/pair_loop.hpp"
+#include "sphflood/swe/pair_geometry.hpp"
 #include "sphflood/swe/pair_terms.hpp"
 #include "sphflood/swe/swe_solver.hpp"
 
 namespace sphflood::swe {
 namespace {
+
+// Pair c of a row's pairs within either support or of its wall segment.
+inline PairGeometryTerms pair_at(const RowPairs& p, std::size_t c) {
+  return {p.dx[c], p.dy[c], p.r2[c], p.r[c], p.dwi[c], p.dwj[c]};
+}
 
 // Row i's sums over its pairs: t_i, its depth terms alone (blended form) and psi_i.
 struct ForceSums {
@@ -53,30 +58,6 @@ struct ForceTerms {
     }
     s.psi += continuity(i, j, g);
   }
-
-  // A wall ghost k of row i (PairSide as i's but for velocity, mass and volume), in the order of
-  // operations of the ghost loop that preceded the pair layer.
-  void add_wall(ForceSums& s, const PairSide& i, const PairSide& k, const PairGeometryTerms& g) const {
-    const double du = i.u - k.u, dv = i.v - k.v;
-    double pi_ik = 0.0;
-    if (lax_friedrichs_pi) {
-      pi_ik = lax_friedrichs(i, k, g, g.dx * du + g.dy * dv, eta2);
-    } else if (monaghan_pi) {
-      const double w = g.dx * du + g.dy * dv;
-      const double c_bar = std::max(i.speed, k.speed), rho_bar = kWaterDensity * i.depth;
-      if (w < 0.0) pi_ik = -alpha * c_bar * i.h * w / ((g.r2 + eta2) * rho_bar);
-    }
-    double coef = k.mass * (2.0 * i.pressure + pi_ik) * g.dwi;
-    coef -= clumping_guard(i, k, g, guard);
-    s.tx += coef * g.dx;
-    s.ty += coef * g.dy;
-    if (blended) {
-      const double depth = k.mass * (2.0 * i.pressure) * g.dwi;
-      s.tpx += depth * g.dx;
-      s.tpy += depth * g.dy;
-    }
-    s.psi += continuity(i, k, g);
-  }
 };
 
 }  // namespace
@@ -95,7 +76,7 @@ class SweSolver::ForcePass {
   PairSide wall_side(std::size_t i, const PairSide& si, std::size_t k) const;
   std::pair<double, double> velocity_jump(std::size_t i, std::size_t j, const PairSide& si, const PairSide& sj,
                                           const PairGeometryTerms& g) const;
-  ForceSums pair_sums(std::size_t i, const PairSide& si, const EitherSupportPairs& p, const WallPairs& w) const;
+  ForceSums pair_sums(std::size_t i, const PairSide& si, const RowPairs& p, const RowPairs& w) const;
   std::pair<double, double> accelerate(std::size_t i, double sx, double sy, bool with_eta) const;
   std::pair<double, double> acceleration(std::size_t i, const ForceSums& s) const;
   double spill_weight(std::size_t i) const;
@@ -174,19 +155,20 @@ std::pair<double, double> SweSolver::ForcePass<Dim>::velocity_jump(std::size_t i
 // t_i, its depth terms and psi_i over the fluid pairs, then the wall ghosts (the rows' last
 // segment of pairs). Each pair's terms are summed where they are formed, in candidate order.
 template <int Dim>
-ForceSums SweSolver::ForcePass<Dim>::pair_sums(std::size_t i, const PairSide& si, const EitherSupportPairs& p,
-                                              const WallPairs& w) const {
+ForceSums SweSolver::ForcePass<Dim>::pair_sums(std::size_t i, const PairSide& si, const RowPairs& p,
+                                              const RowPairs& w) const {
   ForceSums s;
   for (std::size_t c = 0; c < p.count; ++c) {
     const std::size_t j = p.j[c];
-    const PairGeometryTerms g{p.dx[c], p.dy[c], p.r2[c], p.r[c], p.dwi[c], p.dwj[c]};
+    const PairGeometryTerms g = pair_at(p, c);
     const PairSide sj = side(j);
     const auto [ju, jv] = velocity_jump(i, j, si, sj, g);
     terms_.add(s, si, sj, g, ju, jv);
   }
   for (std::size_t c = 0; c < w.count; ++c) {
-    const PairGeometryTerms g{w.dx[c], w.dy[c], w.r2[c], w.r[c], w.dw[c], w.dw[c]};
-    terms_.add_wall(s, si, wall_side(i, si, w.k[c]), g);
+    const PairGeometryTerms g = pair_at(w, c);
+    const PairSide sk = wall_side(i, si, w.j[c]);
+    terms_.add(s, si, sk, g, si.u - sk.u, si.v - sk.v);  // the wall is a jump: no MUSCL
   }
   return s;
 }
@@ -266,9 +248,10 @@ double SweSolver::ForcePass<Dim>::spill_weight(std::size_t i) const {
 template <int Dim>
 void SweSolver::ForcePass<Dim>::row(std::size_t i, PairScratch<PairGeometry<Dim>::kEitherColumns>& scratch,
                                     WallScratch& walls) const {
-  const double hi = f_.h[i];
-  const EitherSupportPairs p = geometry_.either_support(i, scratch, keep_);
-  const WallPairs w = geometry_.wall_support(i, walls, [hi](double r) { return K::derivative(r, hi) / r; });
+  const double inv_h = s_.inv_h_[i], dw_scale = s_.dw_scale_[i];
+  const RowPairs p = geometry_.either_support(i, scratch, keep_);
+  const RowPairs w = geometry_.wall_support(
+      i, walls, [inv_h, dw_scale](double r) { return dw_scale * K::shape_derivative(r * inv_h) * (1.0 / r); });
   const ForceSums s = pair_sums(i, side(i), p, w);
   const auto [ax, ay] = acceleration(i, s);
   f_.ax[i] = ax;

@@ -4,7 +4,7 @@
 #include <cstdint>
 
 #include "sphflood/kernels/cubic_spline.hpp"
-#include "sphflood/swe/pair_loop.hpp"
+#include "sphflood/swe/pair_geometry.hpp"
 #include "sphflood/swe/swe_solver.hpp"
 
 namespace sphflood::swe {
@@ -56,8 +56,8 @@ class SweSolver::GradientPass {
   void row(std::size_t i, PairScratch<PairGeometry<Dim>::kOwnColumns>& scratch, WallScratch& walls) const;
 
  private:
-  bool fluid_sums(std::size_t i, const OwnSupportPairs& p, GradientSums& s) const;
-  void wall_sums(const WallPairs& w, std::size_t i, GradientSums& s) const;
+  bool fluid_sums(std::size_t i, const RowPairs& p, GradientSums& s) const;
+  void wall_sums(const RowPairs& w, std::size_t i, GradientSums& s) const;
   void store(std::size_t i, const GradientSums& s, bool beside_boundary, bool ghosts) const;
 
   SweSolver& s_;
@@ -72,7 +72,7 @@ SweSolver::GradientPass<Dim>::GradientPass(SweSolver& s, const particles::FluidP
 
 // The fluid pairs' terms; true if a ghost, buffer or periodic row is within the support.
 template <int Dim>
-bool SweSolver::GradientPass<Dim>::fluid_sums(std::size_t i, const OwnSupportPairs& p, GradientSums& s) const {
+bool SweSolver::GradientPass<Dim>::fluid_sums(std::size_t i, const RowPairs& p, GradientSums& s) const {
   const double* uf = f_.u_full.data();
   const double* vf = f_.v_full.data();
   const double eta_i = f_.depth[i] + f_.bed[i];
@@ -80,7 +80,7 @@ bool SweSolver::GradientPass<Dim>::fluid_sums(std::size_t i, const OwnSupportPai
   for (std::size_t c = 0; c < p.count; ++c) {
     const std::size_t j = p.j[c];
     const double V = s_.volume_[j], dx = p.dx[c], dy = p.dy[c];
-    const double wx = p.w[c] * dx, wy = p.w[c] * dy;
+    const double wx = p.dwi[c] * dx, wy = p.dwi[c] * dy;
     s.add(V, wx, wy, dx, dy, uf[j] - uf[i], vf[j] - vf[i]);
     s.add_surface(V, wx, wy, f_.depth[j] + f_.bed[j] - eta_i);
     beside_boundary |= j >= s_.n_fluid_;
@@ -95,7 +95,7 @@ bool SweSolver::GradientPass<Dim>::fluid_sums(std::size_t i, const OwnSupportPai
 // down a slope along the wall keeps its driving surface slope (ghosts with eta_k = eta_i
 // flattened it: uniform flow in a 100 m channel stood 1 % too deep).
 template <int Dim>
-void SweSolver::GradientPass<Dim>::wall_sums(const WallPairs& w, std::size_t i, GradientSums& s) const {
+void SweSolver::GradientPass<Dim>::wall_sums(const RowPairs& w, std::size_t i, GradientSums& s) const {
   if (w.count == 0) return;
   double gf0 = 0.0, gf1 = 0.0;
   const double det = s.det();
@@ -105,9 +105,9 @@ void SweSolver::GradientPass<Dim>::wall_sums(const WallPairs& w, std::size_t i, 
   }
   const auto& g = s_.vghosts_;
   for (std::size_t c = 0; c < w.count; ++c) {
-    const std::size_t k = w.k[c];
+    const std::size_t k = w.j[c];
     const double V = g.mass[k] / f_.rho[i], dx = w.dx[c], dy = w.dy[c];
-    const double wx = w.dw[c] * dx, wy = w.dw[c] * dy;
+    const double wx = w.dwi[c] * dx, wy = w.dwi[c] * dy;
     s.add(V, wx, wy, dx, dy, g.u[k] - f_.u_full[i], g.v[k] - f_.v_full[i]);
     if (gf0 != 0.0 || gf1 != 0.0) {
       const Vec2& n = (*s_.virtual_walls_)[g.wall[k]].n;
@@ -161,8 +161,8 @@ void SweSolver::GradientPass<Dim>::row(std::size_t i, PairScratch<PairGeometry<D
                                        WallScratch& walls) const {
   using K = kernels::CubicSpline<Dim>;
   const double inv_h = s_.inv_h_[i], dw_scale = s_.dw_scale_[i];
-  const OwnSupportPairs p = geometry_.own_support(i, scratch);
-  const WallPairs w = geometry_.wall_support(
+  const RowPairs p = geometry_.own_support(i, scratch);
+  const RowPairs w = geometry_.wall_support(
       i, walls, [inv_h, dw_scale](double r) { return dw_scale * K::shape_derivative(r * inv_h) / r; });
   const bool ghosts = Dim == 2 && s_.vghost_offsets_[i + 1] > s_.vghost_offsets_[i];
   GradientSums s;

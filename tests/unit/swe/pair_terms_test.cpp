@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "sphflood/kernels/cubic_spline.hpp"
-#include "sphflood/swe/pair_loop.hpp"
+#include "sphflood/swe/pair_geometry.hpp"
 
 namespace sphflood::swe {
 namespace {
@@ -110,7 +110,7 @@ TEST(PairLoop, EitherSupportKeepsPairsWithinEitherLengthAndTheirKernelGradients)
   PairScratch<PairGeometry<2>::kEitherColumns> scratch;
   SupportPairs keep;
   keep.fit(5, 4);
-  const EitherSupportPairs p = geometry.either_support(0, scratch, &keep);
+  const RowPairs p = geometry.either_support(0, scratch, &keep);
   ASSERT_EQ(p.count, 2u);
   EXPECT_EQ(p.j[0], 1u);
   EXPECT_EQ(p.j[1], 2u);
