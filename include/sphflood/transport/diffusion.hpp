@@ -113,6 +113,21 @@ class Diffusion {
   void build_pairs(const particles::FluidParticles& f, std::size_t n_fluid,
                    const DiffusivityField& d, std::span<const std::size_t> offsets,
                    std::span<const std::int32_t> row_source, const CandidatePairs& pairs);
+  // build_pairs' steps (diffusion_pairs.cpp): the arrays sized, the per-row set-up, the first
+  // pass over the pairs (with the lattice factors of each row) and the second.
+  template <bool Tensor>
+  void fit_pair_arrays(std::size_t n, std::size_t rows, std::size_t entries);
+  template <int Dim, bool Tensor>
+  void set_up_rows(const particles::FluidParticles& f, std::size_t n, const DiffusivityField& d,
+                   std::span<const std::int32_t> row_source);
+  template <int Dim, bool Tensor>
+  void first_pass(std::size_t n, std::span<const std::size_t> offsets, std::span<const std::int32_t> row_source,
+                  const CandidatePairs& pairs);
+  template <int Dim, bool Tensor>
+  void row_factors(std::size_t i, std::size_t count, const double* sn, const double* sxx, const double* sxy,
+                   const double* syy);
+  template <bool Tensor>
+  void second_pass(const particles::FluidParticles& f, std::size_t n, std::span<const std::size_t> offsets);
   template <bool Tensor>
   void store_weights(std::size_t n, std::span<const std::size_t> offsets);
   void explicit_isotropic_step(std::vector<double>& c, std::size_t n, std::span<const std::size_t> offsets,
@@ -121,6 +136,13 @@ class Diffusion {
   template <int Dim>
   std::size_t explicit_tensor_step(const particles::FluidParticles& f, std::vector<double>& c, std::size_t n,
                                    std::span<const std::size_t> offsets, double tau, bool first);
+  // Its three loops: the low-order update, the limiter's factors (returns the quiet
+  // particles), the limited update.
+  template <int Dim>
+  void low_order_step(const particles::FluidParticles& f, const std::vector<double>& c, std::size_t n,
+                      std::span<const std::size_t> offsets, double tau, bool first);
+  std::size_t limiter_factors(std::size_t n, std::span<const std::size_t> offsets, double tau);
+  void limited_update(std::size_t n, std::span<const std::size_t> offsets);
   void implicit_step(const particles::FluidParticles& f, std::vector<double>& c, std::size_t n,
                      std::span<const std::size_t> offsets, double tau, DiffusionStats& stats);
   // One more species over dt with the weights and the stepping `plan` chose for species 0;
