@@ -103,62 +103,28 @@ class PairGeometry {
 
   // Row i's pairs within its own support (0 < r_ij < 2 h_i) with dwi = W'(r, h_i) / r, in `s`.
   RowPairs own_support(std::size_t i, PairScratch<kOwnColumns>& s) const {
-    const std::size_t begin = in_.offsets[i], nb = in_.offsets[i + 1] - begin;
-    s.fit(nb);
-    neighbors::Index* __restrict near = s.index();
-    double* __restrict dx_of = s.column(0);
-    double* __restrict dy_of = s.column(1);
-    double* __restrict r2_of = s.column(2);
+    s.fit(in_.offsets[i + 1] - in_.offsets[i]);
+    neighbors::Index* near = s.index();
+    const std::size_t count = keep_within<false>(i, near, s);
+    const double* __restrict r2_of = s.column(2);
     double* __restrict w_of = s.column(3);
-    const double* __restrict x = in_.x;
-    const double* __restrict y = in_.y;
-    const double support = 2.0 * in_.h[i], support2 = support * support;
-    std::size_t count = 0;
-    for (std::size_t o = begin; o < begin + nb; ++o) {
-      const std::size_t j = in_.pairs[o];
-      const double dx = x[i] - x[j], dy = Dim == 2 ? y[i] - y[j] : 0.0;
-      const double r2 = dx * dx + dy * dy;
-      near[count] = static_cast<neighbors::Index>(j);
-      dx_of[count] = dx;
-      dy_of[count] = dy;
-      r2_of[count] = r2;
-      count += static_cast<std::size_t>((r2 < support2) & (r2 > 0.0));
-    }
     const double inv_h = in_.inv_h[i], dw_scale = in_.dw_scale[i];
     for (std::size_t c = 0; c < count; ++c) {
       const double r = std::sqrt(r2_of[c]);
       w_of[c] = dw_scale * K::shape_derivative(r * inv_h) / r;
     }
-    return {count, near, dx_of, dy_of, r2_of, nullptr, nullptr, w_of, nullptr};
+    return {count, near, s.column(0), s.column(1), r2_of, nullptr, nullptr, w_of, nullptr};
   }
 
   // Row i's pairs within either support (0 < r_ij < 2 max(h_i, h_j)), in `s`. With `keep`, the
   // pairs and their mean gradient factor go into keep's slots too.
   RowPairs either_support(std::size_t i, PairScratch<kEitherColumns>& s, SupportPairs* keep) const {
-    const std::size_t begin = in_.offsets[i], nb = in_.offsets[i + 1] - begin;
-    s.fit(nb);
-    neighbors::Index* __restrict near = keep ? keep->index(begin) : s.index();
-    double* __restrict dx_of = s.column(0);
-    double* __restrict dy_of = s.column(1);
-    double* __restrict r2_of = s.column(2);
-    double* __restrict hj_of = s.column(3);
-    const double* __restrict x = in_.x;
-    const double* __restrict y = in_.y;
-    const double* __restrict hh = in_.h;
-    const double support_i2 = 4.0 * hh[i] * hh[i];
-    std::size_t count = 0;
-    for (std::size_t o = begin; o < begin + nb; ++o) {
-      const std::size_t j = in_.pairs[o];
-      const double dx = x[i] - x[j], dy = Dim == 2 ? y[i] - y[j] : 0.0;
-      const double r2 = dx * dx + dy * dy, hj = hh[j];
-      near[count] = static_cast<neighbors::Index>(j);
-      dx_of[count] = dx;
-      dy_of[count] = dy;
-      r2_of[count] = r2;
-      hj_of[count] = hj;
-      count += static_cast<std::size_t>((r2 > 0.0) & ((r2 < support_i2) | (r2 < 4.0 * hj * hj)));
-    }
-    const RowPairs p{count, near, dx_of, dy_of, r2_of, s.column(6), hj_of, s.column(7), s.column(8)};
+    const std::size_t begin = in_.offsets[i];
+    s.fit(in_.offsets[i + 1] - begin);
+    neighbors::Index* near = keep ? keep->index(begin) : s.index();
+    const std::size_t count = keep_within<true>(i, near, s);
+    const RowPairs p{count, near, s.column(0), s.column(1), s.column(2), s.column(6), s.column(3), s.column(7),
+                     s.column(8)};
     kernel_gradients(i, count, near, s);
     if (keep) {
       keep->set_count(i, count);
@@ -199,6 +165,39 @@ class PairGeometry {
   }
 
  private:
+  // The candidates of row i within 2 h_i or, with Either, within 2 max(h_i, h_j), kept
+  // branch-free (every candidate is written, the count advances only for a kept one): the
+  // partners in `near`, the offsets x_i - x_j and r^2 in columns 0-2 and (Either) h_j in 3.
+  template <bool Either, int Columns>
+  std::size_t keep_within(std::size_t i, neighbors::Index* __restrict near, PairScratch<Columns>& s) const {
+    double* __restrict dx_of = s.column(0);
+    double* __restrict dy_of = s.column(1);
+    double* __restrict r2_of = s.column(2);
+    double* __restrict hj_of = s.column(3);
+    const double* __restrict x = in_.x;
+    const double* __restrict y = in_.y;
+    const double* __restrict hh = in_.h;
+    const double support_i2 = 4.0 * hh[i] * hh[i];
+    std::size_t count = 0;
+    for (std::size_t o = in_.offsets[i]; o < in_.offsets[i + 1]; ++o) {
+      const std::size_t j = in_.pairs[o];
+      const double dx = x[i] - x[j], dy = Dim == 2 ? y[i] - y[j] : 0.0;
+      const double r2 = dx * dx + dy * dy;
+      near[count] = static_cast<neighbors::Index>(j);
+      dx_of[count] = dx;
+      dy_of[count] = dy;
+      r2_of[count] = r2;
+      if constexpr (Either) {
+        const double hj = hh[j];
+        hj_of[count] = hj;
+        count += static_cast<std::size_t>((r2 > 0.0) & ((r2 < support_i2) | (r2 < 4.0 * hj * hj)));
+      } else {
+        count += static_cast<std::size_t>((r2 < support_i2) & (r2 > 0.0));
+      }
+    }
+    return count;
+  }
+
   // grad W = dw x_ij, dw = W'(r, h) / r, for either smoothing length: both formed for every pair
   // and then selected (a conditional computation would need -fno-trapping-math to vectorise).
   // The columns of either_support: r2 and hj in, r, dwi and dwj out (4 and 5 are the
