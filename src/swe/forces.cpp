@@ -18,7 +18,7 @@ namespace sphflood::swe {
 namespace {
 
 // Pair c of a row's pairs within either support or of its wall segment.
-inline PairGeometryTerms pair_at(const RowPairs& p, std::size_t c) {
+[[gnu::always_inline]] inline PairGeometryTerms pair_at(const RowPairs& p, std::size_t c) {
   return {p.dx[c], p.dy[c], p.r2[c], p.r[c], p.dwi[c], p.dwj[c]};
 }
 
@@ -36,7 +36,7 @@ struct ForceTerms {
   double eta2, alpha, guard;
 
   // Pi_ij for the velocity jump (ju, jv) across the pair [§2.3].
-  double stabilisation(const PairSide& i, const PairSide& j, const PairGeometryTerms& g, double ju,
+  [[gnu::always_inline]] double stabilisation(const PairSide& i, const PairSide& j, const PairGeometryTerms& g, double ju,
                        double jv) const {
     const double w = g.dx * ju + g.dy * jv;
     if (lax_friedrichs_pi) return lax_friedrichs(i, j, g, w, eta2);
@@ -44,7 +44,7 @@ struct ForceTerms {
     return 0.0;
   }
 
-  void add(ForceSums& s, const PairSide& i, const PairSide& j, const PairGeometryTerms& g, double ju,
+  [[gnu::always_inline]] void add(ForceSums& s, const PairSide& i, const PairSide& j, const PairGeometryTerms& g, double ju,
            double jv) const {
     const double pi_ij = stabilisation(i, j, g, ju, jv);
     double coef = pair_force(i, j, g, pi_ij);
@@ -106,14 +106,14 @@ SweSolver::ForcePass<Dim>::ForcePass(const SweSolver& s, particles::FluidParticl
 // 0.9 h on a seventh of the area, and facing vertices of neighbouring hexagons sit 0.03-0.2
 // h_parent apart, inside 0.4 h: the h-based guard pushed split lakes into motion.
 template <int Dim>
-double SweSolver::ForcePass<Dim>::guard_length(std::size_t row, double h) const {
+[[gnu::always_inline]] inline double SweSolver::ForcePass<Dim>::guard_length(std::size_t row, double h) const {
   if (!by_spacing_) return h;
   const double v = s_.volume_[row];
   return Dim == 1 ? kappa_ * lattice_ * v : kappa_ * std::sqrt(lattice_ * v);
 }
 
 template <int Dim>
-PairSide SweSolver::ForcePass<Dim>::side(std::size_t j) const {
+[[gnu::always_inline]] inline PairSide SweSolver::ForcePass<Dim>::side(std::size_t j) const {
   const double h = f_.h[j];
   return {f_.u_full[j], Dim == 2 ? f_.v_full[j] : 0.0, f_.depth[j], s_.speed_[j], s_.pressure_[j], f_.mass[j], h,
           guard_length(j, h), s_.volume_[j]};
@@ -122,7 +122,7 @@ PairSide SweSolver::ForcePass<Dim>::side(std::size_t j) const {
 // A private wall ghost [§4.1]: row i's depth, h, guard length and pressure factor (full
 // weights), the ghost's velocity and mass, volume m_k / rho_i.
 template <int Dim>
-PairSide SweSolver::ForcePass<Dim>::wall_side(std::size_t i, const PairSide& si, std::size_t k) const {
+[[gnu::always_inline]] inline PairSide SweSolver::ForcePass<Dim>::wall_side(std::size_t i, const PairSide& si, std::size_t k) const {
   const double u = s_.vghosts_.u[k], v = s_.vghosts_.v[k], m = s_.vghosts_.mass[k];
   const double speed = std::sqrt(kGravity * si.depth) + std::sqrt(u * u + v * v);
   return {u, v, si.depth, speed, si.pressure, m, si.h, si.guard, m / f_.rho[i]};
@@ -132,7 +132,7 @@ PairSide SweSolver::ForcePass<Dim>::wall_side(std::size_t i, const PairSide& si,
 // (fluid neighbours and periodic images, the same water translated); mirror ghosts (row_source
 // -1) and runs without MUSCL take the plain difference.
 template <int Dim>
-std::pair<double, double> SweSolver::ForcePass<Dim>::velocity_jump(std::size_t i, std::size_t j, const PairSide& si,
+[[gnu::always_inline]] inline std::pair<double, double> SweSolver::ForcePass<Dim>::velocity_jump(std::size_t i, std::size_t j, const PairSide& si,
                                                                   const PairSide& sj,
                                                                   const PairGeometryTerms& g) const {
   double ju = si.u - sj.u, jv = si.v - sj.v;

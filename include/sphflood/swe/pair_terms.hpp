@@ -36,12 +36,12 @@ inline constexpr double kMusclThreshold = 1e-5;
 
 // minmod(s / d) d without the division: s clamped between 0 and d (the minmod limiter
 // psi(r) = max(0, min(1, r)) [SWE-SPHysics limiter_minmod.f]).
-inline double limited(double s, double d) { return d > 0.0 ? std::clamp(s, 0.0, d) : std::clamp(s, d, 0.0); }
+[[gnu::always_inline]] inline double limited(double s, double d) { return d > 0.0 ? std::clamp(s, 0.0, d) : std::clamp(s, d, 0.0); }
 
 // MUSCL jump of one velocity component across the pair (i right, j left) [§2.4], slope_i =
 // grad phi_i . x_ij: in smooth regions (psi = 1) the reconstructed states meet and the jump
 // vanishes; at a discontinuity (psi = 0) the whole difference phi_i - phi_j remains.
-inline double muscl_jump(double phi_i, double phi_j, double slope_i, double slope_j) {
+[[gnu::always_inline]] inline double muscl_jump(double phi_i, double phi_j, double slope_i, double slope_j) {
   const double diff = phi_i - phi_j;
   if (std::abs(diff) <= kMusclThreshold) return diff;  // round-off: damped, not reconstructed
   const double right = phi_i - 0.5 * limited(slope_i, diff);
@@ -51,7 +51,7 @@ inline double muscl_jump(double phi_i, double phi_j, double slope_i, double slop
 
 // Pi_ij of Lax-Friedrichs [§2.3; Ata & Soulaimani 2005], w = x_ij . (jump of v across the pair):
 // -c_bar w / (rho_bar sqrt(r^2 + eta^2)), c_bar the larger signal speed, rho_bar = rho_w d_bar.
-inline double lax_friedrichs(const PairSide& i, const PairSide& j, const PairGeometryTerms& g, double w,
+[[gnu::always_inline]] inline double lax_friedrichs(const PairSide& i, const PairSide& j, const PairGeometryTerms& g, double w,
                              double eta2) {
   const double c_bar = std::max(i.speed, j.speed);
   const double rho_bar = 0.5 * kWaterDensity * (i.depth + j.depth);
@@ -60,7 +60,7 @@ inline double lax_friedrichs(const PairSide& i, const PairSide& j, const PairGeo
 
 // Pi_ij of Monaghan's artificial viscosity, linear term [§2.3; Monaghan 1994]: only for
 // approaching pairs (w < 0), -alpha c_bar mu / rho_bar with mu = h_bar w / (r^2 + eta^2).
-inline double monaghan(const PairSide& i, const PairSide& j, const PairGeometryTerms& g, double w, double eta2,
+[[gnu::always_inline]] inline double monaghan(const PairSide& i, const PairSide& j, const PairGeometryTerms& g, double w, double eta2,
                        double alpha) {
   if (!(w < 0.0)) return 0.0;
   const double c_bar = std::max(i.speed, j.speed);
@@ -71,13 +71,13 @@ inline double monaghan(const PairSide& i, const PairSide& j, const PairGeometryT
 
 // The coefficient of x_ij in t_i from the depth gradient and Pi_ij [§2.2]:
 // m_j [(g/(2 rho_w Omega_i) + Pi_ij/2) dw_i + (g/(2 rho_w Omega_j) + Pi_ij/2) dw_j].
-inline double pair_force(const PairSide& i, const PairSide& j, const PairGeometryTerms& g, double pi_ij) {
+[[gnu::always_inline]] inline double pair_force(const PairSide& i, const PairSide& j, const PairGeometryTerms& g, double pi_ij) {
   return j.mass * ((i.pressure + 0.5 * pi_ij) * g.dwi + (j.pressure + 0.5 * pi_ij) * g.dwj);
 }
 
 // The depth-gradient part of pair_force alone (the blended form takes it out for its balanced
 // acceleration): m_j (g/(2 rho_w Omega_i) dw_i + g/(2 rho_w Omega_j) dw_j).
-inline double depth_force(const PairSide& i, const PairSide& j, const PairGeometryTerms& g) {
+[[gnu::always_inline]] inline double depth_force(const PairSide& i, const PairSide& j, const PairGeometryTerms& g) {
   return j.mass * (i.pressure * g.dwi + j.pressure * g.dwj);
 }
 
@@ -87,7 +87,7 @@ inline double depth_force(const PairSide& i, const PairSide& j, const PairGeomet
 // pair at equal surface level however close; without the guard particles at dam-break fronts
 // on real terrain collapse onto each other until h -> 0. Undisturbed lattices (r >= 0.83 h)
 // never come this close.
-inline double clumping_guard(const PairSide& i, const PairSide& j, const PairGeometryTerms& g, double factor) {
+[[gnu::always_inline]] inline double clumping_guard(const PairSide& i, const PairSide& j, const PairGeometryTerms& g, double factor) {
   const double rc = factor * 0.5 * (i.guard + j.guard);
   if (!(g.r < rc)) return 0.0;
   const double q = 1.0 - g.r / rc;
@@ -96,7 +96,7 @@ inline double clumping_guard(const PairSide& i, const PairSide& j, const PairGeo
 }
 
 // The continuity rate's pair term [§2.5]: V_j (v_i - v_j) . grad_i W_ij(h_i).
-inline double continuity(const PairSide& i, const PairSide& j, const PairGeometryTerms& g) {
+[[gnu::always_inline]] inline double continuity(const PairSide& i, const PairSide& j, const PairGeometryTerms& g) {
   const double du = i.u - j.u, dv = i.v - j.v;
   return j.volume * g.dwi * (du * g.dx + dv * g.dy);
 }
