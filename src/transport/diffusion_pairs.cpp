@@ -73,6 +73,9 @@ void pair_terms(std::size_t i, const Row& ri, std::size_t count, bool harmonic, 
   double* __restrict gdx_i = slots.gdx;
   double* __restrict gdy_i = slots.gdy;
   const double kxx_i = ri.kxx, kxy_i = ri.kxy, kyy_i = ri.kyy;
+  // The tensor operator's isotropic part always takes the arithmetic mean; known at compile
+  // time, so that its loop carries no harmonic quotient (with it GCC did not vectorise the loop).
+  const bool harmonic_mean = !Tensor && harmonic;
   // The arrays are disjoint (scratch and this row's segments of the pair arrays), which
   // GCC would otherwise check at run time with more tests than it allows.
 #pragma GCC ivdep
@@ -91,7 +94,7 @@ void pair_terms(std::size_t i, const Row& ri, std::size_t count, bool harmonic, 
     // pair and then selected (a conditional division is not vectorised).
     const double rdj = rj.rd, rd_sum = rdi + rdj;
     const double harm = 4.0 * (rdi * rdj) / rd_sum;
-    const double kij = !harmonic ? rd_sum : (rd_sum > 0.0 ? harm : 0.0);
+    const double kij = !harmonic_mean ? rd_sum : (rd_sum > 0.0 ? harm : 0.0);
     const double volumes = vi * vj;
     weight_i[c] = flux ? volumes * kij * F : 0.0;  // times the normalisation in pass 2
     if constexpr (Tensor) {
