@@ -97,7 +97,7 @@ struct SweParameters {
   // side, as after splitting (the integrator turns it on with refinement).
   bool scatter_density = false;
   // Keep, from the force pass, the candidates within either support of every fluid row
-  // (within_candidates()): pollutant diffusion works on the same pairs and need not find them again.
+  // (support_pairs()): pollutant diffusion works on the same pairs and need not find them again.
   bool keep_within = false;
 };
 

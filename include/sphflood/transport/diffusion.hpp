@@ -102,7 +102,7 @@ class Diffusion {
 
   // The pairs: `offsets` the CSR row starts of the flow solver's neighbour lists, and `pairs`
   // the candidates the force pass found within either support for the same positions and h
-  // (swe::SweSolver::within_candidates() and the rest, kept with SweParameters::keep_within).
+  // (swe::SweSolver::support_pairs(), kept with SweParameters::keep_within).
   // Throws NumericalError when the lists are shorter than the rows.
   DiffusionStats advance(particles::FluidParticles& f, std::size_t n_fluid,
                          const DiffusivityField& d, std::span<const std::size_t> offsets,
