@@ -162,12 +162,20 @@ void BufferZone::move(double dt) {
 }
 
 std::size_t BufferZone::exchange(particles::FluidParticles& f, std::size_t n_fluid, std::vector<std::uint8_t>& keep) {
+  absorb_fluid(f, n_fluid, keep);
+  keep.resize(n_fluid);
+  ColumnRears rear;
+  const std::size_t appended = release_crossed(f, rear);
+  refill_columns(rear);
+  keep.resize(f.size(), 1);  // the new fluid rows stay
+  return appended;
+}
+
+// 1. Fluid particles in the strip leave the fluid; they join the buffer where there is room.
+void BufferZone::absorb_fluid(const particles::FluidParticles& f, std::size_t n_fluid,
+                              std::vector<std::uint8_t>& keep) {
   const Vec2 n = b_.normal(), tg = b_.tangent();
   const double w = width();
-  const auto column_of = [&](double yt) {
-    return dim_ == 1 ? 0 : std::clamp(static_cast<int>(std::floor(yt / dy_)), 0, columns_ - 1);
-  };
-  // 1. Fluid particles in the strip leave the fluid; they join the buffer where there is room.
   for (std::size_t i = 0; i < n_fluid; ++i) {
     if (!keep[i]) continue;
     const Vec2 xi(f.x[i], dim_ == 2 ? f.y[i] : 0.0);
@@ -185,15 +193,20 @@ std::size_t BufferZone::exchange(particles::FluidParticles& f, std::size_t n_flu
     add_buffer(local.x(), dim_ == 1 ? 0.5 * b_.length() : local.y(), f.depth[i], v.dot(n), v.dot(tg), f.conc[i],
                f.mass[i], f.omega[i]);
   }
-  // 2. Buffer particles that crossed the line become fluid; those beyond the strip go.
-  std::size_t appended = 0;
-  keep.resize(n_fluid);
-  std::vector<double> rear(static_cast<std::size_t>(columns_), std::numeric_limits<double>::infinity());
-  std::vector<double> rear_depth(static_cast<std::size_t>(columns_), 0.0);
-  std::vector<double> rear_un(static_cast<std::size_t>(columns_), 0.0);
-  std::vector<double> rear_omega(static_cast<std::size_t>(columns_), 1.0);
-  std::vector<std::uint8_t> rear_active(static_cast<std::size_t>(columns_), b_.free_outflow() ? 0 : 1);
-  std::size_t kept = 0;
+}
+
+// 2. Buffer particles that crossed the line become fluid; those beyond the strip go; `rear`
+// gets each column's last remaining particle.
+std::size_t BufferZone::release_crossed(particles::FluidParticles& f, ColumnRears& rear) {
+  const Vec2 n = b_.normal(), tg = b_.tangent();
+  const double w = width();
+  const auto columns = static_cast<std::size_t>(columns_);
+  rear.x.assign(columns, std::numeric_limits<double>::infinity());
+  rear.depth.assign(columns, 0.0);
+  rear.un.assign(columns, 0.0);
+  rear.omega.assign(columns, 1.0);
+  rear.active.assign(columns, b_.free_outflow() ? 0 : 1);
+  std::size_t appended = 0, kept = 0;
   for (std::size_t o = 0; o < p_.size(); ++o) {
     const Vec2 local = b_.local(Vec2(p_.x[o], p_.y[o]));
     if (local.x() >= 0.0) {
@@ -214,31 +227,42 @@ std::size_t BufferZone::exchange(particles::FluidParticles& f, std::size_t n_flu
       continue;
     }
     if (local.x() < -w) continue;
-    const auto m = static_cast<std::size_t>(column_of(local.y()));
-    if (local.x() < rear[m])
-      rear[m] = local.x(), rear_depth[m] = p_.depth[o], rear_un[m] = p_.u_n[o], rear_omega[m] = p_.omega[o],
-      rear_active[m] = p_.active[o];
-    p_.x[kept] = p_.x[o], p_.y[kept] = p_.y[o], p_.mass[kept] = p_.mass[o], p_.depth[kept] = p_.depth[o];
-    p_.u_n[kept] = p_.u_n[o], p_.u_t[kept] = p_.u_t[o], p_.conc[kept] = p_.conc[o], p_.omega[kept] = p_.omega[o];
-    p_.active[kept] = p_.active[o];
-    interior_omega_[kept] = interior_omega_[o];
-    interior_d_[kept] = interior_d_[o], interior_un_[kept] = interior_un_[o];
-    interior_ut_[kept] = interior_ut_[o], interior_c_[kept] = interior_c_[o];
-    ++kept;
+    const auto m = static_cast<std::size_t>(
+        dim_ == 1 ? 0 : std::clamp(static_cast<int>(std::floor(local.y() / dy_)), 0, columns_ - 1));
+    if (local.x() < rear.x[m])
+      rear.x[m] = local.x(), rear.depth[m] = p_.depth[o], rear.un[m] = p_.u_n[o], rear.omega[m] = p_.omega[o],
+      rear.active[m] = p_.active[o];
+    keep_buffer_particle(o, kept++);
   }
   for (auto* a : {&p_.x, &p_.y, &p_.mass, &p_.depth, &p_.u_n, &p_.u_t, &p_.conc, &p_.omega, &interior_d_,
                   &interior_un_, &interior_ut_, &interior_c_, &interior_omega_})
     a->resize(kept);
   p_.active.resize(kept);
-  // 3. Refill: a column whose last particle is more than one spacing inside the strip's rear gets
-  // new particles behind it, one spacing apart, with the state of its current last one (an empty
-  // column starts at the line). The next update_states sets their states properly.
+  return appended;
+}
+
+// Buffer particle `from` moves down to slot `to` (to <= from) of the compacted buffer.
+void BufferZone::keep_buffer_particle(std::size_t from, std::size_t to) {
+  const std::size_t o = from, k = to;
+  p_.x[k] = p_.x[o], p_.y[k] = p_.y[o], p_.mass[k] = p_.mass[o], p_.depth[k] = p_.depth[o];
+  p_.u_n[k] = p_.u_n[o], p_.u_t[k] = p_.u_t[o], p_.conc[k] = p_.conc[o], p_.omega[k] = p_.omega[o];
+  p_.active[k] = p_.active[o];
+  interior_omega_[k] = interior_omega_[o];
+  interior_d_[k] = interior_d_[o], interior_un_[k] = interior_un_[o];
+  interior_ut_[k] = interior_ut_[o], interior_c_[k] = interior_c_[o];
+}
+
+// 3. Refill: a column whose last particle is more than one spacing inside the strip's rear gets
+// new particles behind it, one spacing apart, with the state of its current last one (an empty
+// column starts at the line). The next update_states sets their states properly.
+void BufferZone::refill_columns(const ColumnRears& rear) {
+  const double w = width();
   const ImposedState bc = b_.imposed(t_);
   const double c_in = b_.kind == OpenBoundaryKind::kInflow ? b_.inflow_concentration(t_) : 0.0;
   for (int m = 0; m < columns_; ++m) {
     const auto mm = static_cast<std::size_t>(m);
-    double x_last = rear[mm];
-    double depth = rear_depth[mm], un = rear_un[mm], om = rear_omega[mm];
+    double x_last = rear.x[mm];
+    double depth = rear.depth[mm], un = rear.un[mm], om = rear.omega[mm];
     if (!std::isfinite(x_last)) {
       x_last = 0.5 * dx_;  // the next one lands at -dx/2
       depth = bc.depth == bc.depth ? bc.depth : (interior_d_.empty() ? 1.0 : interior_d_.front());
@@ -247,11 +271,9 @@ std::size_t BufferZone::exchange(particles::FluidParticles& f, std::size_t n_flu
     while (x_last - dx_ >= -w) {
       x_last -= dx_;
       add_buffer(x_last, yt, depth, un, 0.0, b_.kind == OpenBoundaryKind::kInflow ? c_in : 0.0, lattice_mass(depth), om,
-                 rear_active[mm] != 0);
+                 rear.active[mm] != 0);
     }
   }
-  keep.resize(f.size(), 1);  // the new fluid rows stay
-  return appended;
 }
 
 double BufferZone::cfl_time_scale() const {

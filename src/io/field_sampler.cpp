@@ -191,6 +191,12 @@ void GridSampler::scatter_strip(std::size_t s) {
       }
     }
   }
+  finish_cells<kVelocity>(reached);
+}
+
+// The cells a strip reached: Shepard averages of the sums (or the depth sum), or zero where dry.
+template <bool kVelocity>
+void GridSampler::finish_cells(const std::vector<std::size_t>& reached) {
   const bool shepard = estimate_ != SurfaceEstimate::kDepthSum;
   for (const std::size_t k : reached) {
     const bool near = depth_[k] >= (shepard ? 0.1 * dry_depth_ : dry_depth_) && weight_[k] > 0.0;

@@ -159,29 +159,8 @@ std::string Forecast::write_last_good() const {
 }
 
 int Forecast::run(bool resume) {
-  const int threads = in_.threads;
-  if (threads > 0) omp_set_num_threads(threads);
-  std::vector<double> bed_at_pixels(static_cast<std::size_t>(in_.grid.width) * in_.grid.height,
-                                    std::numeric_limits<double>::quiet_NaN());
-  for (int row = 0; row < in_.grid.height; ++row)
-    for (int col = 0; col < in_.grid.width; ++col) {
-      const Vec2 p = in_.grid.cell_centre_local(col, row);
-      if (!inside_valid_cell(in_.dem, p)) continue;
-      const auto b = in_.sampler->sample(p);
-      if (b.inside()) bed_at_pixels[static_cast<std::size_t>(row) * in_.grid.width + col] = b.elevation;
-    }
-  grid_.emplace(in_.grid, bed_at_pixels, in_.dry_depth);
-  envelopes_.emplace(grid_->size(), std::move(bed_at_pixels),
-                     io::EnvelopeThresholds{in_.arrival_threshold, in_.depth_threshold});
-  gauges_.emplace(in_.gauges, *in_.sampler, in_.dry_depth, in_.arrival_threshold, in_.depth_threshold);
-  hazard_.emplace(grid_->size(), in_.hazard);
-  std::vector<std::string> more_species;
-  for (std::size_t q = 1; q < in_.config.species.size(); ++q) more_species.push_back(in_.config.species[q].name);
-  if (!in_.config.species.empty()) envelopes_->name_pollutant(in_.config.species.front().name);
-  species_envelopes_.emplace(grid_->size(), more_species, in_.arrival_threshold);
-  gauges_->set_species(more_species);
-  species_c_max_.assign(more_species.size(), 0.0);
-
+  if (in_.threads > 0) omp_set_num_threads(in_.threads);
+  make_observers();
   double observers_before = 0.0, outputs_before = 0.0;
   open_netcdf(resume);
   if (resume) {
@@ -190,33 +169,7 @@ int Forecast::run(bool resume) {
     outputs_before = phases_.outputs;
     log::info("resuming at t = " + format_number(sim_->time(), 8) + " s (step " + std::to_string(sim_->steps()) + ")");
   } else {
-    // The depression fill is recorded as the level fill it made, so the record reruns the case.
-    if (in_.depression)
-      sc_.set("water.level", format_number(in_.depression->depression.pour_level, 17), "depression fill around the first source");
-    // A start time the run chose is recorded, so that --resume and a rerun keep the same time axis.
-    if (sc_.string("run.start_time").empty())
-      sc_.set("run.start_time", utc::iso8601(in_.start_s * 1000), "the time the run started");
-    sc_.write_resolved(out_ / "resolved_scene.toml",
-                       std::string("resolved scene written by sphflood ") + kVersion + " (run)");
-    // The sources ride along as [[source]] tables so that the record reproduces the run.
-    {
-      std::ofstream app(out_ / "resolved_scene.toml", std::ios::app);
-      app << scene::sources_to_toml(in_.source_specs);
-      app << scene::open_boundaries_to_toml(in_.boundary_specs);
-      app << scene::refine_zones_to_toml(in_.zone_specs);
-      app << scene::receptors_to_toml(in_.receptor_specs);
-      app << scene::pollutants_to_toml(in_.pollutant_specs);
-    }
-    sim_.emplace(std::move(in_.water), in_.config, &*in_.sampler);
-    sim_->reset_phase_times();  // the solver's phases count steps; its start-up is set-up
-    initial_particles_ = sim_->fluid_count();
-    initial_water_ = sim_->water_mass();
-    for (const auto& spill : sim_->spills()) initial_water_ -= spill.ledger().volume_in * kWaterDensity;  // counted as in
-    log::info("initial water: " + in_.water_source + "; " + std::to_string(initial_particles_) +
-              " particles at " + format_number(in_.spacing) + " m");
-    observe(0.0, 0.0, true);
-    write_outputs(0.0);
-    next_output_ = 1;
+    start_fresh();
   }
   // Set-up: this session up to here, less the first observation and outputs (timed apart).
   phases_.setup += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count() -
@@ -224,44 +177,10 @@ int Forecast::run(bool resume) {
   write_summary("running", "");
 
   Progress progress(in_.duration, rq_.progress);
-  const double interrupt_after = in_.interrupt_after;
-  double session_particle_steps = 0.0;  // the progress line's rate is this session's
   try {
     while (sim_->time() < in_.duration) {
       const double t_out = std::min(in_.duration, next_output_ * in_.every);
-      while (sim_->time() < t_out) {
-        {
-          const swe::PhaseTimer timer(phases_.observers);
-          keep_last_good();
-        }
-        const double stepped = static_cast<double>(sim_->fluid_count());
-        {
-          const swe::PhaseTimer timer(phases_.solver);
-          sim_->advance_step(t_out);
-        }
-        particle_steps_ += stepped;
-        session_particle_steps += stepped;
-        dt_min_ = std::min(dt_min_, sim_->last_dt());
-        dt_max_ = std::max(dt_max_, sim_->last_dt());
-        observe(sim_->time(), sim_->last_dt(), sim_->time() >= t_out);
-        progress.update(sim_->time(), sim_->steps(), session_particle_steps);
-        const bool stop = g_interrupt.load() || (interrupt_after > 0.0 && sim_->time() >= interrupt_after && !resume);
-        if (stop && sim_->time() < in_.duration) {
-          if (sim_->time() >= t_out) {
-            write_outputs(t_out);
-            ++next_output_;
-          }
-          checkpoint();
-          netcdf_.reset();  // closed under its temporary name, for --resume to extend
-          write_results_so_far("interrupted at t = " + format_number(sim_->time(), 8) + " s");
-          write_summary("interrupted", "stopped by a signal after the step to t = " + format_number(sim_->time(), 10) +
-                                           " s; continue with --resume " + out_.string());
-          progress.finish();
-          log::warning("interrupted at t = " + format_number(sim_->time(), 8) + " s; checkpoint written to " +
-                       (out_ / "checkpoint.h5").string() + "; continue with: sphflood run --resume " + out_.string());
-          return kExitInterrupted;
-        }
-      }
+      if (!step_to(t_out, resume, progress)) return stop_interrupted(t_out, progress);
       write_outputs(t_out);
       ++next_output_;
     }
@@ -285,6 +204,111 @@ int Forecast::run(bool resume) {
     throw;
   }
   progress.finish();
+  complete();
+  return 0;
+}
+
+// The output grid's bed and the observers that sample the run: envelopes, gauges, hazard and
+// the species' envelopes.
+void Forecast::make_observers() {
+  std::vector<double> bed_at_pixels(static_cast<std::size_t>(in_.grid.width) * in_.grid.height,
+                                    std::numeric_limits<double>::quiet_NaN());
+  for (int row = 0; row < in_.grid.height; ++row)
+    for (int col = 0; col < in_.grid.width; ++col) {
+      const Vec2 p = in_.grid.cell_centre_local(col, row);
+      if (!inside_valid_cell(in_.dem, p)) continue;
+      const auto b = in_.sampler->sample(p);
+      if (b.inside()) bed_at_pixels[static_cast<std::size_t>(row) * in_.grid.width + col] = b.elevation;
+    }
+  grid_.emplace(in_.grid, bed_at_pixels, in_.dry_depth);
+  envelopes_.emplace(grid_->size(), std::move(bed_at_pixels),
+                     io::EnvelopeThresholds{in_.arrival_threshold, in_.depth_threshold});
+  gauges_.emplace(in_.gauges, *in_.sampler, in_.dry_depth, in_.arrival_threshold, in_.depth_threshold);
+  hazard_.emplace(grid_->size(), in_.hazard);
+  std::vector<std::string> more_species;
+  for (std::size_t q = 1; q < in_.config.species.size(); ++q) more_species.push_back(in_.config.species[q].name);
+  if (!in_.config.species.empty()) envelopes_->name_pollutant(in_.config.species.front().name);
+  species_envelopes_.emplace(grid_->size(), more_species, in_.arrival_threshold);
+  gauges_->set_species(more_species);
+  species_c_max_.assign(more_species.size(), 0.0);
+}
+
+// A new run: the resolved scene, the particles, and the observation and outputs at t = 0.
+void Forecast::start_fresh() {
+  // The depression fill is recorded as the level fill it made, so the record reruns the case.
+  if (in_.depression)
+    sc_.set("water.level", format_number(in_.depression->depression.pour_level, 17), "depression fill around the first source");
+  // A start time the run chose is recorded, so that --resume and a rerun keep the same time axis.
+  if (sc_.string("run.start_time").empty())
+    sc_.set("run.start_time", utc::iso8601(in_.start_s * 1000), "the time the run started");
+  sc_.write_resolved(out_ / "resolved_scene.toml",
+                     std::string("resolved scene written by sphflood ") + kVersion + " (run)");
+  // The sources ride along as [[source]] tables so that the record reproduces the run.
+  {
+    std::ofstream app(out_ / "resolved_scene.toml", std::ios::app);
+    app << scene::sources_to_toml(in_.source_specs);
+    app << scene::open_boundaries_to_toml(in_.boundary_specs);
+    app << scene::refine_zones_to_toml(in_.zone_specs);
+    app << scene::receptors_to_toml(in_.receptor_specs);
+    app << scene::pollutants_to_toml(in_.pollutant_specs);
+  }
+  sim_.emplace(std::move(in_.water), in_.config, &*in_.sampler);
+  sim_->reset_phase_times();  // the solver's phases count steps; its start-up is set-up
+  initial_particles_ = sim_->fluid_count();
+  initial_water_ = sim_->water_mass();
+  for (const auto& spill : sim_->spills()) initial_water_ -= spill.ledger().volume_in * kWaterDensity;  // counted as in
+  log::info("initial water: " + in_.water_source + "; " + std::to_string(initial_particles_) +
+            " particles at " + format_number(in_.spacing) + " m");
+  observe(0.0, 0.0, true);
+  write_outputs(0.0);
+  next_output_ = 1;
+}
+
+// Steps to the output time t_out, observing after every step; false when a signal (or
+// run.interrupt_after_s, in a first session) asks the run to stop first.
+bool Forecast::step_to(double t_out, bool resume, Progress& progress) {
+  while (sim_->time() < t_out) {
+    {
+      const swe::PhaseTimer timer(phases_.observers);
+      keep_last_good();
+    }
+    const double stepped = static_cast<double>(sim_->fluid_count());
+    {
+      const swe::PhaseTimer timer(phases_.solver);
+      sim_->advance_step(t_out);
+    }
+    particle_steps_ += stepped;
+    session_particle_steps_ += stepped;
+    dt_min_ = std::min(dt_min_, sim_->last_dt());
+    dt_max_ = std::max(dt_max_, sim_->last_dt());
+    observe(sim_->time(), sim_->last_dt(), sim_->time() >= t_out);
+    progress.update(sim_->time(), sim_->steps(), session_particle_steps_);
+    const bool stop = g_interrupt.load() || (in_.interrupt_after > 0.0 && sim_->time() >= in_.interrupt_after && !resume);
+    if (stop && sim_->time() < in_.duration) return false;
+  }
+  return true;
+}
+
+// An interrupted run: the outputs due, a checkpoint, the results so far and how to resume.
+int Forecast::stop_interrupted(double t_out, Progress& progress) {
+  if (sim_->time() >= t_out) {
+    write_outputs(t_out);
+    ++next_output_;
+  }
+  checkpoint();
+  netcdf_.reset();  // closed under its temporary name, for --resume to extend
+  write_results_so_far("interrupted at t = " + format_number(sim_->time(), 8) + " s");
+  write_summary("interrupted", "stopped by a signal after the step to t = " + format_number(sim_->time(), 10) +
+                                   " s; continue with --resume " + out_.string());
+  progress.finish();
+  log::warning("interrupted at t = " + format_number(sim_->time(), 8) + " s; checkpoint written to " +
+               (out_ / "checkpoint.h5").string() + "; continue with: sphflood run --resume " + out_.string());
+  return kExitInterrupted;
+}
+
+// A completed run: the envelopes, forecast.nc, the snapshots' styles, the QGIS project and the
+// summary; the checkpoint is no longer needed.
+void Forecast::complete() {
   write_envelopes();
   finish_netcdf();
   restyle_snapshots();
@@ -295,7 +319,6 @@ int Forecast::run(bool resume) {
   log::info("completed " + format_number(in_.duration, 8) + " s in " + std::to_string(sim_->steps()) +
             " steps; outputs in " + out_.string());
   for (const auto& line : receptors_->console_lines()) log::info(line);
-  return 0;
 }
 
 }  // namespace detail

@@ -26,6 +26,7 @@
 #include "sphflood/io/time_tag.hpp"
 #include "sphflood/run/forecast.hpp"
 #include "sphflood/run/gauges.hpp"
+#include "sphflood/run/progress.hpp"
 #include "sphflood/run/receptors.hpp"
 #include "sphflood/scene/scene.hpp"
 #include "sphflood/swe/swe_solver.hpp"
@@ -59,6 +60,12 @@ class Forecast {
   int run(bool resume);
 
  private:
+  // The run's stages (forecast.cpp).
+  void make_observers();
+  void start_fresh();
+  bool step_to(double t_out, bool resume, Progress& progress);
+  int stop_interrupted(double t_out, Progress& progress);
+  void complete();
   io::ParticleFields fields() const;
   void observe(double t, double dt, bool force);
   void keep_last_good();
@@ -130,6 +137,7 @@ class Forecast {
   Phases phases_;
   integrate::PhaseTimes solver_before_;
   double particle_steps_ = 0.0;  // sum over the steps of the fluid particles stepped
+  double session_particle_steps_ = 0.0;  // the same, this session only (the progress line's rate)
 };
 
 // The colour ramp of a snapshot series: concentration's for C, the depth ramp for depth and speed.

@@ -147,6 +147,15 @@ void check_inside(const char* axis, std::size_t i, double c, double lo, double h
   throw InputError(m.str());
 }
 
+// The images of one particle: every combination of {identity, the images of x} x {identity,
+// the images of y} except identity x identity: mirrors across walls (x' = 2 x_w - x), periodic
+// translations (x' = x +- L), and both near a corner.
+struct GhostImages {
+  AxisImage x[2], y[2];
+  int nx = 0, ny = 0;
+  std::size_t count() const { return static_cast<std::size_t>(nx + ny + nx * ny); }
+};
+
 }  // namespace
 
 void SweSolver::add_ghosts(particles::FluidParticles& f) {
@@ -154,14 +163,22 @@ void SweSolver::add_ghosts(particles::FluidParticles& f) {
   row_source_.resize(n_fluid_);
 #pragma omp parallel for if (parallel) schedule(static)
   for (std::size_t i = 0; i < n_fluid_; ++i) row_source_[i] = static_cast<std::int32_t>(i);
-  const bool px = periodic_.x, py = periodic_.y && p_.dim == 2;
-  if (!walls_.any() && !px && !py) return;
+  if (!walls_.any() && !periodic_.x && !(periodic_.y && p_.dim == 2)) return;
   double h_max = 0.0;
 #pragma omp parallel for if (parallel) schedule(static) reduction(max : h_max)
   for (std::size_t i = 0; i < n_fluid_; ++i) h_max = std::max(h_max, f.h[i]);
   // A ghost matters to every fluid particle whose (or whose source's) support reaches it, so
   // the reach uses the largest h: 2 margin h_max from the wall or periodic side.
   const double reach = 2.0 * p_.search_margin * h_max;
+  check_periodic_layout(f, reach);
+  list_ghost_images(f, reach);
+  place_ghosts(f);
+  refresh_ghosts(f);
+}
+
+void SweSolver::check_periodic_layout(const particles::FluidParticles& f, double reach) const {
+  const bool px = periodic_.x, py = periodic_.y && p_.dim == 2;
+  if (!px && !py) return;
   const auto& pb = periodic_;
   // One image per axis suffices only while the period covers the reach; beyond that a
   // particle would also need its images at +-2L.
@@ -175,38 +192,32 @@ void SweSolver::add_ghosts(particles::FluidParticles& f) {
   };
   if (px) check_period("x", pb.length_x());
   if (py) check_period("y", pb.length_y());
-  if (px || py) {
-    // Found in parallel; the first offender is named by a serial pass (no throw inside a
-    // parallel region).
-    bool outside = false;
-#pragma omp parallel for if (parallel) schedule(static) reduction(|| : outside)
-    for (std::size_t i = 0; i < n_fluid_; ++i)
-      outside = outside || (px && !(f.x[i] >= pb.x_lo && f.x[i] < pb.x_hi)) ||
-                (py && !(f.y[i] >= pb.y_lo && f.y[i] < pb.y_hi));
-    if (outside)
-      for (std::size_t i = 0; i < n_fluid_; ++i) {
-        if (px) check_inside("x", i, f.x[i], pb.x_lo, pb.x_hi);
-        if (py) check_inside("y", i, f.y[i], pb.y_lo, pb.y_hi);
-      }
-  }
-  // Every combination of {identity, the images of x} x {identity, the images of y} except
-  // identity x identity: mirrors across walls (x' = 2 x_w - x), periodic translations
-  // (x' = x +- L), and both near a corner (mirror-mirror, periodic-mirror, periodic-periodic).
-  struct Images {
-    AxisImage x[2], y[2];
-    int nx = 0, ny = 0;
-    std::size_t count() const { return static_cast<std::size_t>(nx + ny + nx * ny); }
-  };
+  // Found in parallel; the first offender is named by a serial pass (no throw inside a
+  // parallel region).
+  bool outside = false;
+#pragma omp parallel for if (n_fluid_ > kParallelMin) schedule(static) reduction(|| : outside)
+  for (std::size_t i = 0; i < n_fluid_; ++i)
+    outside = outside || (px && !(f.x[i] >= pb.x_lo && f.x[i] < pb.x_hi)) ||
+              (py && !(f.y[i] >= pb.y_lo && f.y[i] < pb.y_hi));
+  if (outside)
+    for (std::size_t i = 0; i < n_fluid_; ++i) {
+      if (px) check_inside("x", i, f.x[i], pb.x_lo, pb.x_hi);
+      if (py) check_inside("y", i, f.y[i], pb.y_lo, pb.y_hi);
+    }
+}
+
+void SweSolver::list_ghost_images(const particles::FluidParticles& f, double reach) {
+  const bool px = periodic_.x, py = periodic_.y && p_.dim == 2;
+  const auto& pb = periodic_;
   const auto images_of = [&](std::size_t i) {
-    Images im;
+    GhostImages im;
     im.nx = axis_images(f.x[i], walls_.x_min, walls_.x_max, px, pb.x_lo, pb.x_hi, reach, im.x);
     if (p_.dim == 2) im.ny = axis_images(f.y[i], walls_.y_min, walls_.y_max, py, pb.y_lo, pb.y_hi, reach, im.y);
     return im;
   };
   // Ghosts in particle order whatever the thread count: each thread takes one contiguous block
   // of particles, counts its ghosts, and fills them in after the blocks before it.
-  std::size_t total = 0;
-#pragma omp parallel if (parallel)
+#pragma omp parallel if (n_fluid_ > kParallelMin)
   {
     const auto threads = static_cast<std::size_t>(omp_get_num_threads());
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
@@ -220,7 +231,7 @@ void SweSolver::add_ghosts(particles::FluidParticles& f) {
 #pragma omp single
     {
       for (std::size_t b = 0; b < threads; ++b) block_start_[b + 1] += block_start_[b];
-      total = block_start_[threads];
+      const std::size_t total = block_start_[threads];
       ghost_source_.resize(total);
       ghost_ax_.resize(total);
       ghost_ay_.resize(total);
@@ -237,14 +248,17 @@ void SweSolver::add_ghosts(particles::FluidParticles& f) {
       ++k;
     };
     for (std::size_t i = lo; i < hi; ++i) {
-      const Images im = images_of(i);
-      if (im.count() == 0) continue;
+      const GhostImages im = images_of(i);
       for (int a = 0; a < im.nx; ++a) add(i, im.x[a].a, im.x[a].s, 0.0, 1.0);
       for (int b = 0; b < im.ny; ++b) add(i, 0.0, 1.0, im.y[b].a, im.y[b].s);
       for (int a = 0; a < im.nx; ++a)
         for (int b = 0; b < im.ny; ++b) add(i, im.x[a].a, im.x[a].s, im.y[b].a, im.y[b].s);
     }
   }
+}
+
+void SweSolver::place_ghosts(particles::FluidParticles& f) {
+  const std::size_t total = ghost_source_.size();
   f.resize(n_fluid_ + total);
   row_source_.resize(f.size());
 #pragma omp parallel for if (total > kParallelMin) schedule(static)
@@ -258,7 +272,6 @@ void SweSolver::add_ghosts(particles::FluidParticles& f) {
     const bool mirrored = ghost_sx_[k] < 0 || ghost_sy_[k] < 0;
     row_source_[g] = mirrored ? -1 : static_cast<std::int32_t>(i);
   }
-  refresh_ghosts(f);
 }
 
 void SweSolver::generate_virtual_ghosts(const particles::FluidParticles& f) {

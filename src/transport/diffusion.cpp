@@ -297,6 +297,26 @@ void Diffusion::implicit_step(const particles::FluidParticles& f, std::vector<do
   c.swap(next_);
 }
 
+void Diffusion::store_weights(std::size_t n, std::span<const std::size_t> offsets, bool tensor) {
+  if (tensor)
+    store_weights<true>(n, offsets);
+  else
+    store_weights<false>(n, offsets);
+}
+
+// The first species' explicit sub-steps of length tau; the first uses build_pairs' sums.
+void Diffusion::explicit_substeps(const particles::FluidParticles& f, std::vector<double>& c, std::size_t n,
+                                  std::span<const std::size_t> offsets, double tau, bool tensor,
+                                  DiffusionStats& stats) {
+  for (int k = 0; k < stats.substeps; ++k) {
+    if (tensor) {
+      stats.quiet_rows += static_cast<long>(explicit_tensor_step<2>(f, c, n, offsets, tau, k == 0));
+      stats.limiter_rows += static_cast<long>(n);
+    } else
+      explicit_isotropic_step(c, n, offsets, tau, k == 0);
+  }
+}
+
 DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
                                   const DiffusivityField& d, std::span<const std::size_t> offsets,
                                   std::span<const std::int32_t> row_source, double dt,
@@ -329,36 +349,19 @@ DiffusionStats Diffusion::advance(particles::FluidParticles& f, std::size_t n,
                          " sub-steps in one flow step; set transport.stepping = \"auto\" or \"implicit\"");
   // The first sub-step needs only the sums of build_pairs; the weights themselves only the
   // next ones and the implicit step.
-  if (stats.implicit || steps > 1.0) {
-    if (tensor)
-      store_weights<true>(n, offsets);
-    else
-      store_weights<false>(n, offsets);
-  }
+  if (stats.implicit || steps > 1.0) store_weights(n, offsets, tensor);
   if (stats.implicit) {
     stats.substeps = 1;
     implicit_step(f, c, n, offsets, dt, stats);
   } else {
     stats.substeps = static_cast<int>(steps);
-    const double tau = dt / stats.substeps;
-    for (int k = 0; k < stats.substeps; ++k) {
-      if (tensor) {
-        stats.quiet_rows += static_cast<long>(explicit_tensor_step<2>(f, c, n, offsets, tau, k == 0));
-        stats.limiter_rows += static_cast<long>(n);
-      } else
-        explicit_isotropic_step(c, n, offsets, tau, k == 0);
-    }
+    explicit_substeps(f, c, n, offsets, dt / stats.substeps, tensor, stats);
   }
   std::copy(c.begin(), c.end(), f.conc.begin());
   if (!f.species_conc.empty()) {
     // The other species see the same pairs and weights (one set per flow step), each in its own
     // pass; the first sub-step's pair sums were formed with species 0, so their sub-steps all sum.
-    if (!(stats.implicit || steps > 1.0)) {
-      if (tensor)
-        store_weights<true>(n, offsets);
-      else
-        store_weights<false>(n, offsets);
-    }
+    if (!(stats.implicit || steps > 1.0)) store_weights(n, offsets, tensor);
     stats.species_clamp_mass.assign(f.species_conc.size(), 0.0);
     for (std::size_t s = 0; s < f.species_conc.size(); ++s)
       stats.species_clamp_mass[s] = diffuse_species(f, f.species_conc[s], n, offsets, dt, tensor, stats);

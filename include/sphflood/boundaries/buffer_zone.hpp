@@ -99,6 +99,15 @@ class BufferZone {
   std::size_t exchange(particles::FluidParticles& f, std::size_t n_fluid, std::vector<std::uint8_t>& keep);
 
  private:
+  // Per buffer column: its last particle's normal coordinate and state (exchange's scratch).
+  struct ColumnRears {
+    std::vector<double> x, depth, un, omega;
+    std::vector<std::uint8_t> active;
+  };
+  void absorb_fluid(const particles::FluidParticles& f, std::size_t n_fluid, std::vector<std::uint8_t>& keep);
+  std::size_t release_crossed(particles::FluidParticles& f, ColumnRears& rear);
+  void keep_buffer_particle(std::size_t from, std::size_t to);
+  void refill_columns(const ColumnRears& rear);
   double lattice_mass(double depth) const;
   void add_buffer(double xn, double yt, double depth, double u_n, double u_t, double conc, double mass, double omega,
                   bool active = true);

@@ -118,6 +118,8 @@ class GridSampler {
   void collect_strip(std::size_t s);
   template <bool kVelocity>
   void scatter_strip(std::size_t s);
+  template <bool kVelocity>
+  void finish_cells(const std::vector<std::size_t>& reached);
 
   terrain::GeoReference grid_;
   std::vector<double> bed_;

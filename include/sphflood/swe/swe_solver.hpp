@@ -253,7 +253,12 @@ class SweSolver {
   // What the pair layer's filters read of the particles and the neighbour lists.
   PairInputs pair_inputs(const particles::FluidParticles& f) const;
   template <int Dim> void row_terms_impl(const particles::FluidParticles& f);
+  // Mirror and periodic ghosts (rows after the fluid): the reach, the checks of a periodic
+  // layout, the list of images in particle order, then their rows.
   void add_ghosts(particles::FluidParticles& f);
+  void check_periodic_layout(const particles::FluidParticles& f, double reach) const;
+  void list_ghost_images(const particles::FluidParticles& f, double reach);
+  void place_ghosts(particles::FluidParticles& f);
   void add_buffer_rows(particles::FluidParticles& f);
   void refresh_buffer_rows(particles::FluidParticles& f);
   void generate_virtual_ghosts(const particles::FluidParticles& f);

@@ -130,6 +130,9 @@ class Diffusion {
   void second_pass(const particles::FluidParticles& f, std::size_t n, std::span<const std::size_t> offsets);
   template <bool Tensor>
   void store_weights(std::size_t n, std::span<const std::size_t> offsets);
+  void store_weights(std::size_t n, std::span<const std::size_t> offsets, bool tensor);
+  void explicit_substeps(const particles::FluidParticles& f, std::vector<double>& c, std::size_t n,
+                         std::span<const std::size_t> offsets, double tau, bool tensor, DiffusionStats& stats);
   void explicit_isotropic_step(std::vector<double>& c, std::size_t n, std::span<const std::size_t> offsets,
                                double tau, bool first);
   // One flux-corrected sub-step; returns the particles whose limiter loops it skipped (quiet).
