@@ -178,6 +178,138 @@ double full_support_bound(const BedParticles& bed, const Vec2& offset) {
   return condition_bound<6>(A, Eigen::LLT<Mat6>(A));
 }
 
+// The bed particles within reach of p: valid, within the support and of positive weight, in
+// lattice order; `reached` counts those within the support, valid or not.
+struct MlsSupport {
+  const Neighbour* kept = nullptr;
+  std::size_t count = 0, reached = 0;
+  bool clipped = false;  // the support box was cut by the raster's edge
+};
+
+MlsSupport mls_support(const BedParticles& bed, const Vec2& p) {
+  const double h = bed.smoothing_length();
+  const double radius = Kernel::kSupport * h;
+  int col0, col1, row0, row1;
+  MlsSupport out;
+  out.clipped = bed.cell_range(p, radius, col0, col1, row0, row1);
+  const double beyond2 = radius * radius * (1.0 + 1e-12);
+  const Kernel::AtH kernel(h);  // 1 / h and the normalisation once per sample
+  // The weights of the bed particles in the box around p. x_b - p splits into a column and a row
+  // offset (the lattice position's coordinates are first + col dx and first + row dy), formed
+  // once per column and per row. The box is scanned branch-free: every candidate is written,
+  // and the write position advances only for one that is valid, within the support and of
+  // positive weight (which candidates of the box lie beyond the support follows p in no pattern
+  // that the branch predictor learns). The slack of beyond2 makes sure that W would be 0 there
+  // up to round-off (|r| / h >= 2 (1 - 1e-12)); the root and the kernel of those are computed
+  // and discarded. The kept ones stay in lattice order, so every sum of the fit adds the same
+  // terms in the same order as a scan that skips the others. Scratch grows to the largest box.
+  static thread_local std::vector<Neighbour> near;
+  static thread_local std::vector<double> column_rx, box_r2, box_w;
+  if (col0 > col1 || row0 > row1) return out;
+  const std::size_t box_cols = static_cast<std::size_t>(col1 - col0 + 1);
+  const std::size_t box = box_cols * static_cast<std::size_t>(row1 - row0 + 1);
+  if (near.size() < box) {
+    near.resize(box);
+    box_r2.resize(box);
+    box_w.resize(box);
+  }
+  if (column_rx.size() < box_cols) column_rx.resize(box_cols);
+  Neighbour* __restrict kept = near.data();
+  double* __restrict rx_of = column_rx.data();
+  double* __restrict r2_of = box_r2.data();
+  double* __restrict w_of = box_w.data();
+  for (int col = col0; col <= col1; ++col) rx_of[col - col0] = bed.position(col, 0).x() - p.x();
+  std::size_t k = 0;
+  for (int row = row0; row <= row1; ++row) {
+    const double ry = bed.position(0, row).y() - p.y(), ry2 = ry * ry;
+    for (std::size_t c = 0; c < box_cols; ++c, ++k) r2_of[k] = rx_of[c] * rx_of[c] + ry2;
+  }
+  // The weights of the whole box in one loop without a branch, which GCC vectorises (this file
+  // is compiled with -fno-math-errno, so std::sqrt needs no error path; the same results): the
+  // scalar kernel's selection between its two pieces compiled to branches on q < 1 and q < 2,
+  // mispredicted for a good share of the box.
+  const double area = bed.area();
+  for (k = 0; k < box; ++k) w_of[k] = area * kernel.value(std::sqrt(r2_of[k]));
+  std::size_t count = 0, reached = 0;
+  k = 0;
+  for (int row = row0; row <= row1; ++row) {
+    const double ry = bed.position(0, row).y() - p.y();
+    const std::size_t at = bed.index(col0, row);
+    const std::uint8_t* __restrict valid = bed.valid_data() + at;
+    const double* __restrict elevation = bed.elevation_data() + at;
+    const double* __restrict manning = bed.manning_data() + at;
+    for (std::size_t c = 0; c < box_cols; ++c, ++k) {
+      const double w = w_of[k];
+      kept[count] = {rx_of[c], ry, w, elevation[c], manning[c]};
+      const bool reach = (r2_of[k] < beyond2) & (w > 0.0);
+      count += static_cast<std::size_t>((valid[c] != 0) & reach);
+      reached += static_cast<std::size_t>(reach);
+    }
+  }
+  out.kept = kept;
+  out.count = count;
+  out.reached = reached;
+  return out;
+}
+
+// The fit at p from its support (kept[0, count), offsets from p): the Shepard sums and
+// Manning's n, then the quadratic, the linear or the constant fit, each only where well
+// conditioned; `full` takes the quadratic by blocks without the condition bound.
+BedSample mls_fit(const Neighbour* kept, std::size_t count, bool full, double h) {
+  BedSample s;
+  s.neighbours = static_cast<int>(count);
+  const double b_ref = kept[0].b;
+  double shepard = 0.0, weighted_n = 0.0, weighted_b = 0.0, centroid_x = 0.0, centroid_y = 0.0;
+  for (std::size_t k = 0; k < count; ++k) {
+    const Neighbour& e = kept[k];
+    shepard += e.w;
+    weighted_n += e.w * e.n;
+    weighted_b += e.w * (e.b - b_ref);
+    centroid_x += e.w * e.rx;
+    centroid_y += e.w * e.ry;
+  }
+  s.shepard_sum = shepard;
+  s.manning = weighted_n / shepard;
+  const Vec2 centroid(centroid_x / shepard, centroid_y / shepard);
+
+  // The normal equations in offsets from the centroid, scaled by h_b. Centring
+  // keeps the system well conditioned beside holes and edges, where p is far from the middle
+  // of its bed particles.
+  const double inv_h = 1.0 / h;
+  Mat6 A;
+  Vec6 rhs;
+  normal_equations(kept, count, centroid, inv_h, b_ref, A, rhs);
+  const Vec2 q0 = -centroid * inv_h;  // p in the fit's coordinates
+
+  // Try the quadratic, then the linear, then the constant fit, each only where well conditioned.
+  if (s.neighbours >= 6) {
+    if (const auto solution = full ? std::optional<Vec6>(solve_by_blocks(A, rhs)) : solve_fit<6>(A, rhs)) {
+      const Vec6& c = *solution;
+      Mat2 H;
+      H << c[3], c[4], c[4], c[5];
+      const Vec2 g(c[1], c[2]);
+      s.elevation = b_ref + c[0] + g.dot(q0) + 0.5 * q0.dot(H * q0);
+      s.gradient = (g + H * q0) / h;
+      s.curvature = H / (h * h);
+      s.order = 2;
+      return s;
+    }
+  }
+  if (s.neighbours >= 3) {
+    if (const auto solution = solve_fit<3>(A.topLeftCorner<3, 3>(), rhs.head<3>())) {
+      const Eigen::Vector3d& c = *solution;
+      const Vec2 g(c[1], c[2]);
+      s.elevation = b_ref + c[0] + g.dot(q0);
+      s.gradient = g / h;
+      s.order = 1;
+      return s;
+    }
+  }
+  s.elevation = b_ref + weighted_b / s.shepard_sum;
+  s.order = 0;
+  return s;
+}
+
 }  // namespace
 
 BedParticles::BedParticles(const Dem& dem, const Roughness& roughness, double kappa_b)
@@ -257,122 +389,10 @@ BedSample BedSampler::sample(const Vec2& p) const {
 // matrix well conditioned, and elevations are taken relative to the first neighbour's so that
 // large absolute heights (3000 m) do not cost digits.
 BedSample BedSampler::sample_mls(const Vec2& p) const {
-  const double h = bed_.smoothing_length();
-  const double radius = Kernel::kSupport * h;
-  int col0, col1, row0, row1;
-  const bool clipped = bed_.cell_range(p, radius, col0, col1, row0, row1);
-  const double beyond2 = radius * radius * (1.0 + 1e-12);
-  // 1 / h and the normalisation once per sample instead of three divisions per bed particle.
-  const Kernel::AtH kernel(h);
-
-  // First pass: the weights of the bed particles in the box around p, then the Shepard sums,
-  // the weighted centroid and a reference elevation. x_b - p splits into a column and a row
-  // offset (the lattice position's coordinates are first + col dx and first + row dy), formed
-  // once per column and per row. The box is scanned branch-free: every candidate is written,
-  // and the write position advances only for one that is valid, within the support and of
-  // positive weight (which candidates of the box lie beyond the support follows p in no pattern
-  // that the branch predictor learns). The slack of beyond2 makes sure that W would be 0 there
-  // up to round-off (|r| / h >= 2 (1 - 1e-12)); the root and the kernel of those are computed
-  // and discarded. The kept ones stay in lattice order, so every sum below adds the same terms
-  // in the same order as a scan that skips the others.
-  // Grow to the largest box, then stay.
-  static thread_local std::vector<Neighbour> near;
-  static thread_local std::vector<double> column_rx, box_r2, box_w;
-  BedSample s;
-  if (col0 > col1 || row0 > row1) return s;
-  const std::size_t box_cols = static_cast<std::size_t>(col1 - col0 + 1);
-  const std::size_t box = box_cols * static_cast<std::size_t>(row1 - row0 + 1);
-  if (near.size() < box) {
-    near.resize(box);
-    box_r2.resize(box);
-    box_w.resize(box);
-  }
-  if (column_rx.size() < box_cols) column_rx.resize(box_cols);
-  Neighbour* __restrict kept = near.data();
-  double* __restrict rx_of = column_rx.data();
-  double* __restrict r2_of = box_r2.data();
-  double* __restrict w_of = box_w.data();
-  for (int col = col0; col <= col1; ++col) rx_of[col - col0] = bed_.position(col, 0).x() - p.x();
-  std::size_t k = 0;
-  for (int row = row0; row <= row1; ++row) {
-    const double ry = bed_.position(0, row).y() - p.y(), ry2 = ry * ry;
-    for (std::size_t c = 0; c < box_cols; ++c, ++k) r2_of[k] = rx_of[c] * rx_of[c] + ry2;
-  }
-  // The weights of the whole box in one loop without a branch, which GCC vectorises (this file
-  // is compiled with -fno-math-errno, so std::sqrt needs no error path; the same results): the
-  // scalar kernel's selection between its two pieces compiled to branches on q < 1 and q < 2,
-  // mispredicted for a good share of the box.
-  const double area = bed_.area();
-  for (k = 0; k < box; ++k) w_of[k] = area * kernel.value(std::sqrt(r2_of[k]));
-  std::size_t count = 0, reached = 0;  // valid and within the support; within the support
-  k = 0;
-  for (int row = row0; row <= row1; ++row) {
-    const double ry = bed_.position(0, row).y() - p.y();
-    const std::size_t at = bed_.index(col0, row);
-    const std::uint8_t* __restrict valid = bed_.valid_data() + at;
-    const double* __restrict elevation = bed_.elevation_data() + at;
-    const double* __restrict manning = bed_.manning_data() + at;
-    for (std::size_t c = 0; c < box_cols; ++c, ++k) {
-      const double w = w_of[k];
-      kept[count] = {rx_of[c], ry, w, elevation[c], manning[c]};
-      const bool reach = (r2_of[k] < beyond2) & (w > 0.0);
-      count += static_cast<std::size_t>((valid[c] != 0) & reach);
-      reached += static_cast<std::size_t>(reach);
-    }
-  }
-  const bool full = full_support_good_ && !clipped && count == reached;
-  if (count == 0) return s;
-  s.neighbours = static_cast<int>(count);
-  const double b_ref = kept[0].b;
-  double shepard = 0.0, weighted_n = 0.0, weighted_b = 0.0, centroid_x = 0.0, centroid_y = 0.0;
-  for (std::size_t k = 0; k < count; ++k) {
-    const Neighbour& e = kept[k];
-    shepard += e.w;
-    weighted_n += e.w * e.n;
-    weighted_b += e.w * (e.b - b_ref);
-    centroid_x += e.w * e.rx;
-    centroid_y += e.w * e.ry;
-  }
-  s.shepard_sum = shepard;
-  s.manning = weighted_n / shepard;
-  const Vec2 centroid(centroid_x / shepard, centroid_y / shepard);
-
-  // Second pass: the normal equations in offsets from the centroid, scaled by h_b. Centring
-  // keeps the system well conditioned beside holes and edges, where p is far from the middle
-  // of its bed particles.
-  const double inv_h = kernel.inv_h;
-  Mat6 A;
-  Vec6 rhs;
-  normal_equations(kept, count, centroid, inv_h, b_ref, A, rhs);
-  const Vec2 q0 = -centroid * inv_h;  // p in the fit's coordinates
-
-  // Try the quadratic, then the linear, then the constant fit, each only where well conditioned.
-  if (s.neighbours >= 6) {
-    if (const auto solution = full ? std::optional<Vec6>(solve_by_blocks(A, rhs)) : solve_fit<6>(A, rhs)) {
-      const Vec6& c = *solution;
-      Mat2 H;
-      H << c[3], c[4], c[4], c[5];
-      const Vec2 g(c[1], c[2]);
-      s.elevation = b_ref + c[0] + g.dot(q0) + 0.5 * q0.dot(H * q0);
-      s.gradient = (g + H * q0) / h;
-      s.curvature = H / (h * h);
-      s.order = 2;
-      return s;
-    }
-  }
-  if (s.neighbours >= 3) {
-    if (const auto solution = solve_fit<3>(A.topLeftCorner<3, 3>(), rhs.head<3>())) {
-      const Eigen::Vector3d& c = *solution;
-      const Vec2 g(c[1], c[2]);
-      s.elevation = b_ref + c[0] + g.dot(q0);
-      s.gradient = g / h;
-      s.order = 1;
-      return s;
-    }
-  }
-  s.elevation = b_ref + weighted_b / s.shepard_sum;
-  s.order = 0;
-  return s;
+  const MlsSupport support = mls_support(bed_, p);
+  if (support.count == 0) return BedSample{};
+  const bool full = full_support_good_ && !support.clipped && support.count == support.reached;
+  return mls_fit(support.kept, support.count, full, bed_.smoothing_length());
 }
 
 // Formulation §3 as written for SWE-SPHysics (bottom_2D.f, celij_b_2D.f, celij_b_c_2D.f).
