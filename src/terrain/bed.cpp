@@ -120,8 +120,8 @@ struct Neighbour {
 // A = sum w phi phi^T are made of only the 15 moments m_ab = sum w qx^a qy^b (a + b <= 4), and
 // b = sum w (b_b - b_ref) phi of 6 more: summing those (14 products and 21 sums per bed
 // particle) instead of the 27 multiply-adds of the entries themselves. The halves and quarters
-// are powers of two and so exact. Inlined into sample_mls on purpose: GCC kept it out of line
-// there (a call per sample, the 21 sums spilled), and BM_BedSample takes 13 % less inlined.
+// are powers of two and so exact. Always inlined, so that the 21 sums stay in registers
+// (docs/decisions.md has the measurement).
 [[gnu::always_inline]] inline void normal_equations(const Neighbour* kept, std::size_t count,
                                                     const Vec2& centroid, double inv_h, double b_ref,
                                                     Mat6& A, Vec6& rhs) {

@@ -36,8 +36,7 @@ struct PairSlots {
 
 // Each candidate's flux partner: p = row_source[j] when it carries flux to i (p >= 0, p != i),
 // else i itself (a wall ghost, or i's own periodic image); and its row record, copied whole
-// (one 64-byte load and store each, which measured faster than copying its fields or
-// gathering them). A fluid row is its own flux source; rows beyond row_source carry none.
+// (one 64-byte load and store each). A fluid row is its own flux source; rows beyond row_source carry none.
 template <typename Row>
 void flux_partners(std::size_t i, std::size_t n, std::size_t count, const std::uint32_t* __restrict near,
                    const Row* __restrict row, std::span<const std::int32_t> row_source, Row* __restrict rc,
