@@ -41,10 +41,9 @@ std::string describe(const char* name, std::size_t i, double value) {
   throw InputError("neighbour grid: coordinate range too large to grid");
 }
 
-}  // namespace
-
-void CellGrid::build(std::span<const double> x, std::span<const double> y,
-                     std::span<const double> h, int dim, const CellGridOptions& options) {
+// The arguments' sizes and options; InputError naming the one that is wrong.
+void check_arguments(std::span<const double> x, std::span<const double> y, std::span<const double> h, int dim,
+                     const CellGridOptions& options) {
   if (dim != 1 && dim != 2)
     throw InputError("neighbour grid: dimension must be 1 or 2 (got " + std::to_string(dim) + ")");
   const std::size_t n = x.size();
@@ -57,33 +56,24 @@ void CellGrid::build(std::span<const double> x, std::span<const double> y,
   if (dim == 1 && !y.empty() && y.size() != n)
     throw InputError("neighbour grid: in 1-D y must be empty or match x (" + std::to_string(n) +
                      " vs " + std::to_string(y.size()) + ")");
-  if (n > kMaxParticles)
+  if (n > CellGrid::kMaxParticles)
     throw InputError("neighbour grid: " + std::to_string(n) + " particles exceed the limit of " +
-                     std::to_string(kMaxParticles));
+                     std::to_string(CellGrid::kMaxParticles));
   if (!(options.h_quantile >= 0.0 && options.h_quantile <= 1.0))
     throw InputError("neighbour grid: h_quantile must lie in [0, 1] (got " +
                      std::to_string(options.h_quantile) + ")");
   if (!(options.max_cells_per_particle >= 1.0))
     throw InputError("neighbour grid: max_cells_per_particle must be at least 1 (got " +
                      std::to_string(options.max_cells_per_particle) + ")");
+}
 
-  dim_ = dim;
-  order_.resize(n);
-  sorted_cell_.resize(n);
-  cell_of_.resize(n);
-  sorted_x_.resize(n);
-  sorted_h_.resize(n);
-  sorted_y_.resize(dim == 2 ? n : 0);
-  if (n == 0) {
-    nx_ = ny_ = 1;
-    h_ref_ = 0.0;
-    cell_size_ = inv_cell_size_ = 1.0;
-    x0_ = y0_ = 0.0;
-    cell_start_.assign(2, 0);
-    return;
-  }
+// The particles' bounding box, checked finite (with every h positive) in one parallel sweep.
+struct Bounds {
+  double xmin, xmax, ymin, ymax;
+};
 
-  // Validation and bounding box in one parallel sweep.
+Bounds checked_bounds(std::span<const double> x, std::span<const double> y, std::span<const double> h, int dim) {
+  const std::size_t n = x.size();
   double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin;
   // In 1-D the y bounds stay 0 so that y0 is well defined.
   double ymin = dim == 2 ? xmin : 0.0, ymax = dim == 2 ? xmax : 0.0;
@@ -100,18 +90,57 @@ void CellGrid::build(std::span<const double> x, std::span<const double> y,
       ymax = std::max(ymax, y[i]);
     }
   }
-  const double extent_x = xmax - xmin, extent_y = ymax - ymin;
-  if (bad || !std::isfinite(extent_x) || !std::isfinite(extent_y)) throw_bad_input(x, y, h, dim);
+  if (bad || !std::isfinite(xmax - xmin) || !std::isfinite(ymax - ymin)) throw_bad_input(x, y, h, dim);
+  return {xmin, xmax, ymin, ymax};
+}
 
-  // h_ref: the requested quantile by selection, O(N) on average. The value of the k-th
-  // element does not depend on how nth_element permutes, so h_ref is deterministic.
+}  // namespace
+
+void CellGrid::build(std::span<const double> x, std::span<const double> y,
+                     std::span<const double> h, int dim, const CellGridOptions& options) {
+  check_arguments(x, y, h, dim, options);
+  const std::size_t n = x.size();
+  dim_ = dim;
+  order_.resize(n);
+  sorted_cell_.resize(n);
+  cell_of_.resize(n);
+  sorted_x_.resize(n);
+  sorted_h_.resize(n);
+  sorted_y_.resize(dim == 2 ? n : 0);
+  if (n == 0) {
+    nx_ = ny_ = 1;
+    h_ref_ = 0.0;
+    cell_size_ = inv_cell_size_ = 1.0;
+    x0_ = y0_ = 0.0;
+    cell_start_.assign(2, 0);
+    return;
+  }
+  const Bounds box = checked_bounds(x, y, h, dim);
+  lay_out_cells(box.xmin, box.xmax, box.ymin, box.ymax, h, options);
+  sort_by_cell(x, y);
+#pragma omp parallel for schedule(static) if (n >= kMinParallel)
+  for (std::size_t k_sorted = 0; k_sorted < n; ++k_sorted) {
+    const Index i = order_[k_sorted];
+    sorted_cell_[k_sorted] = cell_of_[i];
+    sorted_x_[k_sorted] = x[i];
+    sorted_h_[k_sorted] = h[i];
+    if (dim == 2) sorted_y_[k_sorted] = y[i];
+  }
+}
+
+// Cell size 2 h_ref (h_ref the requested quantile of h), enlarged geometrically while the grid
+// would exceed the cell budget; the grid's origin at the box's lower corner.
+void CellGrid::lay_out_cells(double xmin, double xmax, double ymin, double ymax, std::span<const double> h,
+                             const CellGridOptions& options) {
+  const std::size_t n = h.size();
+  const double extent_x = xmax - xmin, extent_y = ymax - ymin;
+  // h_ref by selection, O(N) on average. The value of the k-th element does not depend on how
+  // nth_element permutes, so h_ref is deterministic.
   scratch_h_.assign(h.begin(), h.end());
   const auto k = static_cast<std::size_t>(options.h_quantile * static_cast<double>(n - 1));
   std::nth_element(scratch_h_.begin(), scratch_h_.begin() + static_cast<std::ptrdiff_t>(k),
                    scratch_h_.end());
   h_ref_ = scratch_h_[k];
-
-  // Cell size 2 h_ref, enlarged geometrically while the grid would exceed the cell budget.
   const double budget = std::min(
       kMaxCells, options.max_cells_per_particle * static_cast<double>(n) + kCellAllowance);
   double s = 2.0 * h_ref_;
@@ -119,7 +148,7 @@ void CellGrid::build(std::span<const double> x, std::span<const double> y,
   for (;;) {
     const double inv = 1.0 / s;
     cells_x = std::floor(extent_x * inv) + 1.0;
-    cells_y = dim == 2 ? std::floor(extent_y * inv) + 1.0 : 1.0;
+    cells_y = dim_ == 2 ? std::floor(extent_y * inv) + 1.0 : 1.0;
     const double cells = cells_x * cells_y;
     if (cells <= budget) break;
     if (!std::isfinite(cells)) {
@@ -128,7 +157,7 @@ void CellGrid::build(std::span<const double> x, std::span<const double> y,
       continue;
     }
     const double ratio = cells / budget;
-    s *= 1.0625 * (dim == 2 ? std::sqrt(ratio) : ratio);
+    s *= 1.0625 * (dim_ == 2 ? std::sqrt(ratio) : ratio);
   }
   cell_size_ = s;
   inv_cell_size_ = 1.0 / s;
@@ -136,13 +165,17 @@ void CellGrid::build(std::span<const double> x, std::span<const double> y,
   y0_ = ymin;
   nx_ = static_cast<int>(cells_x);
   ny_ = static_cast<int>(cells_y);
-  const std::size_t cells = cell_count();
+}
 
-  // Counting sort, stable: every thread counts a contiguous block of particles into its own
-  // histogram; the start of (cell c, thread t) is the number of particles in cells before c
-  // plus those of cell c in the blocks before t; each thread then scatters its block in
-  // ascending i. That is exactly the order of one serial pass, for any thread count. The
-  // prefix runs in parallel too: each thread sums, then numbers, one contiguous range of cells.
+// Counting sort, stable: every thread counts a contiguous block of particles into its own
+// histogram; the start of (cell c, thread t) is the number of particles in cells before c
+// plus those of cell c in the blocks before t; each thread then scatters its block in
+// ascending i. That is exactly the order of one serial pass, for any thread count. The
+// prefix runs in parallel too: each thread sums, then numbers, one contiguous range of cells.
+void CellGrid::sort_by_cell(std::span<const double> x, std::span<const double> y) {
+  const std::size_t n = x.size();
+  const std::size_t cells = cell_count();
+  const int dim = dim_;
   cell_start_.resize(cells + 1);
   cell_start_[cells] = static_cast<Index>(n);
 #pragma omp parallel if (n >= kMinParallel)
@@ -184,15 +217,6 @@ void CellGrid::build(std::span<const double> x, std::span<const double> y,
     }
 #pragma omp barrier
     for (std::size_t i = lo; i < hi; ++i) order_[mine[cell_of_[i]]++] = static_cast<Index>(i);
-  }
-
-#pragma omp parallel for schedule(static) if (n >= kMinParallel)
-  for (std::size_t k_sorted = 0; k_sorted < n; ++k_sorted) {
-    const Index i = order_[k_sorted];
-    sorted_cell_[k_sorted] = cell_of_[i];
-    sorted_x_[k_sorted] = x[i];
-    sorted_h_[k_sorted] = h[i];
-    if (dim == 2) sorted_y_[k_sorted] = y[i];
   }
 }
 

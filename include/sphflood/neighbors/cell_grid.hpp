@@ -83,6 +83,10 @@ class CellGrid {
   std::span<const double> sorted_h() const noexcept { return sorted_h_; }
 
  private:
+  // The build's steps after the checks (cell_grid.cpp).
+  void lay_out_cells(double xmin, double xmax, double ymin, double ymax, std::span<const double> h,
+                     const CellGridOptions& options);
+  void sort_by_cell(std::span<const double> x, std::span<const double> y);
   static int clamp_cell(double u, int n) noexcept {
     // Clamp before converting: u may lie far outside the grid (the search box of a particle
     // near the edge) and converting an out-of-range double to int is undefined. The first
