@@ -207,52 +207,40 @@ void NeighborList::build_impl(const CellGrid& grid) {
   const Search<Dim> search(grid, criterion_);
   const std::span<const Index> order = grid.order();
   const std::size_t n = grid.particle_count();
+
   forward_count_.resize(n);
   reverse_count_.assign(n, 0);
   offsets_.resize(n + 1);
-  find_wide(search, n);
+
+  // Wide particles (symmetric mode only), in cell order so the list is deterministic.
+  // The box tests run in parallel into one flag per particle; the flags are then collected
+  // in order (a byte scan, far cheaper than the tests).
+  wide_.clear();
+  if (criterion_ == NeighborCriterion::kSymmetric) {
+    is_wide_.resize(n);
+#pragma omp parallel for schedule(static) if (n >= kMinParallel)
+    for (std::size_t k = 0; k < n; ++k) is_wide_[k] = search.wide(k) ? 1 : 0;
+    for (std::size_t k = 0; k < n; ++k)
+      if (is_wide_[k]) wide_.push_back(static_cast<Index>(k));
+  }
+  const std::size_t wide_count = wide_.size();
+
   // Reverse counts first (few wide particles), so that every row's length is known as soon
   // as its own scan is done.
-  count_reverse(search, order);
-  scan_forward(search, order, n);
-  place_forward(n);
-  fill_reverse(search, order);
-  sort_rows(n);
-}
-
-// Wide particles (symmetric mode only), in cell order so the list is deterministic. The box
-// tests run in parallel into one flag per particle; the flags are then collected in order (a
-// byte scan, far cheaper than the tests).
-template <class S>
-void NeighborList::find_wide(const S& search, std::size_t n) {
-  wide_.clear();
-  if (criterion_ != NeighborCriterion::kSymmetric) return;
-  is_wide_.resize(n);
-#pragma omp parallel for schedule(static) if (n >= kMinParallel)
-  for (std::size_t k = 0; k < n; ++k) is_wide_[k] = search.wide(k) ? 1 : 0;
-  for (std::size_t k = 0; k < n; ++k)
-    if (is_wide_[k]) wide_.push_back(static_cast<Index>(k));
-}
-
-template <class S>
-void NeighborList::count_reverse(const S& search, std::span<const Index> order) {
-#pragma omp parallel for schedule(dynamic, 16) if (order.size() >= kMinParallel)
-  for (std::size_t w = 0; w < wide_.size(); ++w) {
+#pragma omp parallel for schedule(dynamic, 16) if (n >= kMinParallel)
+  for (std::size_t w = 0; w < wide_count; ++w) {
     search.for_each_reverse(wide_[w], [&](std::size_t m) {
       Index& slot = reverse_count_[order[m]];
 #pragma omp atomic
       ++slot;
     });
   }
-}
 
-// Forward scans, one pass: rows in chunks of kChunkRows in particle order, each scanned into a
-// buffer of its own by whichever thread is free; chunk_start_ gets each chunk's place in the
-// CSR from the totals of those before it. One pass instead of a counting and a filling pass
-// halves the distance tests; the result does not depend on the thread count because every
-// chunk lands at the same place whoever scanned it.
-template <class S>
-void NeighborList::scan_forward(const S& search, std::span<const Index> order, std::size_t n) {
+  // Forward scans, one pass: rows in chunks of kChunkRows in particle order, each scanned into
+  // a buffer of its own by whichever thread is free; then every chunk's place in the CSR follows
+  // from the totals of those before it, and the chunks are copied there side by side. One pass
+  // instead of a counting and a filling pass halves the distance tests; the result does not
+  // depend on the thread count because every chunk lands at the same place whoever scanned it.
   position_.resize(n);
 #pragma omp parallel for schedule(static) if (n >= kMinParallel)
   for (std::size_t k = 0; k < n; ++k) position_[order[k]] = static_cast<Index>(k);
@@ -272,12 +260,6 @@ void NeighborList::scan_forward(const S& search, std::span<const Index> order, s
   }
   chunk_start_[0] = 0;
   for (std::size_t c = 0; c < chunks; ++c) chunk_start_[c + 1] += chunk_start_[c];
-}
-
-// The chunks' forward entries copied into the CSR side by side; each row leaves room after
-// them for its reverse entries.
-void NeighborList::place_forward(std::size_t n) {
-  const std::size_t chunks = chunk_start_.size() - 1;
   const std::size_t total = chunk_start_[chunks];
   // Grow with some headroom so that a slowly rising pair count does not reallocate every
   // step; the storage never shrinks (entry_count() is offsets().back()).
@@ -299,15 +281,12 @@ void NeighborList::place_forward(std::size_t n) {
   }
   offsets_[n] = total;
   max_neighbors_ = widest;
-}
 
-// Reverse entries take the slots after each row's forward entries, in whatever order the
-// threads reach them (counting the per-particle counter back down to zero), which sort_rows
-// makes irrelevant.
-template <class S>
-void NeighborList::fill_reverse(const S& search, std::span<const Index> order) {
-#pragma omp parallel for schedule(dynamic, 16) if (order.size() >= kMinParallel)
-  for (std::size_t w = 0; w < wide_.size(); ++w) {
+  // Reverse entries take the slots after each row's forward entries, in whatever order the
+  // threads reach them (counting the per-particle counter back down to zero), which the sort
+  // below makes irrelevant.
+#pragma omp parallel for schedule(dynamic, 16) if (n >= kMinParallel)
+  for (std::size_t w = 0; w < wide_count; ++w) {
     const Index j = order[wide_[w]];
     search.for_each_reverse(wide_[w], [&](std::size_t m) {
       const Index i = order[m];
@@ -318,14 +297,12 @@ void NeighborList::fill_reverse(const S& search, std::span<const Index> order) {
       indices_[offsets_[i] + forward_count_[i] + slot] = j;
     });
   }
-}
 
-// Ascending order makes the lists independent of the thread count and scan order, and gives
-// the solver monotone memory access over j. The forward entries are sorted already; only the
-// rows with reverse entries (of the few wide particles) are sorted again. The reverse entries
-// were found from the wide particles' side, so wide_ lists the rows that may have some only
-// indirectly; the test on the row's length finds them exactly.
-void NeighborList::sort_rows(std::size_t n) {
+  // Ascending order makes the lists independent of the thread count and scan order, and
+  // gives the solver monotone memory access over j. The forward entries are sorted already;
+  // only the rows with reverse entries (of the few wide particles) are sorted again. The
+  // reverse entries were found from the wide particles' side, so wide_ lists the rows that
+  // may have some only indirectly; the test on the row's length finds them exactly.
 #pragma omp parallel for schedule(static) if (n >= kMinParallel)
   for (std::size_t i = 0; i < n; ++i)
     if (offsets_[i + 1] - offsets_[i] > forward_count_[i])

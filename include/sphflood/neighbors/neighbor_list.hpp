@@ -80,13 +80,6 @@ class NeighborList {
  private:
   template <int Dim>
   void build_impl(const CellGrid& grid);
-  // The build's steps, in order (neighbor_list.cpp; S is that file's search over the grid).
-  template <class S> void find_wide(const S& search, std::size_t n);
-  template <class S> void count_reverse(const S& search, std::span<const Index> order);
-  template <class S> void scan_forward(const S& search, std::span<const Index> order, std::size_t n);
-  void place_forward(std::size_t n);
-  template <class S> void fill_reverse(const S& search, std::span<const Index> order);
-  void sort_rows(std::size_t n);
 
   NeighborCriterion criterion_ = NeighborCriterion::kSymmetric;
   std::size_t max_neighbors_ = 0;
