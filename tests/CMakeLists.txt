@@ -9,13 +9,19 @@ set(SPHFLOOD_TEST_TMP ${CMAKE_BINARY_DIR}/test_tmp)
 file(MAKE_DIRECTORY ${SPHFLOOD_TEST_TMP})
 set(SPHFLOOD_TEST_ENV "TMPDIR=${SPHFLOOD_TEST_TMP}")
 
+# The shared fixtures (tests/support/, included as "support/<name>.hpp"): particle lattices,
+# scratch folders, scene files, synthetic rasters and their read-back, the CLI runner. Header-only:
+# the CLI runner needs each target's SPHFLOOD_EXE, and sphflood_core tests must not link GDAL.
+add_library(sphflood_test_support INTERFACE)
+target_include_directories(sphflood_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+
 function(sphflood_unit_test name)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${name}/*.cpp)
   if(NOT sources)
     return()
   endif()
   add_executable(test_${name} ${sources})
-  target_link_libraries(test_${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_link_libraries(test_${name} PRIVATE ${ARGN} sphflood_test_support GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_${name} PRIVATE
     SPHFLOOD_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     SPHFLOOD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
@@ -47,7 +53,7 @@ add_dependencies(test_refine sphflood)
 file(GLOB validation_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/validation/*.cpp)
 if(validation_sources)
   add_executable(test_validation ${validation_sources})
-  target_link_libraries(test_validation PRIVATE sphflood_core GTest::gtest GTest::gtest_main)
+  target_link_libraries(test_validation PRIVATE sphflood_core sphflood_test_support GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_validation PRIVATE SPHFLOOD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   gtest_discover_tests(test_validation PROPERTIES LABELS validation ENVIRONMENT ${SPHFLOOD_TEST_ENV} DISCOVERY_TIMEOUT 60)
 endif()
@@ -84,7 +90,7 @@ set_tests_properties(QgisOpensProject PROPERTIES LABELS qgis ENVIRONMENT ${SPHFL
 file(GLOB stress_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stress/*.cpp)
 if(stress_sources)
   add_executable(test_stress ${stress_sources})
-  target_link_libraries(test_stress PRIVATE sphflood_io GTest::gtest GTest::gtest_main)
+  target_link_libraries(test_stress PRIVATE sphflood_io sphflood_test_support GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_stress PRIVATE
     SPHFLOOD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
     SPHFLOOD_EXE="$<TARGET_FILE:sphflood>")
@@ -95,7 +101,7 @@ endif()
 # `mpirun -np 2 sphflood ensemble` against the serial ensemble (label `mpi`): only in MPI builds.
 if(SPHFLOOD_WITH_MPI AND SPHFLOOD_MPIEXEC)
   add_executable(test_mpi mpi/ensemble_mpi_test.cpp)
-  target_link_libraries(test_mpi PRIVATE sphflood_io GTest::gtest GTest::gtest_main)
+  target_link_libraries(test_mpi PRIVATE sphflood_io sphflood_test_support GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_mpi PRIVATE SPHFLOOD_EXE="$<TARGET_FILE:sphflood>" SPHFLOOD_MPIEXEC="${SPHFLOOD_MPIEXEC}")
   add_dependencies(test_mpi sphflood)
   gtest_discover_tests(test_mpi PROPERTIES LABELS mpi ENVIRONMENT ${SPHFLOOD_TEST_ENV} DISCOVERY_TIMEOUT 60)

@@ -6,8 +6,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "../unit/cli/cli_run.hpp"
-#include "../unit/ensemble/ensemble_scene.hpp"
+#include "support/cli_runner.hpp"
+#include "support/raster_readback.hpp"
+#include "support/temp_dirs.hpp"
+#include "support/valley_scene.hpp"
 
 namespace {
 

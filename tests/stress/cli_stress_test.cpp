@@ -11,22 +11,23 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
-#include "../unit/cli/cli_run.hpp"
-#include "../unit/io/test_rasters.hpp"
+#include "support/cli_runner.hpp"
+#include "support/raster_files.hpp"
+#include "support/raster_readback.hpp"
+#include "support/temp_dirs.hpp"
+#include "support/valley_scene.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-using sphflood::testing::fresh_dir;
-using sphflood::testing::RasterSpec;
-using sphflood::testing::write_raster;
+using namespace sphflood::testing;
 
-using Result = sphflood::testing::CliResult;
-using Raster = sphflood::testing::RasterData;
+using Result = CliResult;
+using Raster = RasterData;
 // Under `timeout`, so that a hang fails the test instead of the suite.
-Result run(const std::string& args, int timeout_s = 120) { return sphflood::testing::run_cli(args, timeout_s); }
-Raster read(const fs::path& path) { return sphflood::testing::read_raster(path); }
-nlohmann::json summary(const fs::path& out) { return sphflood::testing::read_summary(out); }
+Result run(const std::string& args, int timeout_s = 120) { return run_cli(args, timeout_s); }
+Raster read(const fs::path& path) { return read_raster(path); }
+nlohmann::json summary(const fs::path& out) { return read_summary(out); }
 
 // Every GeoTIFF in `out` holds finite values only (nodata is -9999, never NaN or inf).
 void expect_finite_rasters(const fs::path& out, std::size_t& count) {
@@ -41,25 +42,17 @@ void expect_finite_rasters(const fs::path& out, std::size_t& count) {
   }
 }
 
-// The valley of tests/unit/cli/run_test.cpp: 5 m cells falling to the east with parabolic
-// sides, a reservoir filled to 100.5 m behind a dam at x = 500150 m, a source in it.
+// The valley of support/valley_scene.hpp with nodata allowed: 5 m cells falling to the east with
+// parabolic sides, a reservoir filled to 100.5 m behind a dam at x = 500150 m, a source in it.
 constexpr int kWidth = 80, kHeight = 40;
-double valley(int c, int r) {
-  const double x = (c + 0.5) * 5.0, y = 200.0 - (r + 0.5) * 5.0;
-  return 100.0 - 0.01 * x + 0.002 * (y - 100.0) * (y - 100.0);
-}
 
 std::string base(const fs::path& dem, const std::string& duration, const std::string& every) {
-  return "--dem " + dem.string() +
-         " --water-level 100.5 --water-seed 500100,4400100 --dam 500150,4400000,500150,4400200"
+  return "--dem " + dem.string() + kValleyReservoirFlags +
          " --source 500120,4400100,20,2 --duration " + duration + " --output-every " + every + " --quiet";
 }
 
-RasterSpec valley_spec() {
-  RasterSpec spec;
-  spec.width = kWidth;
-  spec.height = kHeight;
-  spec.gt = {500000.0, 5.0, 0.0, 4400200.0, 0.0, -5.0};
+RasterSpec valley_with_nodata() {
+  RasterSpec spec = valley_spec();
   spec.has_nodata = true;
   return spec;
 }
@@ -83,12 +76,12 @@ Bad bad_cell(int c, int r) {
 TEST(StressCli, DemWithNanAndInfinityCellsRunsAsNodata) {
   const fs::path dir = fresh_dir("stress_nan_dem"), out = dir / "out";
   std::size_t bad = 0;
-  write_raster(dir / "dem.tif", valley_spec(), [&](int c, int r) {
+  write_raster(dir / "dem.tif", valley_with_nodata(), [&](int c, int r) {
     switch (bad_cell(c, r)) {
       case Bad::kNaN: return ++bad, std::numeric_limits<double>::quiet_NaN();
       case Bad::kPosInf: return ++bad, std::numeric_limits<double>::infinity();
       case Bad::kNegInf: return ++bad, -std::numeric_limits<double>::infinity();
-      default: return valley(c, r);
+      default: return valley_elevation(c, r);
     }
   });
   ASSERT_GT(bad, 20u);
@@ -129,7 +122,7 @@ TEST(StressCli, DemWithNanAndInfinityCellsRunsAsNodata) {
 
 TEST(StressCli, CflFiveStopsWithADiagnosis) {
   const fs::path dir = fresh_dir("stress_cfl5"), out = dir / "out";
-  write_raster(dir / "dem.tif", valley_spec(), valley);
+  write_raster(dir / "dem.tif", valley_with_nodata(), valley_elevation);
   const Result r = run(base(dir / "dem.tif", "40", "2") + " --set time.cfl=5 --out " + out.string());
   std::printf("CFL 5: exit %d, output:\n%s", r.code, r.output.c_str());
   ASSERT_NE(r.code, 124) << "timed out (hung)";

@@ -1,14 +1,12 @@
 // `sphflood bench` as a command: its JSON record is complete and consistent, bad input exits 2.
 // No timing is asserted (speed is reported by scripts/run_bench.sh, not tested).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+
+#include "support/cli_runner.hpp"
 
 namespace {
 
@@ -21,20 +19,8 @@ struct BenchRun {
 };
 
 BenchRun bench(const std::string& args) {
-  BenchRun r;
-  const fs::path err = fs::temp_directory_path() /
-                       (std::string("sphflood_bench_stderr_") +
-                        ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt");
-  const std::string cmd = "OMP_WAIT_POLICY=PASSIVE " + std::string(SPHFLOOD_EXE) + " bench " + args + " 2>" + err.string();
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buffer{};
-  while (pipe && fgets(buffer.data(), buffer.size(), pipe)) r.out += buffer.data();
-  const int status = pipe ? pclose(pipe) : -1;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err);
-  std::string line;
-  while (std::getline(in, line)) r.err += line + "\n";
-  return r;
+  const sphflood::testing::CliStreams s = sphflood::testing::run_cli_streams("bench " + args, "OMP_WAIT_POLICY=PASSIVE");
+  return {s.code, s.out, s.err};
 }
 
 // The fields every record has, and the checks that hold whatever the machine's speed.

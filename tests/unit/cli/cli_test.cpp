@@ -1,18 +1,17 @@
 // The sphflood executable as a user runs it: exit codes, messages, and nothing written on failure.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "../io/test_rasters.hpp"
+#include "support/cli_runner.hpp"
+#include "support/raster_files.hpp"
+#include "support/temp_dirs.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-using sphflood::testing::fresh_dir;
+using sphflood::testing::fresh_test_dir;
 using sphflood::testing::RasterSpec;
 using sphflood::testing::write_raster;
 
@@ -23,22 +22,8 @@ struct Result {
 };
 
 Result run(const std::string& args) {
-  Result r;
-  // One stderr file per test: ctest runs the tests of this file in parallel.
-  const fs::path err = fs::temp_directory_path() /
-                       (std::string("sphflood_cli_stderr_") +
-                        ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt");
-  const std::string cmd = std::string(SPHFLOOD_EXE) + " " + args + " 2>" + err.string();
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buffer{};
-  while (pipe && fgets(buffer.data(), buffer.size(), pipe)) r.out_only += buffer.data();
-  const int status = pipe ? pclose(pipe) : -1;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err);
-  std::string line;
-  r.output = r.out_only;
-  while (std::getline(in, line)) r.output += line + "\n";
-  return r;
+  const sphflood::testing::CliStreams s = sphflood::testing::run_cli_streams(args);
+  return {s.code, s.out + s.err, s.out};
 }
 
 bool nothing_written(const fs::path& out) { return !fs::exists(out) || fs::is_empty(out); }
@@ -46,7 +31,7 @@ bool nothing_written(const fs::path& out) { return !fs::exists(out) || fs::is_em
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fresh_dir(std::string("cli_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fresh_test_dir("cli_");
     out_ = dir_ / "out";
     RasterSpec spec;
     spec.width = 40;

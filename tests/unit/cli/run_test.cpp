@@ -15,21 +15,22 @@
 #include <set>
 #include <sstream>
 
-#include "../io/test_rasters.hpp"
-#include "cli_run.hpp"
+#include "support/cli_runner.hpp"
+#include "support/raster_files.hpp"
+#include "support/raster_readback.hpp"
+#include "support/temp_dirs.hpp"
+#include "support/valley_scene.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-using sphflood::testing::fresh_dir;
-using sphflood::testing::RasterSpec;
-using sphflood::testing::write_raster;
+using namespace sphflood::testing;
 
-using Result = sphflood::testing::CliResult;
-using Raster = sphflood::testing::RasterData;
-Result run(const std::string& args) { return sphflood::testing::run_cli(args); }
-Raster read(const fs::path& path) { return sphflood::testing::read_raster(path); }
-nlohmann::json summary(const fs::path& out) { return sphflood::testing::read_summary(out); }
+using Result = CliResult;
+using Raster = RasterData;
+Result run(const std::string& args) { return run_cli(args); }
+Raster read(const fs::path& path) { return read_raster(path); }
+nlohmann::json summary(const fs::path& out) { return read_summary(out); }
 
 // One variable of forecast.nc as GDAL's netCDF driver reads it: a band per time.
 struct NetcdfVariable {
@@ -64,26 +65,23 @@ NetcdfVariable read_netcdf(const fs::path& nc, const std::string& variable) {
   return v;
 }
 
-// A valley of 5 m cells falling to the east (x) with parabolic sides, a nodata block on the
-// floodplain; a reservoir filled to 100.5 m behind a dam across the valley at x = 500150 m.
+// The valley (support/valley_scene.hpp: 5 m cells falling to the east with parabolic sides) with
+// a nodata block on the floodplain; its reservoir filled to 100.5 m behind the dam at x = 500150 m.
 class Run : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fresh_dir(std::string("run_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fresh_test_dir("run_");
     out_ = dir_ / "out";
-    spec_.width = 80;
-    spec_.height = 40;
-    spec_.gt = {500000.0, 5.0, 0.0, 4400200.0, 0.0, -5.0};
+    spec_ = valley_spec();
     spec_.has_nodata = true;
     write_raster(dir_ / "dem.tif", spec_, [](int c, int r) {
       const double x = (c + 0.5) * 5.0, y = 200.0 - (r + 0.5) * 5.0;
       if (x > 300.0 && x < 320.0 && y > 90.0 && y < 110.0) return -9999.0;  // a building
-      return 100.0 - 0.01 * x + 0.002 * (y - 100.0) * (y - 100.0);
+      return valley_elevation(c, r);
     });
   }
   std::string base(const std::string& duration = "40", const std::string& every = "20") const {
-    return "--dem " + (dir_ / "dem.tif").string() +
-           " --water-level 100.5 --water-seed 500100,4400100 --dam 500150,4400000,500150,4400200"
+    return "--dem " + (dir_ / "dem.tif").string() + kValleyReservoirFlags +
            " --source 500120,4400100,20,2 --duration " + duration + " --output-every " + every +
            " --gauge G1,500250,4400100 --quiet";
   }
@@ -537,7 +535,7 @@ class River : public ::testing::Test {
  protected:
   static constexpr double kNormalDepth = 0.639230;
   void SetUp() override {
-    dir_ = fresh_dir(std::string("river_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fresh_test_dir("river_");
     RasterSpec spec;
     spec.width = 60;
     spec.height = 14;

@@ -10,18 +10,19 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "../io/test_rasters.hpp"
-#include "cli_run.hpp"
+#include "support/cli_runner.hpp"
+#include "support/raster_files.hpp"
+#include "support/raster_readback.hpp"
+#include "support/temp_dirs.hpp"
+#include "support/valley_scene.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-using sphflood::testing::fresh_dir;
-using sphflood::testing::RasterSpec;
-using sphflood::testing::write_raster;
+using namespace sphflood::testing;
 
-using Result = sphflood::testing::CliResult;
-Result run(const std::string& args) { return sphflood::testing::run_cli(args); }
+using Result = CliResult;
+Result run(const std::string& args) { return run_cli(args); }
 
 std::string band_description(const fs::path& tif) {
   GDALAllRegister();
@@ -32,21 +33,14 @@ std::string band_description(const fs::path& tif) {
   return d;
 }
 
-// The valley of run_test.cpp (5 m cells falling east, a reservoir behind a dam at x = 500150 m)
-// with a spill of half-life 20 s forming "product" (yield 0.5, conservative), and a second,
-// continuous source of product in the reservoir.
+// The valley of support/valley_scene.hpp (5 m cells falling east, a reservoir behind a dam at
+// x = 500150 m) with a spill of half-life 20 s forming "product" (yield 0.5, conservative), and a
+// second, continuous source of product in the reservoir.
 class SpeciesRun : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fresh_dir(std::string("species_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    RasterSpec spec;
-    spec.width = 80;
-    spec.height = 40;
-    spec.gt = {500000.0, 5.0, 0.0, 4400200.0, 0.0, -5.0};
-    write_raster(dir_ / "dem.tif", spec, [](int c, int r) {
-      const double x = (c + 0.5) * 5.0, y = 200.0 - (r + 0.5) * 5.0;
-      return 100.0 - 0.01 * x + 0.002 * (y - 100.0) * (y - 100.0);
-    });
+    dir_ = fresh_test_dir("species_");
+    write_valley_dem(dir_);
     std::ofstream(dir_ / "scene.toml") << R"(
 [[pollutant]]
 name = "spill"
@@ -83,8 +77,7 @@ thresholds = {product = 0.005}
   }
   std::string args(const fs::path& out) const {
     return "--scene " + (dir_ / "scene.toml").string() + " --dem " + (dir_ / "dem.tif").string() +
-           " --water-level 100.5 --water-seed 500100,4400100 --dam 500150,4400000,500150,4400200"
-           " --duration 40 --output-every 20 --gauge G1,500250,4400100 --quiet --out " + out.string();
+           kValleyReservoirFlags + " --duration 40 --output-every 20 --gauge G1,500250,4400100 --quiet --out " + out.string();
   }
   fs::path dir_;
 };

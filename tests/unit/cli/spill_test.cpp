@@ -6,8 +6,10 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "../io/test_rasters.hpp"
-#include "cli_run.hpp"
+#include "support/cli_runner.hpp"
+#include "support/raster_files.hpp"
+#include "support/raster_readback.hpp"
+#include "support/temp_dirs.hpp"
 
 namespace {
 
@@ -23,8 +25,7 @@ constexpr double kRoundOff = 1e-12;
 class Spill : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = sphflood::testing::fresh_dir(std::string("spill_") +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = sphflood::testing::fresh_test_dir("spill_");
     // 40 x 20 cells of 2 m from (500000, 4399960): a plane falling 5 % towards +x (east).
     sphflood::testing::RasterSpec spec;
     spec.width = 40;

@@ -1,18 +1,15 @@
 // `sphflood verify` as a user runs it: one cheap case at the quick level, its JSON and CSV,
 // the exit codes for a passed run and for bad input.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 #include <vector>
 
-#include "../io/test_rasters.hpp"
+#include "support/cli_runner.hpp"
+#include "support/temp_dirs.hpp"
 
 namespace {
 
@@ -24,21 +21,8 @@ struct VerifyRun {
 };
 
 VerifyRun run_verify(const std::string& args) {
-  const fs::path err = fs::temp_directory_path() /
-                       (std::string("sphflood_verify_stderr_") +
-                        ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt");
-  const std::string cmd = std::string(SPHFLOOD_EXE) + " verify " + args + " 2>" + err.string();
-  VerifyRun r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buffer{};
-  while (pipe && fgets(buffer.data(), buffer.size(), pipe)) r.output += buffer.data();
-  const int status = pipe ? pclose(pipe) : -1;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err);
-  std::stringstream s;
-  s << in.rdbuf();
-  r.output += s.str();
-  return r;
+  const sphflood::testing::CliStreams s = sphflood::testing::run_cli_streams("verify " + args);
+  return {s.code, s.out + s.err};
 }
 
 std::vector<std::vector<std::string>> read_csv(const fs::path& path) {

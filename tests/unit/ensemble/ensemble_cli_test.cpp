@@ -9,8 +9,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "../cli/cli_run.hpp"
-#include "ensemble_scene.hpp"
+#include "support/cli_runner.hpp"
+#include "support/raster_readback.hpp"
+#include "support/temp_dirs.hpp"
+#include "support/valley_scene.hpp"
 
 namespace {
 

@@ -11,9 +11,11 @@
 #include <cstdio>
 #include <fstream>
 
-#include "../io/test_rasters.hpp"
 #include "exact_probability.hpp"
 #include "sphflood/ensemble/member_runner.hpp"
+#include "support/cli_runner.hpp"
+#include "support/raster_files.hpp"
+#include "support/temp_dirs.hpp"
 
 namespace {
 

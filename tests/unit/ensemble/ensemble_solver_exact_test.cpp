@@ -10,8 +10,10 @@
 #include <fstream>
 #include <numbers>
 
-#include "../cli/cli_run.hpp"
-#include "../io/test_rasters.hpp"
+#include "support/cli_runner.hpp"
+#include "support/raster_files.hpp"
+#include "support/raster_readback.hpp"
+#include "support/temp_dirs.hpp"
 
 namespace {
 

@@ -20,10 +20,12 @@
 #include <string>
 #include <vector>
 
-#include "../io/test_rasters.hpp"
 #include "exact_probability.hpp"
 #include "sphflood/ensemble/member_runner.hpp"
 #include "sphflood/verify/disc_source_2d.hpp"
+#include "support/cli_runner.hpp"
+#include "support/raster_files.hpp"
+#include "support/temp_dirs.hpp"
 
 namespace {
 

@@ -1,6 +1,6 @@
 // Helpers of the ensemble tests that compare probability maps from whole `sphflood ensemble` runs
-// with exact probabilities: the members' table, a map as doubles, binomial standard errors, the
-// maps of a subset of the members and the slope of an error against M.
+// with exact probabilities: the members' table, binomial standard errors, the maps of a subset of
+// the members (read back by support/raster_readback.hpp) and the slope of an error against M.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "../cli/cli_run.hpp"
 #include "sphflood/ensemble/reduction.hpp"
+#include "support/raster_readback.hpp"
 
 namespace sphflood::testing {
 
@@ -37,15 +37,6 @@ inline std::vector<std::map<std::string, std::string>> read_members_csv(const st
     rows.push_back(row);
   }
   return rows;
-}
-
-// A raster's values as doubles with nodata read as 0 (a dry cell: probability and C zero).
-inline std::vector<double> values_or_zero(const std::filesystem::path& path) {
-  const RasterData r = read_raster(path);
-  std::vector<double> v(r.values.begin(), r.values.end());
-  for (double& x : v)
-    if (x == r.nodata) x = 0.0;
-  return v;
 }
 
 // The binomial standard error sqrt(p (1 - p) / M) of a share p estimated from M members.

@@ -8,11 +8,12 @@
 #include <numbers>
 #include <numeric>
 
-#include "../cli/cli_run.hpp"
-#include "../io/test_rasters.hpp"
 #include "sphflood/ensemble/member_runner.hpp"
 #include "sphflood/ensemble/reduction.hpp"
 #include "sphflood/ensemble/sampling.hpp"
+#include "support/raster_files.hpp"
+#include "support/raster_readback.hpp"
+#include "support/temp_dirs.hpp"
 
 namespace {
 

@@ -7,7 +7,8 @@
 
 #include "sphflood/core/error.hpp"
 #include "sphflood/io/dem_reader.hpp"
-#include "test_rasters.hpp"
+#include "support/raster_files.hpp"
+#include "support/temp_dirs.hpp"
 
 namespace {
 

@@ -9,35 +9,24 @@
 #include "sphflood/io/dem_reader.hpp"
 #include "sphflood/io/depth_reader.hpp"
 #include "sphflood/setup/seeding.hpp"
-#include "test_rasters.hpp"
+#include "support/input_errors.hpp"
+#include "support/raster_files.hpp"
+#include "support/temp_dirs.hpp"
 
 namespace {
 
 using namespace sphflood;
+using sphflood::testing::flat_test_dem;
 using sphflood::testing::fresh_dir;
+using sphflood::testing::input_error_of;
 using sphflood::testing::RasterSpec;
 using sphflood::testing::write_raster;
-
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-// The default test DEM: 20 x 10 cells of 10 m, upper-left (500000, 4400000), UTM 13N.
-terrain::Dem test_dem(const std::filesystem::path& dir) {
-  write_raster(dir / "dem.tif", RasterSpec{}, [](int, int) { return 100.0; });
-  return io::read_dem(dir / "dem.tif");
-}
 
 double depth_at(const setup::WaterGrid& w, int col, int row) { return w.depth[w.index(col, row)]; }
 
 TEST(DepthReader, SameGridRoundTripWithNodataAsDry) {
   const auto dir = fresh_dir("depth_same");
-  const terrain::Dem dem = test_dem(dir);
+  const terrain::Dem dem = flat_test_dem(dir);
   RasterSpec spec;
   spec.has_nodata = true;
   spec.nodata = -9999.0;
@@ -67,7 +56,7 @@ TEST(DepthReader, SameGridRoundTripWithNodataAsDry) {
 
 TEST(DepthReader, FinerRasterIsAveragedAndNodataCountsAsDry) {
   const auto dir = fresh_dir("depth_fine");
-  const terrain::Dem dem = test_dem(dir);
+  const terrain::Dem dem = flat_test_dem(dir);
   RasterSpec spec;
   spec.width = 40;
   spec.height = 20;
@@ -87,7 +76,7 @@ TEST(DepthReader, FinerRasterIsAveragedAndNodataCountsAsDry) {
 
 TEST(DepthReader, PartialCoverLeavesTheRestDry) {
   const auto dir = fresh_dir("depth_partial");
-  const terrain::Dem dem = test_dem(dir);
+  const terrain::Dem dem = flat_test_dem(dir);
   RasterSpec spec;
   spec.width = 5;
   spec.height = 4;
@@ -111,10 +100,10 @@ TEST(DepthReader, PartialCoverLeavesTheRestDry) {
 
 TEST(DepthReader, NegativeDepthNamesTheCell) {
   const auto dir = fresh_dir("depth_negative");
-  const terrain::Dem dem = test_dem(dir);
+  const terrain::Dem dem = flat_test_dem(dir);
   write_raster(dir / "neg.tif", RasterSpec{},
                [](int c, int r) { return (c == 6 && r == 3) ? -0.5 : 1.0; });
-  const std::string m = message_of([&] { io::read_initial_depth(dir / "neg.tif", dem.geo); });
+  const std::string m = input_error_of([&] { io::read_initial_depth(dir / "neg.tif", dem.geo); });
   EXPECT_NE(m.find("-0.5"), std::string::npos) << m;
   EXPECT_NE(m.find("col 6, row 3"), std::string::npos) << m;
   EXPECT_NE(m.find("x = 500065, y = 4399965"), std::string::npos) << m;
@@ -123,23 +112,23 @@ TEST(DepthReader, NegativeDepthNamesTheCell) {
 
 TEST(DepthReader, Refusals) {
   const auto dir = fresh_dir("depth_refusals");
-  const terrain::Dem dem = test_dem(dir);
-  std::string m = message_of([&] { io::read_initial_depth(dir / "missing.tif", dem.geo); });
+  const terrain::Dem dem = flat_test_dem(dir);
+  std::string m = input_error_of([&] { io::read_initial_depth(dir / "missing.tif", dem.geo); });
   EXPECT_NE(m.find("does not exist"), std::string::npos) << m;
-  m = message_of([&] { io::read_initial_depth(dir, dem.geo); });
+  m = input_error_of([&] { io::read_initial_depth(dir, dem.geo); });
   EXPECT_NE(m.find("directory"), std::string::npos) << m;
   { std::ofstream(dir / "empty.tif"); }
-  m = message_of([&] { io::read_initial_depth(dir / "empty.tif", dem.geo); });
+  m = input_error_of([&] { io::read_initial_depth(dir / "empty.tif", dem.geo); });
   EXPECT_NE(m.find("empty"), std::string::npos) << m;
   { std::ofstream(dir / "text.tif") << "not a raster\n"; }
-  m = message_of([&] { io::read_initial_depth(dir / "text.tif", dem.geo); });
+  m = input_error_of([&] { io::read_initial_depth(dir / "text.tif", dem.geo); });
   EXPECT_NE(m.find("not a raster GDAL can read"), std::string::npos) << m;
 
   // No overlap: a raster 10 km east of the DEM.
   RasterSpec far;
   far.gt = {510000.0, 10.0, 0.0, 4400000.0, 0.0, -10.0};
   write_raster(dir / "far.tif", far, [](int, int) { return 1.0; });
-  m = message_of([&] { io::read_initial_depth(dir / "far.tif", dem.geo); });
+  m = input_error_of([&] { io::read_initial_depth(dir / "far.tif", dem.geo); });
   EXPECT_NE(m.find("does not overlap"), std::string::npos) << m;
   EXPECT_NE(m.find("510000"), std::string::npos) << m;
 
@@ -147,7 +136,7 @@ TEST(DepthReader, Refusals) {
   RasterSpec other;
   other.epsg = 32614;
   write_raster(dir / "crs.tif", other, [](int, int) { return 1.0; });
-  m = message_of([&] { io::read_initial_depth(dir / "crs.tif", dem.geo); });
+  m = input_error_of([&] { io::read_initial_depth(dir / "crs.tif", dem.geo); });
   EXPECT_NE(m.find("zone 14N"), std::string::npos) << m;
   EXPECT_NE(m.find("gdalwarp -t_srs EPSG:32613"), std::string::npos) << m;
 
@@ -155,13 +144,13 @@ TEST(DepthReader, Refusals) {
   RasterSpec rotated;
   rotated.gt = {500000.0, 10.0, 2.0, 4400000.0, 1.0, -10.0};
   write_raster(dir / "rot.tif", rotated, [](int, int) { return 1.0; });
-  m = message_of([&] { io::read_initial_depth(dir / "rot.tif", dem.geo); });
+  m = input_error_of([&] { io::read_initial_depth(dir / "rot.tif", dem.geo); });
   EXPECT_NE(m.find("rotated"), std::string::npos) << m;
 
   // Infinite depth is not nodata.
   write_raster(dir / "inf.tif", RasterSpec{},
                [](int c, int r) { return (c == 1 && r == 1) ? INFINITY : 1.0; });
-  m = message_of([&] { io::read_initial_depth(dir / "inf.tif", dem.geo); });
+  m = input_error_of([&] { io::read_initial_depth(dir / "inf.tif", dem.geo); });
   EXPECT_NE(m.find("col 1, row 1"), std::string::npos) << m;
 }
 

@@ -9,7 +9,7 @@
 
 #include "sphflood/core/error.hpp"
 #include "sphflood/io/particle_snapshot.hpp"
-#include "test_rasters.hpp"
+#include "support/temp_dirs.hpp"
 
 namespace {
 

@@ -9,7 +9,7 @@
 #include "sphflood/core/utc_time.hpp"
 #include "sphflood/io/qgis_project.hpp"
 #include "sphflood/io/raster_writer.hpp"
-#include "test_rasters.hpp"
+#include "support/temp_dirs.hpp"
 
 namespace {
 

@@ -13,7 +13,8 @@
 #include "../../../src/io/bitmap_font.hpp"
 #include "sphflood/core/error.hpp"
 #include "sphflood/io/quicklook.hpp"
-#include "test_rasters.hpp"
+#include "support/raster_files.hpp"
+#include "support/temp_dirs.hpp"
 
 namespace {
 

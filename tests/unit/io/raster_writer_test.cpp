@@ -10,7 +10,8 @@
 #include "sphflood/io/dem_reader.hpp"
 #include "sphflood/io/grid_interpolator.hpp"
 #include "sphflood/io/raster_writer.hpp"
-#include "test_rasters.hpp"
+#include "support/raster_files.hpp"
+#include "support/temp_dirs.hpp"
 
 namespace {
 

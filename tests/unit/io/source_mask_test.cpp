@@ -7,29 +7,18 @@
 #include "sphflood/core/error.hpp"
 #include "sphflood/io/dem_reader.hpp"
 #include "sphflood/io/source_mask.hpp"
-#include "test_rasters.hpp"
+#include "support/input_errors.hpp"
+#include "support/raster_files.hpp"
+#include "support/temp_dirs.hpp"
 
 namespace {
 
 using namespace sphflood;
+using sphflood::testing::flat_test_dem;
 using sphflood::testing::fresh_dir;
+using sphflood::testing::input_error_of;
 using sphflood::testing::RasterSpec;
 using sphflood::testing::write_raster;
-
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-// The default test DEM: 20 x 10 cells of 10 m, upper-left (500000, 4400000), UTM 13N.
-terrain::Dem test_dem(const std::filesystem::path& dir) {
-  write_raster(dir / "dem.tif", RasterSpec{}, [](int, int) { return 100.0; });
-  return io::read_dem(dir / "dem.tif");
-}
 
 bool flagged(const transport::MaskGrid& m, int col, int row) {  // DEM (col, row), row 0 north
   return m.inside[static_cast<std::size_t>(m.ny - 1 - row) * m.nx + col] != 0;
@@ -37,7 +26,7 @@ bool flagged(const transport::MaskGrid& m, int col, int row) {  // DEM (col, row
 
 TEST(SourceMask, SameGridKeepsCellsAndNodataIsOutside) {
   const auto dir = fresh_dir("mask_same");
-  const terrain::Dem dem = test_dem(dir);
+  const terrain::Dem dem = flat_test_dem(dir);
   RasterSpec spec;
   spec.type = GDT_Byte;
   spec.has_nodata = true;
@@ -66,7 +55,7 @@ TEST(SourceMask, SameGridKeepsCellsAndNodataIsOutside) {
 
 TEST(SourceMask, CoarserOffsetGridIsResampledByNearest) {
   const auto dir = fresh_dir("mask_coarse");
-  const terrain::Dem dem = test_dem(dir);
+  const terrain::Dem dem = flat_test_dem(dir);
   RasterSpec spec;
   spec.width = 6;
   spec.height = 4;
@@ -90,7 +79,7 @@ TEST(SourceMask, CoarserOffsetGridIsResampledByNearest) {
 
 TEST(SourceMask, GeographicMaskIsReprojectedOntoTheDem) {
   const auto dir = fresh_dir("mask_geographic");
-  const terrain::Dem dem = test_dem(dir);
+  const terrain::Dem dem = flat_test_dem(dir);
   RasterSpec spec;
   spec.epsg = 4326;
   spec.width = 40;
@@ -107,20 +96,20 @@ TEST(SourceMask, GeographicMaskIsReprojectedOntoTheDem) {
 
 TEST(SourceMask, RefusalsNameTheFileAndTheProblem) {
   const auto dir = fresh_dir("mask_refusals");
-  const terrain::Dem dem = test_dem(dir);
-  std::string message = message_of([&] { io::read_source_mask(dir / "missing.tif", dem.geo); });
+  const terrain::Dem dem = flat_test_dem(dir);
+  std::string message = input_error_of([&] { io::read_source_mask(dir / "missing.tif", dem.geo); });
   EXPECT_NE(message.find("missing.tif"), std::string::npos) << message;
   EXPECT_NE(message.find("does not exist"), std::string::npos) << message;
 
   RasterSpec far;
   far.gt = {600000.0, 10.0, 0.0, 4400000.0, 0.0, -10.0};
   write_raster(dir / "far.tif", far, [](int, int) { return 1.0; });
-  message = message_of([&] { io::read_source_mask(dir / "far.tif", dem.geo); });
+  message = input_error_of([&] { io::read_source_mask(dir / "far.tif", dem.geo); });
   EXPECT_NE(message.find("far.tif"), std::string::npos) << message;
   EXPECT_NE(message.find("does not overlap the DEM"), std::string::npos) << message;
 
   write_raster(dir / "zeros.tif", RasterSpec{}, [](int, int) { return 0.0; });
-  message = message_of([&] { io::read_source_mask(dir / "zeros.tif", dem.geo); });
+  message = input_error_of([&] { io::read_source_mask(dir / "zeros.tif", dem.geo); });
   EXPECT_NE(message.find("no cell > 0"), std::string::npos) << message;
 
   // An engineering (local) CRS has no transformation to UTM.
@@ -135,7 +124,7 @@ TEST(SourceMask, RefusalsNameTheFileAndTheProblem) {
         R"(LOCAL_CS["site grid",UNIT["metre",1],AXIS["Easting",EAST],AXIS["Northing",NORTH]])");
     GDALClose(ds);
   }
-  message = message_of([&] { io::read_source_mask(dir / "local_crs.tif", dem.geo); });
+  message = input_error_of([&] { io::read_source_mask(dir / "local_crs.tif", dem.geo); });
   EXPECT_NE(message.find("local_crs.tif"), std::string::npos) << message;
   EXPECT_NE(message.find("cannot be transformed"), std::string::npos) << message;
   EXPECT_NE(message.find("gdalwarp"), std::string::npos) << message;
@@ -148,13 +137,13 @@ TEST(SourceMask, RefusalsNameTheFileAndTheProblem) {
     ds->SetGeoTransform(gt);
     GDALClose(ds);
   }
-  message = message_of([&] { io::read_source_mask(dir / "two.tif", dem.geo); });
+  message = input_error_of([&] { io::read_source_mask(dir / "two.tif", dem.geo); });
   EXPECT_NE(message.find("2 bands"), std::string::npos) << message;
 }
 
 TEST(SourceMask, MaskWithoutCrsIsTakenInTheDemsAndResolvesToASource) {
   const auto dir = fresh_dir("mask_resolve");
-  const terrain::Dem dem = test_dem(dir);
+  const terrain::Dem dem = flat_test_dem(dir);
   RasterSpec spec;
   spec.epsg = 0;
   write_raster(dir / "plain.tif", spec, [](int c, int r) { return c == 7 && r == 8 ? 1.0 : 0.0; });

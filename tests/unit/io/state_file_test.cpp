@@ -10,7 +10,7 @@
 
 #include "sphflood/core/error.hpp"
 #include "sphflood/io/state_file.hpp"
-#include "test_rasters.hpp"
+#include "support/temp_dirs.hpp"
 
 namespace {
 

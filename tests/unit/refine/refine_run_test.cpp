@@ -7,38 +7,29 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "../cli/cli_run.hpp"
-#include "../io/test_rasters.hpp"
+#include "support/cli_runner.hpp"
+#include "support/temp_dirs.hpp"
+#include "support/valley_scene.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-using sphflood::testing::fresh_dir;
-using sphflood::testing::RasterSpec;
-using sphflood::testing::write_raster;
+using namespace sphflood::testing;
 
-using Result = sphflood::testing::CliResult;
-Result run(const std::string& args, const fs::path& log) { return sphflood::testing::run_cli(args, 0, log); }
+using Result = CliResult;
+Result run(const std::string& args, const fs::path& log) { return run_cli(args, 0, log); }
 
-// A dam break down a valley of 5 m cells (the valley of tests/unit/cli/run_test.cpp, without
-// its building): 100.5 m of water behind a dam at x = 500150 m that fails at t = 0.
+// A dam break down the valley of support/valley_scene.hpp (5 m cells; run_test.cpp adds a
+// building): 100.5 m of water behind a dam at x = 500150 m that fails at t = 0.
 class RefineRun : public ::testing::Test {
  protected:
   void SetUp() override {
     // One folder per test: ctest runs the tests of this file in parallel.
-    dir_ = fresh_dir(std::string("refine_run_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    RasterSpec spec;
-    spec.width = 80;
-    spec.height = 40;
-    spec.gt = {500000.0, 5.0, 0.0, 4400200.0, 0.0, -5.0};
-    write_raster(dir_ / "dem.tif", spec, [](int c, int r) {
-      const double x = (c + 0.5) * 5.0, y = 200.0 - (r + 0.5) * 5.0;
-      return 100.0 - 0.01 * x + 0.002 * (y - 100.0) * (y - 100.0);
-    });
+    dir_ = fresh_test_dir("refine_run_");
+    write_valley_dem(dir_);
   }
   std::string base(const std::string& times = "--duration 30 --output-every 10") const {
-    return "--dem " + (dir_ / "dem.tif").string() +
-           " --water-level 100.5 --water-seed 500100,4400100 --dam 500150,4400000,500150,4400200"
+    return "--dem " + (dir_ / "dem.tif").string() + kValleyReservoirFlags +
            " --source 500120,4400100,20,2 " + times + " --quiet"
            " --set output.particles=false --set output.quicklooks=false";
   }

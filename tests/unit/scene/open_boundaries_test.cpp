@@ -5,10 +5,11 @@
 #include <fstream>
 #include <functional>
 
-#include "scene_files.hpp"
 #include "sphflood/core/error.hpp"
 #include "sphflood/scene/open_boundaries.hpp"
 #include "sphflood/scene/scene.hpp"
+#include "support/input_errors.hpp"
+#include "support/scene_files.hpp"
 
 namespace {
 

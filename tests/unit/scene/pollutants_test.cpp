@@ -7,10 +7,11 @@
 #include <numbers>
 #include <sstream>
 
-#include "scene_files.hpp"
 #include "sphflood/scene/pollutants.hpp"
 #include "sphflood/scene/receptors.hpp"
 #include "sphflood/scene/sources.hpp"
+#include "support/input_errors.hpp"
+#include "support/scene_files.hpp"
 
 namespace {
 

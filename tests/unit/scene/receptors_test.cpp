@@ -4,8 +4,9 @@
 
 #include <cmath>
 
-#include "scene_files.hpp"
 #include "sphflood/scene/receptors.hpp"
+#include "support/input_errors.hpp"
+#include "support/scene_files.hpp"
 
 namespace {
 

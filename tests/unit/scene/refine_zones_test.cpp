@@ -1,8 +1,9 @@
 // [[refine_zone]] tables: what they read, what they refuse, and that the record reads back.
 #include <gtest/gtest.h>
 
-#include "scene_files.hpp"
 #include "sphflood/scene/refine_zones.hpp"
+#include "support/input_errors.hpp"
+#include "support/scene_files.hpp"
 
 namespace {
 

@@ -6,9 +6,10 @@
 #include <sstream>
 #include <toml++/toml.h>
 
-#include "scene_files.hpp"
 #include "sphflood/core/error.hpp"
 #include "sphflood/scene/scene.hpp"
+#include "support/input_errors.hpp"
+#include "support/scene_files.hpp"
 
 namespace {
 

@@ -7,10 +7,11 @@
 #include <functional>
 #include <sstream>
 
-#include "scene_files.hpp"
 #include "sphflood/core/error.hpp"
 #include "sphflood/scene/scene.hpp"
 #include "sphflood/scene/sources.hpp"
+#include "support/input_errors.hpp"
+#include "support/scene_files.hpp"
 
 namespace {
 

@@ -1,13 +1,10 @@
-// Helpers for the scene tests: scene files written into a folder of their own, and the message of
-// the InputError a call throws.
+// Scene files written for a test into a folder of its own (no GDAL here: the scene tests link
+// sphflood_core only; support/valley_scene.hpp writes a scene together with its DEM).
 #pragma once
 
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <string>
-
-#include "sphflood/core/error.hpp"
 
 namespace sphflood::testing {
 
@@ -20,16 +17,6 @@ inline std::filesystem::path write_scene_file(const std::string& folder, const s
   const std::filesystem::path p = dir / name;
   std::ofstream(p) << body;
   return p;
-}
-
-// The message of the InputError `f` throws; "" when it throws none.
-inline std::string input_error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace sphflood::testing

@@ -1,4 +1,6 @@
-// Helpers for io tests: synthetic rasters written with GDAL into a per-test temporary folder.
+// Synthetic rasters written with GDAL: a GeoTIFF (or any driver) whose cell (col, row) holds a
+// formula, with its size, geotransform, CRS, data type and nodata given by a RasterSpec; the
+// default flat DEM read back as the run reads it.
 #pragma once
 
 #include <gdal_priv.h>
@@ -11,14 +13,9 @@
 #include <string>
 #include <vector>
 
-namespace sphflood::testing {
+#include "sphflood/io/dem_reader.hpp"
 
-inline std::filesystem::path fresh_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("sphflood_test_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+namespace sphflood::testing {
 
 struct RasterSpec {
   int width = 20, height = 10;
@@ -55,6 +52,13 @@ inline void write_raster(const std::filesystem::path& path, const RasterSpec& sp
                        spec.height, GDT_Float64, 0, 0);
   GDALClose(ds);
   if (written != CE_None) throw std::runtime_error("test raster not written: " + path.string());
+}
+
+// The default test DEM: 20 x 10 cells of 10 m, upper-left (500000, 4400000), UTM 13N, flat at
+// 100 m, written to <dir>/dem.tif and read by io::read_dem.
+inline terrain::Dem flat_test_dem(const std::filesystem::path& dir) {
+  write_raster(dir / "dem.tif", RasterSpec{}, [](int, int) { return 100.0; });
+  return io::read_dem(dir / "dem.tif");
 }
 
 }  // namespace sphflood::testing
