@@ -11,8 +11,8 @@
 #include "sphflood/boundaries/dem_walls.hpp"
 #include "sphflood/boundaries/virtual_walls.hpp"
 #include "sphflood/integrate/simulation.hpp"
-#include "sphflood/kernels/cubic_spline.hpp"
 #include "sphflood/terrain/bed.hpp"
+#include "support/particle_sets.hpp"
 #include "watch.hpp"
 
 namespace {
@@ -21,6 +21,8 @@ using namespace sphflood;
 using stress::advance_watched;
 using stress::Extremes;
 using stress::WatchOptions;
+using sphflood::testing::line_lattice;
+using sphflood::testing::square_lattice;
 
 // True when local point (x, y) lies on a valid cell of the DEM.
 bool valid_at(const terrain::Dem& dem, double x, double y) {
@@ -48,14 +50,9 @@ std::function<std::string(const integrate::Simulation&)> inside_valid_cells(cons
 // ~4e-3 s against a flow step of ~0.5 s: backward Euler every step.
 TEST(Stress, StiffDiffusionOnTheSeedChannel) {
   const double dx = 10.0, L = 1200.0, W = 400.0, depth = 5.0;
-  particles::FluidParticles f;
-  const double s = kernels::lattice_sum<2>(1.2);
-  for (double x = 0.5 * dx; x < L; x += dx)
-    for (double y = 0.5 * dx; y < W; y += dx) {
-      f.add(x, y, kWaterDensity * depth * dx * dx / s, kWaterDensity * depth, 1.2 * dx,
-            std::hypot(x - 200.0, y - 200.0) <= 50.0 ? 1.0 : 0.0);
-      f.u.back() = 2.9;
-    }
+  particles::FluidParticles f = square_lattice(
+      {.dx = dx, .x_hi = L, .y_hi = W, .depth = [&](double, double) { return depth; },
+       .conc = [](double x, double y) { return std::hypot(x - 200.0, y - 200.0) <= 50.0 ? 1.0 : 0.0; }, .u = 2.9});
   integrate::SimulationConfig config;
   config.periodic.x = true;
   config.periodic.x_hi = L;
@@ -82,14 +79,9 @@ TEST(Stress, StiffDiffusionOnTheSeedChannel) {
 // 40 s.
 TEST(Stress, AnisotropicTensorAcrossASharpEdge) {
   const double dx = 2.5, L = 200.0, angle = std::numbers::pi / 6.0;
-  particles::FluidParticles f;
-  const double s = kernels::lattice_sum<2>(1.2);
-  for (double x = 0.5 * dx; x < L; x += dx)
-    for (double y = 0.5 * dx; y < L; y += dx) {
-      f.add(x, y, kWaterDensity * dx * dx / s, kWaterDensity, 1.2 * dx, x >= 50.0 && x < 150.0 ? 1.0 : 0.0);
-      f.u.back() = std::cos(angle);
-      f.v.back() = std::sin(angle);
-    }
+  particles::FluidParticles f =
+      square_lattice({.dx = dx, .x_hi = L, .y_hi = L, .conc = [](double x, double) { return x >= 50.0 && x < 150.0 ? 1.0 : 0.0; },
+                      .u = std::cos(angle), .v = std::sin(angle)});
   integrate::SimulationConfig config;
   config.periodic.x = config.periodic.y = true;
   config.periodic.x_hi = config.periodic.y_hi = L;
@@ -123,10 +115,8 @@ TEST(Stress, DryDamBreakDownASlopeOntoABank) {
   const terrain::BedSampler sampler(bed);
   const double dx = 0.5;
   const boundaries::VirtualWalls walls(boundaries::dem_wall_polylines(dem), 0.5 * dx);
-  particles::FluidParticles f;
-  const double s = kernels::lattice_sum<2>(1.2);
-  for (double x = 0.5 * dx; x < 20.0; x += dx)
-    for (double y = 0.5 * dx; y < 10.0; y += dx) f.add(x, y, kWaterDensity * 2.0 * dx * dx / s, kWaterDensity * 2.0, 1.2 * dx);
+  particles::FluidParticles f =
+      square_lattice({.dx = dx, .x_hi = 20.0, .y_hi = 10.0, .depth = [](double, double) { return 2.0; }});
   integrate::SimulationConfig config;
   config.virtual_walls = &walls;
   config.calibrate_masses = false;
@@ -155,13 +145,8 @@ TEST(Stress, MillimetreSheetOverARoughBed) {
   const terrain::BedSampler sampler(bed);
   const double dx = 0.5, depth = 1e-3;
   const boundaries::VirtualWalls walls(boundaries::dem_wall_polylines(dem), 0.5 * dx);
-  particles::FluidParticles f;
-  const double s = kernels::lattice_sum<2>(1.2);
-  for (double x = 5.0 + 0.5 * dx; x < 30.0; x += dx)
-    for (double y = 0.5 * dx; y < 10.0; y += dx) {
-      f.add(x, y, kWaterDensity * depth * dx * dx / s, kWaterDensity * depth, 1.2 * dx);
-      f.u.back() = 0.5;
-    }
+  particles::FluidParticles f = square_lattice(
+      {.dx = dx, .x_lo = 5.0, .x_hi = 30.0, .y_hi = 10.0, .depth = [&](double, double) { return depth; }, .u = 0.5});
   integrate::SimulationConfig config;
   config.virtual_walls = &walls;
   integrate::Simulation sim(std::move(f), config, &sampler);
@@ -187,13 +172,9 @@ TEST(Stress, MillimetreSheetOverARoughBed) {
 // x = -1, 40 m and y = 0, 10 m; spacing 0.5 m, 6 s (impact at ~1.8 s, reflected bore after).
 TEST(Stress, SupercriticalJetIntoAWall) {
   const double dx = 0.5, depth = 0.5, u0 = 5.0 * std::sqrt(kGravity * depth);
-  particles::FluidParticles f;
-  const double s = kernels::lattice_sum<2>(1.2);
-  for (double x = 0.5 * dx; x < 20.0; x += dx)
-    for (double y = 0.5 * dx; y < 10.0; y += dx) {
-      f.add(x, y, kWaterDensity * depth * dx * dx / s, kWaterDensity * depth, 1.2 * dx, y < 5.0 ? 1.0 : 0.0);
-      f.u.back() = u0;
-    }
+  particles::FluidParticles f =
+      square_lattice({.dx = dx, .x_hi = 20.0, .y_hi = 10.0, .depth = [&](double, double) { return depth; },
+                      .conc = [](double, double y) { return y < 5.0 ? 1.0 : 0.0; }, .u = u0});
   integrate::SimulationConfig config;
   config.walls.x_min = -1.0;
   config.walls.x_max = 40.0;
@@ -216,12 +197,10 @@ TEST(Stress, SupercriticalJetIntoAWall) {
 // at 1000 m, the same 5 m spacing on both sides (a 1000:1 mass ratio between neighbours across
 // the dam), 40 s. C = 1 upstream, 0 downstream.
 TEST(Stress, ThousandToOneDamBreak) {
-  const double dx = 5.0, s = kernels::lattice_sum<1>(1.2);
-  particles::FluidParticles f;
-  for (double x = 0.5 * dx; x < 2000.0; x += dx) {
-    const double d = x < 1000.0 ? 10.0 : 0.01;
-    f.add(x, 0.0, kWaterDensity * d * dx / s, kWaterDensity * d, 1.2 * dx, x < 1000.0 ? 1.0 : 0.0);
-  }
+  const double dx = 5.0;
+  particles::FluidParticles f =
+      line_lattice({.dx = dx, .x_hi = 2000.0, .depth = [](double x, double) { return x < 1000.0 ? 10.0 : 0.01; },
+                    .conc = [](double x, double) { return x < 1000.0 ? 1.0 : 0.0; }});
   integrate::SimulationConfig config;
   config.swe.dim = 1;
   config.walls.x_min = 0.0;
@@ -236,13 +215,9 @@ TEST(Stress, ThousandToOneDamBreak) {
 // The same ratio in 2-D: a 50 m x 4 m flat frictionless box with mirror walls, 5 m | 5 mm,
 // dam at x = 15 m, spacing 0.5 m, 2.5 s (the front has crossed ~30 m of the 5 mm layer).
 TEST(Stress, ThousandToOneDamBreak2D) {
-  const double dx = 0.5, s = kernels::lattice_sum<2>(1.2);
-  particles::FluidParticles f;
-  for (double x = 0.5 * dx; x < 50.0; x += dx)
-    for (double y = 0.5 * dx; y < 4.0; y += dx) {
-      const double d = x < 15.0 ? 5.0 : 0.005;
-      f.add(x, y, kWaterDensity * d * dx * dx / s, kWaterDensity * d, 1.2 * dx);
-    }
+  const double dx = 0.5;
+  particles::FluidParticles f = square_lattice(
+      {.dx = dx, .x_hi = 50.0, .y_hi = 4.0, .depth = [](double x, double) { return x < 15.0 ? 5.0 : 0.005; }});
   integrate::SimulationConfig config;
   config.walls.x_min = config.walls.y_min = 0.0;
   config.walls.x_max = 50.0;
@@ -273,10 +248,8 @@ TEST(Stress, ParticlesIntoNodataHolesAndTheDemEdge) {
   const terrain::BedSampler sampler(bed);
   const double dx = 0.5;
   const boundaries::VirtualWalls walls(boundaries::dem_wall_polylines(dem), 0.5 * dx);
-  particles::FluidParticles f;
-  const double s = kernels::lattice_sum<2>(1.2);
-  for (double x = 0.5 * dx; x < 10.0; x += dx)
-    for (double y = 0.5 * dx; y < 20.0; y += dx) f.add(x, y, kWaterDensity * 3.0 * dx * dx / s, kWaterDensity * 3.0, 1.2 * dx);
+  particles::FluidParticles f =
+      square_lattice({.dx = dx, .x_hi = 10.0, .y_hi = 20.0, .depth = [](double, double) { return 3.0; }});
   integrate::SimulationConfig config;
   config.virtual_walls = &walls;
   config.calibrate_masses = false;
@@ -310,13 +283,9 @@ TEST(Stress, DISABLED_ThousandToOneDamBreakOnADemStaysOnTheDem) {
   const terrain::BedSampler sampler(bed);
   const double dx = 0.5;
   const boundaries::VirtualWalls walls(boundaries::dem_wall_polylines(dem), 0.5 * dx);
-  particles::FluidParticles f;
-  const double s = kernels::lattice_sum<2>(1.2);
-  for (double x = 0.5 * dx; x < 50.0; x += dx)
-    for (double y = 0.5 * dx; y < 4.0; y += dx) {
-      const double d = x < 15.0 ? 5.0 : 0.005;
-      f.add(x, y, kWaterDensity * d * dx * dx / s, kWaterDensity * d, 1.2 * dx, x < 15.0 ? 1.0 : 0.0);
-    }
+  particles::FluidParticles f =
+      square_lattice({.dx = dx, .x_hi = 50.0, .y_hi = 4.0, .depth = [](double x, double) { return x < 15.0 ? 5.0 : 0.005; },
+                      .conc = [](double x, double) { return x < 15.0 ? 1.0 : 0.0; }});
   integrate::SimulationConfig config;
   config.virtual_walls = &walls;
   config.calibrate_masses = false;

@@ -7,7 +7,7 @@
 #include <cstdio>
 
 #include "sphflood/integrate/simulation.hpp"
-#include "sphflood/kernels/cubic_spline.hpp"
+#include "support/particle_sets.hpp"
 
 namespace {
 
@@ -20,12 +20,8 @@ using boundaries::TimeSeries;
 constexpr double kLength = 200.0, kWidth = 50.0, kDx = 5.0, kDepth = 1.0;
 
 particles::FluidParticles pool() {
-  particles::FluidParticles f;
-  const double s = kernels::lattice_sum<2>(1.2);
-  for (double x = 0.5 * kDx; x < kLength; x += kDx)
-    for (double y = 0.5 * kDx; y < kWidth; y += kDx)
-      f.add(x, y, kWaterDensity * kDepth * kDx * kDx / s, kWaterDensity * kDepth, 1.2 * kDx);
-  return f;
+  return sphflood::testing::square_lattice(
+      {.dx = kDx, .x_hi = kLength, .y_hi = kWidth, .depth = [](double, double) { return kDepth; }});
 }
 
 integrate::SimulationConfig with_inflow(const OpenBoundary& inflow) {

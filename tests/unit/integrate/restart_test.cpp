@@ -7,9 +7,9 @@
 
 #include "sphflood/core/error.hpp"
 #include "sphflood/integrate/simulation.hpp"
-#include "sphflood/kernels/cubic_spline.hpp"
 #include "sphflood/terrain/bed.hpp"
 #include "sphflood/terrain/dem.hpp"
+#include "support/particle_sets.hpp"
 
 namespace {
 
@@ -33,14 +33,8 @@ struct Case {
   }
   particles::FluidParticles water() const {
     // A dam break on the slope: 1 m of water left of x = 12 m, 0.5 m right of it.
-    particles::FluidParticles f;
-    const double dx = 0.5, s = kernels::lattice_sum<2>(1.2);
-    for (double x = 0.25; x < 30.0; x += dx)
-      for (double y = 0.25; y < 20.0; y += dx) {
-        const double d = x < 12.0 ? 1.0 : 0.5;
-        f.add(x, y, kWaterDensity * d * dx * dx / s, kWaterDensity * d, 1.2 * dx);
-      }
-    return f;
+    return sphflood::testing::square_lattice(
+        {.dx = 0.5, .x_hi = 30.0, .y_hi = 20.0, .depth = [](double x, double) { return x < 12.0 ? 1.0 : 0.5; }});
   }
 };
 

@@ -4,11 +4,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <random>
 #include <vector>
 
 #include "sphflood/core/error.hpp"
 #include "sphflood/neighbors/cell_grid.hpp"
+#include "support/particle_sets.hpp"
 
 namespace {
 
@@ -17,21 +17,8 @@ using sphflood::neighbors::CellGrid;
 using sphflood::neighbors::CellGridOptions;
 using sphflood::neighbors::Index;
 
-struct Set {
-  std::vector<double> x, y, h;
-};
-
-Set random_set(std::size_t n, double lo, double hi, double h_lo, double h_hi, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> pos(lo, hi), len(h_lo, h_hi);
-  Set s;
-  for (std::size_t i = 0; i < n; ++i) {
-    s.x.push_back(pos(rng));
-    s.y.push_back(pos(rng));
-    s.h.push_back(len(rng));
-  }
-  return s;
-}
+using Set = sphflood::testing::PointSet;
+using sphflood::testing::random_point_set;
 
 // Everything the counting sort promises, checked from the outside.
 void expect_consistent(const CellGrid& grid, const Set& s) {
@@ -74,7 +61,7 @@ void expect_consistent(const CellGrid& grid, const Set& s) {
 }
 
 TEST(CellGrid, CountingSortInvariants2D) {
-  const Set s = random_set(3000, -20.0, 35.0, 0.3, 0.9, 1);
+  const Set s = random_point_set(3000, -20.0, 35.0, 0.3, 0.9, 1);
   CellGrid grid;
   grid.build(s.x, s.y, s.h, 2);
   expect_consistent(grid, s);
@@ -84,7 +71,7 @@ TEST(CellGrid, CountingSortInvariants2D) {
 }
 
 TEST(CellGrid, CountingSortInvariants1D) {
-  Set s = random_set(2000, -5.0, 7.0, 0.01, 0.05, 2);
+  Set s = random_point_set(2000, -5.0, 7.0, 0.01, 0.05, 2);
   CellGrid grid;
   grid.build(s.x, {}, s.h, 1);
   EXPECT_EQ(grid.cells_y(), 1);
@@ -99,7 +86,7 @@ TEST(CellGrid, CountingSortInvariants1D) {
 
 // Formulation §10 pitfall 7: one huge h must not set the cell size.
 TEST(CellGrid, CellSizeFromMedianNotMax) {
-  Set s = random_set(1001, 0.0, 100.0, 1.0, 1.0, 3);
+  Set s = random_point_set(1001, 0.0, 100.0, 1.0, 1.0, 3);
   for (std::size_t i = 0; i < s.h.size(); ++i) s.h[i] = 1.0 + 0.001 * static_cast<double>(i);
   s.h[17] = 500.0;
   std::vector<double> sorted = s.h;
@@ -164,7 +151,7 @@ TEST(CellGrid, SparseSetIsCoarsenedToTheCellBudget) {
 }
 
 TEST(CellGrid, RebuildReusesStorage) {
-  const Set s = random_set(500, 0.0, 10.0, 0.2, 0.3, 4);
+  const Set s = random_point_set(500, 0.0, 10.0, 0.2, 0.3, 4);
   CellGrid grid;
   grid.build(s.x, s.y, s.h, 2);
   const Index* order = grid.order().data();

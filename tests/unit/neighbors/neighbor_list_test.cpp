@@ -11,6 +11,7 @@
 #include "sphflood/core/error.hpp"
 #include "sphflood/neighbors/cell_grid.hpp"
 #include "sphflood/neighbors/neighbor_list.hpp"
+#include "support/particle_sets.hpp"
 
 namespace {
 
@@ -23,10 +24,7 @@ using sphflood::neighbors::NeighborList;
 constexpr NeighborCriterion kSymmetric = NeighborCriterion::kSymmetric;
 constexpr NeighborCriterion kGather = NeighborCriterion::kGather;
 
-struct Set {
-  std::vector<double> x, y, h;  // y empty in 1-D
-  int dim = 2;
-};
+using Set = sphflood::testing::PointSet;
 
 // Reference: every ordered pair, the documented criterion written out independently.
 std::vector<std::vector<Index>> brute_force(const Set& s, NeighborCriterion criterion) {
@@ -100,16 +98,9 @@ void expect_both_criteria_match(const Set& s, std::size_t min_entries) {
   }
 }
 
+// n particles uniform on [lo, hi)^2 with h uniform on [h_lo, h_hi).
 Set uniform_2d(std::size_t n, double lo, double hi, double h_lo, double h_hi, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> pos(lo, hi), len(h_lo, h_hi);
-  Set s;
-  for (std::size_t i = 0; i < n; ++i) {
-    s.x.push_back(pos(rng));
-    s.y.push_back(pos(rng));
-    s.h.push_back(len(rng));
-  }
-  return s;
+  return sphflood::testing::random_point_set(n, lo, hi, h_lo, h_hi, seed);
 }
 
 // Smoothing lengths log-uniform over [0.5, 1.5] m for most particles and over [0.5, 25] m

@@ -10,6 +10,7 @@
 #include "sphflood/integrate/simulation.hpp"
 #include "sphflood/kernels/cubic_spline.hpp"
 #include "sphflood/refine/refinement.hpp"
+#include "support/particle_sets.hpp"
 
 namespace {
 
@@ -406,11 +407,8 @@ TEST(Refiner, RefusesBadSettingsAnd1D) {
 // Simulation, counts per interval, and checkpoints that resume bit for bit.
 struct DamBreak {
   particles::FluidParticles water() const {
-    particles::FluidParticles f;
-    const double dx = 1.0, s = kernels::lattice_sum<2>(1.2);
-    for (double x = 0.5; x < 10.0; x += dx)
-      for (double y = 0.5; y < 10.0; y += dx) f.add(x, y, kWaterDensity * 1.0 * dx * dx / s, kWaterDensity, 1.2, 0.5);
-    return f;
+    return sphflood::testing::square_lattice(
+        {.dx = 1.0, .x_hi = 10.0, .y_hi = 10.0, .conc = [](double, double) { return 0.5; }});
   }
   integrate::SimulationConfig config() const {
     integrate::SimulationConfig c;

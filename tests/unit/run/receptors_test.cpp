@@ -8,15 +8,16 @@
 
 #include "sphflood/integrate/simulation.hpp"
 #include "sphflood/io/field_sampler.hpp"
-#include "sphflood/kernels/cubic_spline.hpp"
 #include "sphflood/run/receptors.hpp"
 #include "sphflood/terrain/bed.hpp"
 #include "sphflood/terrain/dem.hpp"
+#include "support/particle_sets.hpp"
 
 namespace {
 
 using namespace sphflood;
 using run::Exceedance;
+using sphflood::testing::square_lattice;
 
 // A series with two spells above 1.0: the times, peak, duration and trapezoidal dose by hand.
 TEST(Exceedance, TimesPeakDurationAndDoseOfASeries) {
@@ -72,14 +73,8 @@ io::ParticleFields fields(const integrate::Simulation& sim) {
 // (x_r - 80) / u going up and (x_r - 40) / u going down: above for L / u = 20 s.
 TEST(Receptors, SlugInUniformFlowPassesAtTheExactTimes) {
   constexpr double dx = 4.0, Lx = 260.0, Ly = 64.0, u = 2.0, x_front = 80.0, x_tail = 40.0, t_end = 80.0;
-  particles::FluidParticles f;
-  const double s = kernels::lattice_sum<2>(1.2);
-  for (double x = 0.5 * dx; x < Lx; x += dx)
-    for (double y = 0.5 * dx; y < Ly; y += dx) {
-      const bool in = x > x_tail && x < x_front && y > 4.0 && y < 36.0;
-      f.add(x, y, kWaterDensity * dx * dx / s, kWaterDensity, 1.2 * dx, in ? 1.0 : 0.0);
-      f.u.back() = u;
-    }
+  const auto slug = [&](double x, double y) { return x > x_tail && x < x_front && y > 4.0 && y < 36.0 ? 1.0 : 0.0; };
+  particles::FluidParticles f = square_lattice({.dx = dx, .x_hi = Lx, .y_hi = Ly, .conc = slug, .u = u});
   integrate::SimulationConfig config;
   config.periodic.x = config.periodic.y = true;
   config.periodic.x_hi = Lx;

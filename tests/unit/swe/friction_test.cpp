@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "sphflood/integrate/simulation.hpp"
-#include "sphflood/kernels/cubic_spline.hpp"
 #include "sphflood/terrain/bed_line.hpp"
+#include "support/particle_sets.hpp"
 
 namespace {
 
@@ -18,10 +18,8 @@ TEST(Friction, MillimetreSheetReachesManningVelocityWithoutReversal) {
   std::vector<double> b;
   for (double x = 0.5 * dx; x < 20.0; x += dx) b.push_back(-slope * x);
   const terrain::BedLine line(0.5 * dx, dx, b, {n});
-  particles::FluidParticles f;
-  const double s = kernels::lattice_sum<1>(1.2);
-  for (double x = 0.5 * dx; x < 20.0; x += dx)
-    f.add(x, 0.0, kWaterDensity * depth * dx / s, kWaterDensity * depth, 1.2 * dx);
+  particles::FluidParticles f =
+      sphflood::testing::line_lattice({.dx = dx, .x_hi = 20.0, .depth = [&](double, double) { return depth; }});
   integrate::SimulationConfig config;
   config.swe.dim = 1;
   config.x_lo = 0.0;

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "sphflood/integrate/simulation.hpp"
-#include "sphflood/kernels/cubic_spline.hpp"
+#include "support/particle_sets.hpp"
 
 namespace {
 
@@ -14,12 +14,7 @@ using namespace sphflood;
 // strip_ghosts resized the set back to the previous fluid count after a removal, appending
 // zero rows (h = 0) that stopped the run in the neighbour grid.
 TEST(Removal, OutflowRemovesParticlesAndTheRunContinues) {
-  const double dx = 0.2, s = kernels::lattice_sum<1>(1.2);
-  particles::FluidParticles f;
-  for (double x = 0.5 * dx; x < 20.0; x += dx) {
-    f.add(x, 0.0, kWaterDensity * dx / s, kWaterDensity, 1.2 * dx);
-    f.u.back() = 2.0;
-  }
+  particles::FluidParticles f = sphflood::testing::line_lattice({.dx = 0.2, .x_hi = 20.0, .u = 2.0});
   const std::size_t n0 = f.size();
   integrate::SimulationConfig config;
   config.swe.dim = 1;

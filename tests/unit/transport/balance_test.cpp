@@ -4,23 +4,20 @@
 #include <cmath>
 
 #include "sphflood/integrate/simulation.hpp"
-#include "sphflood/kernels/cubic_spline.hpp"
+#include "support/particle_sets.hpp"
 
 namespace {
 
 using namespace sphflood;
+using sphflood::testing::square_lattice;
 
 TEST(PollutantBalance, ClosesWithSourcesDiffusionAndOutflow) {
   // A 200 m x 40 m sheet, 1 m deep, moving at 1 m/s towards x = 200 m where particles leave the
   // domain box; walls at y = 0 and 40 m. An initial patch, a later instantaneous disc and a
   // continuous source (0.5 kg/s over [2, 12] s) near the outlet; D = 2 m^2/s, implicit diffusion.
-  const double dx = 2.0, s = kernels::lattice_sum<2>(1.2);
-  particles::FluidParticles f;
-  for (double x = 0.5 * dx; x < 200.0; x += dx)
-    for (double y = 0.5 * dx; y < 40.0; y += dx) {
-      f.add(x, y, kWaterDensity * dx * dx / s, kWaterDensity, 1.2 * dx, x > 20.0 && x < 40.0 ? 0.3 : 0.0);
-      f.u.back() = 1.0;
-    }
+  particles::FluidParticles f = square_lattice(
+      {.dx = 2.0, .x_hi = 200.0, .y_hi = 40.0, .conc = [](double x, double) { return x > 20.0 && x < 40.0 ? 0.3 : 0.0; },
+       .u = 1.0});
   integrate::SimulationConfig config;
   config.walls.y_min = 0.0;
   config.walls.y_max = 40.0;

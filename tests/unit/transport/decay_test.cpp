@@ -6,13 +6,14 @@
 #include <numbers>
 
 #include "sphflood/integrate/simulation.hpp"
-#include "sphflood/kernels/cubic_spline.hpp"
 #include "sphflood/transport/decay.hpp"
+#include "support/particle_sets.hpp"
 
 namespace {
 
 using namespace sphflood;
 using transport::Species;
+using sphflood::testing::square_lattice;
 
 // Bateman's closed form for a parent starting at c_p, a daughter at 0 [Bateman 1910].
 double bateman_exact(double c_p, double kp, double kd, double y, double t) {
@@ -118,11 +119,8 @@ TEST(DecaySpecies, ConservativeSpeciesAreUntouched) {
 // parent: every species' balance closes to round-off and no C goes negative.
 TEST(DecaySpecies, RunBalancesCloseWithDiffusionAndSources) {
   for (const auto stepping : {transport::DiffusionStepping::kExplicit, transport::DiffusionStepping::kImplicit}) {
-    const double dx = 2.0, s = kernels::lattice_sum<2>(1.2);
-    particles::FluidParticles f;
-    for (double x = 0.5 * dx; x < 60.0; x += dx)
-      for (double y = 0.5 * dx; y < 40.0; y += dx)
-        f.add(x, y, kWaterDensity * dx * dx / s, kWaterDensity, 1.2 * dx, x > 20.0 && x < 30.0 ? 0.3 : 0.0);
+    particles::FluidParticles f = square_lattice(
+        {.dx = 2.0, .x_hi = 60.0, .y_hi = 40.0, .conc = [](double x, double) { return x > 20.0 && x < 30.0 ? 0.3 : 0.0; }});
     integrate::SimulationConfig config;
     config.walls.x_min = config.walls.y_min = 0.0;
     config.walls.x_max = 60.0;
@@ -156,13 +154,9 @@ TEST(DecaySpecies, RunBalancesCloseWithDiffusionAndSources) {
 // Particles leaving the domain box carry every species out: the removed mass of each species
 // closes its balance (the sheet of PollutantBalance.ClosesWithSourcesDiffusionAndOutflow).
 TEST(DecaySpecies, RemovedParticlesCarryEverySpeciesOut) {
-  const double dx = 2.0, s = kernels::lattice_sum<2>(1.2);
-  particles::FluidParticles f;
-  for (double x = 0.5 * dx; x < 80.0; x += dx)
-    for (double y = 0.5 * dx; y < 20.0; y += dx) {
-      f.add(x, y, kWaterDensity * dx * dx / s, kWaterDensity, 1.2 * dx, x > 50.0 && x < 70.0 ? 0.4 : 0.0);
-      f.u.back() = 1.0;
-    }
+  particles::FluidParticles f = square_lattice(
+      {.dx = 2.0, .x_hi = 80.0, .y_hi = 20.0, .conc = [](double x, double) { return x > 50.0 && x < 70.0 ? 0.4 : 0.0; },
+       .u = 1.0});
   integrate::SimulationConfig config;
   config.walls.y_min = 0.0;
   config.walls.y_max = 20.0;
