@@ -9,29 +9,20 @@
 
 #include "sphflood/core/error.hpp"
 #include "sphflood/setup/initial_water.hpp"
+#include "support/basins.hpp"
+#include "support/input_errors.hpp"
 
 namespace {
 
 using namespace sphflood;
 using setup::Segment;
 using setup::WaterGrid;
+using sphflood::testing::input_error_of;
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-// 40 x 30 cells of 10 m (local x 0..400, y 0..300). A flat-bottomed basin at 90 m over
-// x in (50, 350), y in (50, 250) (cols 5..34, rows 5..24: 30 x 20 = 600 cells) inside a 120 m
-// rim; the map frame is shifted to UTM-like coordinates so messages must convert.
+// The basin of support/basins.hpp with the map frame shifted to UTM-like coordinates, so that
+// messages must convert.
 terrain::Dem basin() {
-  terrain::Dem dem = terrain::Dem::from_function(40, 30, 10.0, [](double x, double y) {
-    return (x > 50 && x < 350 && y > 50 && y < 250) ? 90.0 : 120.0;
-  });
+  terrain::Dem dem = sphflood::testing::basin_dem();
   dem.geo.geotransform[0] = 500000.0;
   dem.geo.geotransform[3] = 4400300.0;
   dem.geo.set_origin_lower_left();
@@ -260,48 +251,48 @@ TEST(LevelFill, Errors) {
   dem.source = "reservoir.tif";
   dem.valid[dem.index(10, 10)] = 0;
   // Seed outside: the message gives the seed and the extent in map coordinates.
-  std::string m = message_of([&] { setup::fill_from_seed(dem, 100.0, Vec2(-10, 50), std::nullopt); });
+  std::string m = input_error_of([&] { setup::fill_from_seed(dem, 100.0, Vec2(-10, 50), std::nullopt); });
   EXPECT_NE(m.find("outside"), std::string::npos) << m;
   EXPECT_NE(m.find("x = 499990"), std::string::npos) << m;
   EXPECT_NE(m.find("500400"), std::string::npos) << m;  // the extent
   EXPECT_NE(m.find("reservoir.tif"), std::string::npos) << m;
   // Seed on nodata (cell (10, 10): local centre (105, 195)).
-  m = message_of([&] { setup::fill_from_seed(dem, 100.0, Vec2(102, 198), std::nullopt); });
+  m = input_error_of([&] { setup::fill_from_seed(dem, 100.0, Vec2(102, 198), std::nullopt); });
   EXPECT_NE(m.find("nodata"), std::string::npos) << m;
   EXPECT_NE(m.find("col 10, row 10"), std::string::npos) << m;
   EXPECT_NE(m.find("x = 500102, y = 4400198"), std::string::npos) << m;
   // Seed bed above (and at) the level: the message gives the bed and the level.
-  m = message_of([&] { setup::fill_from_seed(dem, 100.0, Vec2(15, 15), std::nullopt); });
+  m = input_error_of([&] { setup::fill_from_seed(dem, 100.0, Vec2(15, 15), std::nullopt); });
   EXPECT_NE(m.find("120 m"), std::string::npos) << m;
   EXPECT_NE(m.find("level 100 m"), std::string::npos) << m;
-  m = message_of([&] { setup::fill_from_seed(dem, 90.0, Vec2(105, 105), std::nullopt); });
+  m = input_error_of([&] { setup::fill_from_seed(dem, 90.0, Vec2(105, 105), std::nullopt); });
   EXPECT_NE(m.find("at 90 m"), std::string::npos) << m;
   // Dam ends outside the extent (either end).
-  m = message_of([&] {
+  m = input_error_of([&] {
     setup::fill_from_seed(dem, 100.0, Vec2(105, 105), Segment{Vec2(200, -5), Vec2(200, 300)});
   });
   EXPECT_NE(m.find("dam end at x = 500200, y = 4399995"), std::string::npos) << m;
-  m = message_of([&] {
+  m = input_error_of([&] {
     setup::fill_from_seed(dem, 100.0, Vec2(105, 105), Segment{Vec2(200, 0), Vec2(401, 300)});
   });
   EXPECT_NE(m.find("dam end at x = 500401"), std::string::npos) << m;
   // Zero-length dam, seed cell on the dam, non-finite level.
-  m = message_of([&] {
+  m = input_error_of([&] {
     setup::fill_from_seed(dem, 100.0, Vec2(105, 105), Segment{Vec2(200, 10), Vec2(200, 10)});
   });
   EXPECT_NE(m.find("zero length"), std::string::npos) << m;
-  m = message_of([&] {
+  m = input_error_of([&] {
     setup::fill_from_seed(dem, 100.0, Vec2(107, 103), Segment{Vec2(105, 0), Vec2(105, 300)});
   });
   EXPECT_NE(m.find("too close to the dam"), std::string::npos) << m;
   // Seed just west of a dam at x = 104, but its cell's centre (105, 105) is east of it: the
   // fill would start on the side the user did not point at.
-  m = message_of([&] {
+  m = input_error_of([&] {
     setup::fill_from_seed(dem, 100.0, Vec2(103, 105), Segment{Vec2(104, 0), Vec2(104, 300)});
   });
   EXPECT_NE(m.find("too close to the dam"), std::string::npos) << m;
   EXPECT_NE(m.find("x = 500103, y = 4400105"), std::string::npos) << m;
-  m = message_of([&] {
+  m = input_error_of([&] {
     setup::fill_from_seed(dem, std::numeric_limits<double>::quiet_NaN(), Vec2(105, 105), std::nullopt);
   });
   EXPECT_NE(m.find("finite"), std::string::npos) << m;

@@ -11,29 +11,16 @@
 #include "sphflood/kernels/cubic_spline.hpp"
 #include "sphflood/setup/initial_water.hpp"
 #include "sphflood/setup/seeding.hpp"
+#include "support/basins.hpp"
+#include "support/input_errors.hpp"
 
 namespace {
 
 using namespace sphflood;
 using setup::DepthSampling;
 using setup::WaterGrid;
-
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-// The basin of initial_water_test: 40 x 30 cells of 10 m, floor 90 m on x (50, 350),
-// y (50, 250), rim 120 m.
-terrain::Dem basin() {
-  return terrain::Dem::from_function(40, 30, 10.0, [](double x, double y) {
-    return (x > 50 && x < 350 && y > 50 && y < 250) ? 90.0 : 120.0;
-  });
-}
+using sphflood::testing::basin_dem;
+using sphflood::testing::input_error_of;
 
 double plane(double x, double y) { return 90.0 + 0.05 * x + 0.03 * y; }
 
@@ -66,7 +53,7 @@ double lattice_volume_bound(const terrain::Dem& dem, const WaterGrid& w, double 
 }
 
 TEST(Seeding, OneParticlePerWetCellAtTheDemSpacing) {
-  const terrain::Dem dem = basin();
+  const terrain::Dem dem = basin_dem();
   const WaterGrid w = setup::fill_from_seed(dem, 100.0, Vec2(105, 105), std::nullopt);
   setup::SeedReport r;
   const auto f = setup::seed_particles(w, dem, 10.0, 1.2, 1e-3, DepthSampling::kCell, &r);
@@ -92,7 +79,7 @@ TEST(Seeding, OneParticlePerWetCellAtTheDemSpacing) {
 TEST(Seeding, SummationDepthOfTheLatticeIsTheCellDepth) {
   // rho_i = sum_j m_j W(r_ij, h): with m = rho_w d s^2 / S and h = kappa s an interior particle
   // of a uniform lake has exactly rho_w d.
-  const terrain::Dem dem = basin();
+  const terrain::Dem dem = basin_dem();
   const WaterGrid w = setup::fill_from_seed(dem, 100.0, Vec2(105, 105), std::nullopt);
   for (double kappa : {1.2, 1.5}) {
     const auto f = setup::seed_particles(w, dem, 5.0, kappa);
@@ -109,7 +96,7 @@ TEST(Seeding, SummationDepthOfTheLatticeIsTheCellDepth) {
 }
 
 TEST(Seeding, FinerAndCoarserSpacingsCountAndVolume) {
-  const terrain::Dem dem = basin();
+  const terrain::Dem dem = basin_dem();
   const WaterGrid w = setup::fill_from_seed(dem, 100.0, Vec2(105, 105), std::nullopt);
   setup::SeedReport r;
   // Spacing dividing the cells: exactly (10 / s)^2 particles per wet cell and the grid volume.
@@ -130,7 +117,7 @@ TEST(Seeding, VolumeWithinTheLatticeCountingBound) {
   // A sloping lake in a corner of a planar DEM (depth 0..10 m with a staircase of cell depths)
   // and the flat basin (uniform depth, sharp shores), at spacings that do not divide the cell.
   const terrain::Dem sloping = terrain::Dem::from_function(40, 30, 10.0, plane);
-  const terrain::Dem flat = basin();
+  const terrain::Dem flat = basin_dem();
   const WaterGrid ws = setup::fill_from_seed(sloping, 100.0, Vec2(5, 5), std::nullopt);
   const WaterGrid wf = setup::fill_from_seed(flat, 100.0, Vec2(105, 105), std::nullopt);
   for (const auto* pair : {&sloping, &flat}) {
@@ -197,7 +184,7 @@ TEST(Seeding, BilinearBedIsExactForPlanesAndKeepsOwnCellBesideNodata) {
 }
 
 TEST(Seeding, ShallowPointsAreSkippedAndCounted) {
-  terrain::Dem dem = basin();
+  terrain::Dem dem = basin_dem();
   WaterGrid w = setup::fill_from_seed(dem, 100.0, Vec2(105, 105), std::nullopt);
   w.depth[dem.index(10, 10)] = 5e-4;  // below the 1 mm default
   w.level.reset();                    // a depth grid, not a level fill
@@ -209,7 +196,7 @@ TEST(Seeding, ShallowPointsAreSkippedAndCounted) {
 }
 
 TEST(Seeding, NodataCellsGetNoParticlesAndClearNodataDropsTheirWater) {
-  terrain::Dem dem = basin();
+  terrain::Dem dem = basin_dem();
   WaterGrid w = setup::fill_from_seed(dem, 100.0, Vec2(105, 105), std::nullopt);
   w.level.reset();
   dem.valid[dem.index(12, 12)] = 0;  // a hole appears under the water
@@ -238,24 +225,24 @@ TEST(Seeding, SmallLakeOnALargeDemVisitsOnlyItsBox) {
 }
 
 TEST(Seeding, Errors) {
-  const terrain::Dem dem = basin();
+  const terrain::Dem dem = basin_dem();
   WaterGrid w = setup::fill_from_seed(dem, 100.0, Vec2(105, 105), std::nullopt);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_NE(message_of([&] { setup::seed_particles(w, dem, 0.0); }).find("spacing"), std::string::npos);
-  EXPECT_NE(message_of([&] { setup::seed_particles(w, dem, nan); }).find("spacing"), std::string::npos);
-  EXPECT_NE(message_of([&] { setup::seed_particles(w, dem, 5.0, 0.0); }).find("kappa"), std::string::npos);
-  EXPECT_NE(message_of([&] { setup::seed_particles(w, dem, 5.0, 1.2, -1.0); }).find(">= 0"),
+  EXPECT_NE(input_error_of([&] { setup::seed_particles(w, dem, 0.0); }).find("spacing"), std::string::npos);
+  EXPECT_NE(input_error_of([&] { setup::seed_particles(w, dem, nan); }).find("spacing"), std::string::npos);
+  EXPECT_NE(input_error_of([&] { setup::seed_particles(w, dem, 5.0, 0.0); }).find("kappa"), std::string::npos);
+  EXPECT_NE(input_error_of([&] { setup::seed_particles(w, dem, 5.0, 1.2, -1.0); }).find(">= 0"),
             std::string::npos);
-  EXPECT_NE(message_of([&] { setup::seed_particles(w, dem, 5.0, 1.2, 20.0); }).find("no particle"),
+  EXPECT_NE(input_error_of([&] { setup::seed_particles(w, dem, 5.0, 1.2, 20.0); }).find("no particle"),
             std::string::npos);
   WaterGrid small = w;
   small.width = 39;
-  EXPECT_NE(message_of([&] { setup::seed_particles(small, dem, 5.0); }).find("not on the DEM grid"),
+  EXPECT_NE(input_error_of([&] { setup::seed_particles(small, dem, 5.0); }).find("not on the DEM grid"),
             std::string::npos);
-  EXPECT_NE(message_of([&] { setup::clear_nodata_cells(small, dem); }).find("not on the grid"),
+  EXPECT_NE(input_error_of([&] { setup::clear_nodata_cells(small, dem); }).find("not on the grid"),
             std::string::npos);
   w.level.reset();
-  EXPECT_NE(message_of([&] {
+  EXPECT_NE(input_error_of([&] {
               setup::seed_particles(w, dem, 5.0, 1.2, 1e-3, DepthSampling::kLevel);
             }).find("needs a level fill"),
             std::string::npos);
