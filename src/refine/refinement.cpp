@@ -21,7 +21,8 @@ SplitCriterion split_criterion_from_name(const std::string& name) {
   if (name == "none") return SplitCriterion::kNone;
   if (name == "relative") return SplitCriterion::kRelative;
   if (name == "absolute") return SplitCriterion::kAbsolute;
-  throw InputError("refine.criterion: unknown criterion \"" + name + "\" (use none, relative or absolute)");
+  if (name == "spreading") return SplitCriterion::kSpreading;
+  throw InputError("refine.criterion: unknown criterion \"" + name + "\" (use spreading, relative, absolute or none)");
 }
 
 SplitPattern split_pattern_from_name(const std::string& name) {
@@ -49,6 +50,7 @@ std::string to_string(SplitCriterion criterion) {
     case SplitCriterion::kNone: return "none";
     case SplitCriterion::kRelative: return "relative";
     case SplitCriterion::kAbsolute: return "absolute";
+    case SplitCriterion::kSpreading: return "spreading";
   }
   return "none";
 }
@@ -59,7 +61,8 @@ void RefinementSettings::validate() const {
     m << "refine." << key << " = " << value << " is out of range: " << accepted;
     throw InputError(m.str());
   };
-  if (criterion == SplitCriterion::kRelative && !(factor > 0.0 && std::isfinite(factor)))
+  const bool relative = criterion == SplitCriterion::kRelative || criterion == SplitCriterion::kSpreading;
+  if (relative && !(factor > 0.0 && std::isfinite(factor)))
     bad("factor", factor, "give a positive multiple of the initial smoothing length (e.g. 1.5)");
   if (criterion == SplitCriterion::kAbsolute && !(h_max > 0.0 && std::isfinite(h_max)))
     bad("h_max_m", h_max, "give a positive smoothing length in metres");
@@ -69,6 +72,8 @@ void RefinementSettings::validate() const {
   if (criterion == SplitCriterion::kNone && zones.empty() && enabled)
     throw InputError("refine: splitting is enabled but nothing asks for it: set refine.criterion to relative "
                      "or absolute, or give at least one box in refine.zones");
+  if (criterion == SplitCriterion::kSpreading && !(shallowness > 0.0 && std::isfinite(shallowness)))
+    bad("shallowness", shallowness, "give the largest depth over h_eq that splits, > 0 (e.g. 0.1)");
   if (!(depth_min >= 0.0 && std::isfinite(depth_min))) bad("depth_min_m", depth_min, "give a depth >= 0 m");
   if (!(epsilon > 0.0 && epsilon < 1.0)) bad("epsilon", epsilon, "the hexagon radius over h must lie in (0, 1); §6 uses 0.4");
   if (!(alpha > 0.0 && alpha <= 2.0)) bad("alpha", alpha, "the daughters' h over the parent's must lie in (0, 2]; §6 uses 0.9");
@@ -121,8 +126,12 @@ std::size_t split_square(particles::FluidParticles& f, std::size_t i, double kap
   return first;
 }
 
-std::size_t split_hexagon(particles::FluidParticles& f, std::size_t i, double epsilon, double alpha) {
-  const double m = f.mass[i], h = f.h[i], rho = f.rho[i];
+double hexagon_size(const particles::FluidParticles& f, std::size_t i, double kappa) {
+  return std::min(f.h[i], equivalent_h(f, i, kappa));
+}
+
+std::size_t split_hexagon(particles::FluidParticles& f, std::size_t i, double epsilon, double alpha, double kappa) {
+  const double m = f.mass[i], h = hexagon_size(f, i, kappa), rho = f.rho[i];
   const double x0 = f.x[i], y0 = f.y[i], theta = pattern_angle(f, i);
   const std::size_t first = append_copies(f, i, kDaughters - 1);
   const double m_vertex = kVertexMassFraction * m;
@@ -170,17 +179,46 @@ Refiner::Refiner(RefinementSettings settings, int dim, double h_ref) : s_(std::m
   if (!(h_ref > 0.0 && std::isfinite(h_ref))) throw InputError("refine: the initial particles give no reference size");
 }
 
-double Refiner::split_threshold(Vec2 p) const {
-  double t = std::numeric_limits<double>::infinity();
-  if (s_.criterion == SplitCriterion::kRelative) t = s_.factor * h_ref_;
-  if (s_.criterion == SplitCriterion::kAbsolute) t = s_.h_max;
-  for (const auto& z : s_.zones)
+namespace {
+
+// The global criterion's threshold on h_eq (infinity for none).
+double global_threshold(const RefinementSettings& s, double h_ref) {
+  switch (s.criterion) {
+    case SplitCriterion::kRelative:
+    case SplitCriterion::kSpreading: return s.factor * h_ref;
+    case SplitCriterion::kAbsolute: return s.h_max;
+    case SplitCriterion::kNone: break;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+// The smallest h_target of the zones containing p, or t where none asks for less.
+double zone_threshold(const RefinementSettings& s, Vec2 p, double t) {
+  for (const auto& z : s.zones)
     if (z.h_target < t && z.region.contains(p)) t = z.h_target;
   return t;
 }
 
+}  // namespace
+
+double Refiner::split_threshold(Vec2 p) const { return zone_threshold(s_, p, global_threshold(s_, h_ref_)); }
+
+bool Refiner::wants_split(const particles::FluidParticles& f, std::size_t i) const {
+  if (!(f.depth[i] > s_.depth_min)) return false;
+  const double h_eq = equivalent_h(f, i, s_.kappa);
+  const Vec2 p(f.x[i], f.y[i]);
+  // The spreading criterion leaves deep water to the zones.
+  const bool global_applies = s_.criterion != SplitCriterion::kSpreading || f.depth[i] < s_.shallowness * h_eq;
+  const double global = global_applies ? global_threshold(s_, h_ref_) : std::numeric_limits<double>::infinity();
+  return h_eq > zone_threshold(s_, p, global);
+}
+
 bool Refiner::uses_hexagon(const particles::FluidParticles& f, std::size_t i) const {
   return s_.pattern == SplitPattern::kHexagon7 || (s_.pattern == SplitPattern::kAuto && !is_still(f, i));
+}
+
+double Refiner::pattern_size(const particles::FluidParticles& f, std::size_t i, bool hexagon) const {
+  return hexagon ? hexagon_size(f, i, s_.kappa) : f.h[i];
 }
 
 double Refiner::daughter_distance(double h, bool hexagon) const {
@@ -256,10 +294,9 @@ RefinementCounts Refiner::apply(particles::FluidParticles& f, const PlacementChe
   const std::size_t n = f.size();  // daughters appended below are not candidates again
   split_rows_.clear();
   for (std::size_t i = 0; i < n; ++i) {
-    if (!(f.depth[i] > s_.depth_min)) continue;
-    const Vec2 p(f.x[i], f.y[i]);
-    if (!(equivalent_h(f, i, s_.kappa) > split_threshold(p))) continue;
-    if (!can_place(p.x(), p.y(), placement_reach(f.h[i], uses_hexagon(f, i)))) continue;
+    if (!wants_split(f, i)) continue;
+    const bool hexagon = uses_hexagon(f, i);
+    if (!can_place(f.x[i], f.y[i], placement_reach(pattern_size(f, i, hexagon), hexagon))) continue;
     split_rows_.push_back(i);
   }
   if (split_rows_.empty()) return counts;
@@ -269,7 +306,7 @@ RefinementCounts Refiner::apply(particles::FluidParticles& f, const PlacementChe
   // Daughters are added as they are placed.
   double cell = 0.0;
   for (const std::size_t i : split_rows_)
-    cell = std::max(cell, (1.0 + kCoincidence) * daughter_distance(f.h[i], uses_hexagon(f, i)));
+    cell = std::max(cell, (1.0 + kCoincidence) * daughter_distance(pattern_size(f, i, uses_hexagon(f, i)), uses_hexagon(f, i)));
   const auto key = [cell](double x, double y, int di = 0, int dj = 0) {
     const auto cx = static_cast<std::int64_t>(std::floor(x / cell)) + di;
     const auto cy = static_cast<std::int64_t>(std::floor(y / cell)) + dj;
@@ -296,8 +333,8 @@ RefinementCounts Refiner::apply(particles::FluidParticles& f, const PlacementChe
       }
       continue;
     }
-    const double radius = daughter_distance(f.h[i], hexagon), join = kCoincidence * radius;
-    const std::size_t first = hexagon ? split_hexagon(f, i, s_.epsilon, s_.alpha) : split_square(f, i, s_.kappa);
+    const double radius = daughter_distance(pattern_size(f, i, hexagon), hexagon), join = kCoincidence * radius;
+    const std::size_t first = hexagon ? split_hexagon(f, i, s_.epsilon, s_.alpha, s_.kappa) : split_square(f, i, s_.kappa);
     ++counts.splits;
     keep_.resize(f.size(), 1);
     changed_.resize(f.size(), 1);

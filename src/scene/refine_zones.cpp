@@ -85,6 +85,7 @@ refine::RefinementSettings refinement_settings(const Scene& sc, const terrain::G
   r.pattern = refine::split_pattern_from_name(sc.string("refine.pattern"));
   r.factor = sc.number("refine.factor");
   r.h_max = sc.number("refine.h_max_m");
+  r.shallowness = sc.number("refine.shallowness");
   r.depth_min = sc.number("refine.depth_min_m");
   r.merge = sc.boolean("refine.merge");
   r.merge_factor = sc.number("refine.merge_factor");

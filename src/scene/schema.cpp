@@ -113,13 +113,19 @@ std::vector<KeySpec> all_keys() {
        "docs/decisions.md.",
        {"auto", "hexagon7", "square4"}},
       {"refine.criterion", KeyType::kWord, "", std::string{"relative"},
-       "Split threshold: `relative` (h_eq > refine.factor x the initial h), `absolute` (h_eq > "
+       "Split threshold: `spreading` (h_eq > refine.factor x the initial h where the water is thin, "
+       "depth < refine.shallowness x h_eq: a flood spreading over a plain, not the reservoir or the "
+       "breach), `relative` (h_eq > refine.factor x the initial h everywhere), `absolute` (h_eq > "
        "refine.h_max_m) or `none` (only refine.zones).",
-       {"relative", "absolute", "none"}},
+       {"spreading", "relative", "absolute", "none"}},
       {"refine.factor", KeyType::kNumber, "-", 1.5,
        "Relative criterion: multiple of the initial smoothing length (of the largest initial particle).",
        {}, 0.0, 1e3, true},
       {"refine.h_max_m", KeyType::kNumber, "m", 0.0, "Absolute criterion: the largest h_eq.", {}, 0.0},
+      {"refine.shallowness", KeyType::kNumber, "-", 0.1,
+       "Spreading criterion: only particles with depth < this x h_eq split (deep water is already "
+       "resolved below its depth).",
+       {}, 0.0, 1e3, true},
       {"refine.zones", KeyType::kText, "", std::string{},
        "Refinement boxes as \"X0,Y0,X1,Y1,H;...\" in DEM map units (H in m): inside, particles "
        "split where h_eq > H (the smaller of this and the criterion's threshold wins)."},

@@ -85,9 +85,10 @@ struct RefinementZone {
 
 // The global split criterion (zones act besides it; the smaller threshold wins).
 enum class SplitCriterion {
-  kNone,      // "none": only the zones split
-  kRelative,  // "relative": h_eq > factor h_ref, h_ref = kappa sqrt(largest initial area m / rho0)
-  kAbsolute,  // "absolute": h_eq > h_max
+  kNone,       // "none": only the zones split
+  kRelative,   // "relative": h_eq > factor h_ref, h_ref = kappa sqrt(largest initial area m / rho0)
+  kAbsolute,   // "absolute": h_eq > h_max
+  kSpreading,  // "spreading": the relative threshold, only where the water is thin (d < shallowness h_eq)
 };
 SplitCriterion split_criterion_from_name(const std::string& name);
 std::string to_string(SplitCriterion criterion);
@@ -98,6 +99,14 @@ struct RefinementSettings {
   SplitCriterion criterion = SplitCriterion::kRelative;
   double factor = 1.5;   // relative criterion, > 1 (h_ref is the initial resolution)
   double h_max = std::numeric_limits<double>::infinity();  // m, absolute criterion
+  // Spreading criterion: only a particle whose depth is below this fraction of its size h_eq
+  // splits. d / h_eq is the shallowness of the water at the particle's own scale: a sheet that
+  // has spread thin (d / h_eq ~ 1e-3 .. 1e-2 on a flood plain) is resolved only as finely as
+  // its particles, while deep water (the reservoir and the breach, d / h_eq ~ 0.2 .. 5) is
+  // already resolved below its depth, the scale below which the shallow-water equations carry
+  // no more information; a split there perturbs the depth by a few per cent of a deep column,
+  // metres of head (docs/decisions.md).
+  double shallowness = 0.1;
   std::vector<RefinementZone> zones;
   // Only particles deeper than this split (d_min,ref of §6.1): splitting the last millimetres of
   // a front gains nothing and makes the thinnest, least stable particles.
@@ -150,9 +159,18 @@ struct RefinementCounts {
 // Square (kSquare4): daughters at x_i + (s/4)(+-1, +-1) in the rotated frame, s = h_i / kappa,
 // each m_i / 4 (exact in binary) and h_i / 2. Returns the first appended row.
 std::size_t split_square(particles::FluidParticles& f, std::size_t i, double kappa = kKappa);
-// Hexagon (kHexagon7, §6.1): centre at the parent, vertex k at x_i + epsilon h_i (cos, sin)(theta
-// + k pi / 3); vertex mass kVertexMassFraction m_i, centre the rest; every h alpha h_i.
-std::size_t split_hexagon(particles::FluidParticles& f, std::size_t i, double epsilon, double alpha);
+// The size H_i the hexagon scales with: min(h_i, h_eq,i). For a never-split particle H = h (§6.1
+// as published; h <= h_eq within the mass calibration). A daughter keeps h = alpha H of its
+// parent on a seventh of the mass, so its h is 2.1 (centre) to 2.4 (vertex) times its own
+// h_eq, and scaling its own split by h would compound that at every generation (h 5.9, 14 times
+// h_eq ...): on a flood plain granddaughters 0.03 m deep had h of 500-1000 m with 80 m of
+// h_eq, their vertices were placed hundreds of metres away up the banks and a sheet was thrown
+// 80 m above the head (docs/decisions.md). With H every generation is born like the first.
+double hexagon_size(const particles::FluidParticles& f, std::size_t i, double kappa = kKappa);
+// Hexagon (kHexagon7, §6.1): centre at the parent, vertex k at x_i + epsilon H_i (cos, sin)(theta
+// + k pi / 3); vertex mass kVertexMassFraction m_i, centre the rest; every h alpha H_i.
+std::size_t split_hexagon(particles::FluidParticles& f, std::size_t i, double epsilon, double alpha,
+                          double kappa = kKappa);
 
 // Merges particle b into particle a (b is left for the caller to remove) [§6.2]:
 //   m = m_a + m_b; x, y, u, v, u_full, v_full, ax, ay, psi, C and the bed fields mass-weighted
@@ -182,6 +200,10 @@ class Refiner {
   // Split threshold on h_eq at p: the global criterion's and every zone's containing p, the
   // smallest (infinity where nothing asks for refinement).
   double split_threshold(Vec2 p) const;
+  // Whether particle i asks to split: deeper than depth_min, and h_eq above the threshold of
+  // the zones containing it or, where the criterion allows it there, the global one (the
+  // spreading criterion only for thin water; zones always).
+  bool wants_split(const particles::FluidParticles& f, std::size_t i) const;
   // Largest h_eq a merged particle at p may have.
   double merge_limit(Vec2 p) const;
 
@@ -204,7 +226,9 @@ class Refiner {
   void compact_all(particles::FluidParticles& f);
   // The pattern particle i splits into (kAuto: the hexagon unless it is still).
   bool uses_hexagon(const particles::FluidParticles& f, std::size_t i) const;
-  // Distance of the pattern's daughters from a parent of smoothing length h (hexagon: the
+  // The size the pattern of particle i scales with (hexagon: hexagon_size; square: h).
+  double pattern_size(const particles::FluidParticles& f, std::size_t i, bool hexagon) const;
+  // Distance of the pattern's daughters from a parent of that size h (hexagon: the
   // vertices), and the reach `can_place` is asked for (square: 3/8 of the spacing h / kappa).
   double daughter_distance(double h, bool hexagon) const;
   double placement_reach(double h, bool hexagon) const;

@@ -116,6 +116,28 @@ TEST(Split, AtRestTheFirstVertexPointsAlongX) {
   EXPECT_GT(f.x[9], f.x[0]);
 }
 
+// A daughter's h is 2.1-2.4 times its own h_eq; its own split scales with h_eq, so the
+// granddaughters stand to their h_eq as the daughters do (scaled by h they would stand 2.4
+// times wider again, and the vertices would land 2.4 times farther out).
+TEST(Split, ADaughtersSplitIsBornLikeItsParents) {
+  auto f = sample();
+  refine::split_hexagon(f, 4, 0.4, 0.9);
+  const std::size_t vertex = 9;
+  const double daughter_ratio = f.h[vertex] / refine::equivalent_h(f, vertex);
+  EXPECT_GT(daughter_ratio, 2.0);  // 0.9 / sqrt(0.1369) x h / h_eq of the parent (0.96 here)
+  EXPECT_DOUBLE_EQ(refine::hexagon_size(f, vertex), refine::equivalent_h(f, vertex));
+  const auto parent = f;
+  const Totals before = totals(f);
+  const std::size_t first = refine::split_hexagon(f, vertex, 0.4, 0.9);
+  expect_conserved(before, totals(f));
+  const double size = refine::equivalent_h(parent, vertex);
+  for (std::size_t d = first; d < first + 6; ++d) {
+    EXPECT_NEAR(std::hypot(f.x[d] - parent.x[vertex], f.y[d] - parent.y[vertex]), 0.4 * size, 1e-14 * size);
+    EXPECT_DOUBLE_EQ(f.h[d], 0.9 * size);
+    EXPECT_NEAR(f.h[d] / refine::equivalent_h(f, d), 0.9 / std::sqrt(refine::kVertexMassFraction), 1e-12);
+  }
+}
+
 TEST(SplitSquare, ConservesMassMomentumAndPollutantToRoundOff) {
   auto f = sample();
   const Totals before = totals(f);
@@ -288,6 +310,34 @@ TEST(Refiner, AbsoluteThresholdZonesAndPlacement) {
   EXPECT_EQ(r.apply(h, anywhere).splits, 30);
 }
 
+// The spreading criterion: the relative threshold, only where d < shallowness h_eq; a zone
+// splits deep water all the same.
+TEST(Refiner, SpreadingSplitsOnlyThinWaterOutsideZones) {
+  auto f = lattice();
+  // Four particles thinned to h_eq 2.4 (2 h_ref): two thin (d / h_eq 0.04), two deep (2.1).
+  for (std::size_t i : {11u, 55u, 33u, 77u}) f.rho[i] = 250.0, f.depth[i] = 0.1;
+  f.depth[33] = f.depth[77] = 5.0;
+  refine::RefinementSettings s;
+  s.enabled = true;
+  s.criterion = refine::SplitCriterion::kSpreading;
+  s.factor = 1.5;
+  s.shallowness = 0.1;
+  s.pattern = refine::SplitPattern::kHexagon7;
+  {
+    auto g = f;
+    refine::Refiner r(s, 2, 1.2);
+    EXPECT_FALSE(r.wants_split(g, 33));
+    EXPECT_TRUE(r.wants_split(g, 55));
+    EXPECT_EQ(r.apply(g, anywhere).splits, 2);
+  }
+  // A zone over particle 77 (x, y = 7.5 m) asks for h 2: it splits although it is deep.
+  s.zones.push_back({transport::Polygon{{Vec2(7, 7), Vec2(8, 7), Vec2(8, 8), Vec2(7, 8)}}, 2.0});
+  refine::Refiner r(s, 2, 1.2);
+  EXPECT_TRUE(r.wants_split(f, 77));
+  EXPECT_FALSE(r.wants_split(f, 33));
+  EXPECT_EQ(r.apply(f, anywhere).splits, 3);
+}
+
 TEST(Refiner, MaxParticlesStopsSplitting) {
   auto f = lattice();
   for (std::size_t i = 0; i < f.size(); ++i) f.rho[i] = 250.0;
@@ -400,6 +450,11 @@ TEST(Refiner, RefusesBadSettingsAnd1D) {
   EXPECT_THROW(bad.validate(), InputError);
   EXPECT_THROW(refine::split_criterion_from_name("sometimes"), InputError);
   EXPECT_EQ(refine::split_criterion_from_name("relative"), refine::SplitCriterion::kRelative);
+  bad = s;
+  bad.criterion = refine::SplitCriterion::kSpreading;
+  bad.shallowness = 0.0;
+  EXPECT_THROW(bad.validate(), InputError);
+  EXPECT_EQ(refine::split_criterion_from_name("spreading"), refine::SplitCriterion::kSpreading);
 }
 
 // A small 2-D dry dam break that splits: water and pollutant mass conserved through the
