@@ -112,14 +112,14 @@ std::vector<KeySpec> all_keys() {
        "m/4 and h/2 on the parent's lattice sub-cell, with the same fit in still water). See "
        "docs/decisions.md.",
        {"auto", "hexagon7", "square4"}},
-      {"refine.criterion", KeyType::kWord, "", std::string{"relative"},
+      {"refine.criterion", KeyType::kWord, "", std::string{"spreading"},
        "Split threshold: `spreading` (h_eq > refine.factor x the initial h where the water is thin, "
        "depth < refine.shallowness x h_eq: a flood spreading over a plain, not the reservoir or the "
        "breach), `relative` (h_eq > refine.factor x the initial h everywhere), `absolute` (h_eq > "
        "refine.h_max_m) or `none` (only refine.zones).",
        {"spreading", "relative", "absolute", "none"}},
       {"refine.factor", KeyType::kNumber, "-", 1.5,
-       "Relative criterion: multiple of the initial smoothing length (of the largest initial particle).",
+       "Relative and spreading criteria: multiple of the initial smoothing length (of the largest initial particle).",
        {}, 0.0, 1e3, true},
       {"refine.h_max_m", KeyType::kNumber, "m", 0.0, "Absolute criterion: the largest h_eq.", {}, 0.0},
       {"refine.shallowness", KeyType::kNumber, "-", 0.1,

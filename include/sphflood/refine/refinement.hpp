@@ -96,7 +96,7 @@ std::string to_string(SplitCriterion criterion);
 struct RefinementSettings {
   bool enabled = false;
   double kappa = kKappa;  // the fluid's h0 / dx (fluid.kappa), which h_eq and the square pattern use
-  SplitCriterion criterion = SplitCriterion::kRelative;
+  SplitCriterion criterion = SplitCriterion::kRelative;  // a scene's default is kSpreading (refine.criterion)
   double factor = 1.5;   // relative criterion, > 1 (h_ref is the initial resolution)
   double h_max = std::numeric_limits<double>::infinity();  // m, absolute criterion
   // Spreading criterion: only a particle whose depth is below this fraction of its size h_eq
