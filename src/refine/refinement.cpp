@@ -70,8 +70,8 @@ void RefinementSettings::validate() const {
     if (!(zones[k].h_target > 0.0 && std::isfinite(zones[k].h_target)))
       bad("zones (zone " + std::to_string(k + 1) + ", H)", zones[k].h_target, "give a positive smoothing length in metres");
   if (criterion == SplitCriterion::kNone && zones.empty() && enabled)
-    throw InputError("refine: splitting is enabled but nothing asks for it: set refine.criterion to relative "
-                     "or absolute, or give at least one box in refine.zones");
+    throw InputError("refine: splitting is enabled but nothing asks for it: set refine.criterion to spreading, "
+                     "relative or absolute, or give at least one box in refine.zones");
   if (criterion == SplitCriterion::kSpreading && !(shallowness > 0.0 && std::isfinite(shallowness)))
     bad("shallowness", shallowness, "give the largest depth over h_eq that splits, > 0 (e.g. 0.1)");
   if (!(depth_min >= 0.0 && std::isfinite(depth_min))) bad("depth_min_m", depth_min, "give a depth >= 0 m");
